@@ -1,0 +1,27 @@
+"""The papers' fuzzy methods, each a :class:`fuzzy_envs.policy.Policy` or ``DynamicsModel``.
+
+Imports are lazy so that ``import agents`` stays cheap and one method's optional
+dependencies never break another's.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+_EXPORTS = {
+    "LyapunovFuzzyPD": "agents.lyapunov_pd",  # seed 002
+    "AdaptiveFuzzyCTC": "agents.adaptive_ctc",  # seed 004
+    "SelfOrganizingFuzzy": "agents.sofc",  # seed 003
+    "FixedRuleFuzzy": "agents.sofc",  # seed 003 comparison
+    "FuzzyInverseKinematics": "agents.fikm",  # seed 000
+    "FuzzyInverseDynamics": "agents.fuzzy_id",  # seed 001
+}
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str) -> Any:
+    if name not in _EXPORTS:
+        raise AttributeError(f"module 'agents' has no attribute {name!r}; available: {__all__}")
+    return getattr(importlib.import_module(_EXPORTS[name]), name)
