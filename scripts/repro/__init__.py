@@ -1,0 +1,1 @@
+"""Per-paper reproduction modules; see ``scripts/reproduce.py``."""

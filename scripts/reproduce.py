@@ -1,0 +1,42 @@
+"""Reproduce a paper's comparison: ``python scripts/reproduce.py --paper 002 --out results/002 [--quick]``.
+
+Each paper lives in ``scripts/repro/paperNNN.py`` exposing ``run(out: Path, quick: bool) -> dict``;
+the returned dict holds every figure the report states (ours and the paper's, with units) and is
+written to ``OUT/results.json`` atomically. The paper module writes its own ``report.md``, CSV and
+plots into ``OUT``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from repro.common import PAPERS, write_json_atomic  # noqa: E402
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--paper", required=True, help=f"one of {', '.join(PAPERS)} or 'all'")
+    parser.add_argument("--out", type=Path, default=Path("results"), help="output folder")
+    parser.add_argument("--quick", action="store_true", help="shortened settings for CI")
+    args = parser.parse_args(argv)
+    papers = list(PAPERS) if args.paper == "all" else [args.paper]
+    for paper in papers:
+        if paper not in PAPERS:
+            parser.error(f"unknown paper {paper!r}; allowed: {', '.join(PAPERS)} or 'all'")
+    for paper in papers:
+        out = args.out / paper if len(papers) > 1 else args.out
+        out.mkdir(parents=True, exist_ok=True)
+        module = importlib.import_module(f"repro.paper{paper}")
+        results = module.run(out, quick=args.quick)
+        write_json_atomic(out / "results.json", results)
+        print(f"paper {paper}: wrote {out / 'results.json'}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
