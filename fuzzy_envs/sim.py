@@ -1,0 +1,169 @@
+"""The PyBullet wrapper: one physics client per env, torque control, fixed physics step, camera.
+
+Every env owns exactly one :class:`Simulation`, which owns exactly one PyBullet client (DIRECT,
+or GUI for ``render_mode="human"``), disconnected by :meth:`Simulation.close` (idempotent).
+The robot is loaded from the URDF generated from its spec with ``URDF_USE_INERTIA_FROM_FILE``;
+PyBullet's default velocity motors are disabled (``VELOCITY_CONTROL`` with zero force) and its
+link/joint damping is set to zero, so the only torques on the joints are the ones this project
+applies: actuator torque minus the spec's friction, plus any disturbance.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pybullet as p
+from numpy.typing import NDArray
+
+from fuzzy_envs.robots.spec import RobotSpec
+from fuzzy_envs.robots.urdf import write_urdf
+
+Array = NDArray[np.float64]
+
+
+class Simulation:
+    """A PyBullet world with one fixed-base robot under torque control.
+
+    Args:
+        physics_dt: physics step [s].
+        render_mode: ``None``/``"rgb_array"`` (DIRECT client, off-screen camera) or ``"human"`` (GUI).
+        gravity: world gravity [m/s²].
+    """
+
+    def __init__(
+        self,
+        physics_dt: float,
+        render_mode: str | None = None,
+        gravity: tuple[float, float, float] = (0.0, 0.0, -9.81),
+    ) -> None:
+        if not (np.isfinite(physics_dt) and physics_dt > 0):
+            raise ValueError(f"physics_dt must be a positive number of seconds, got {physics_dt!r}")
+        self.physics_dt = float(physics_dt)
+        mode = p.GUI if render_mode == "human" else p.DIRECT
+        self.client: int | None = p.connect(mode)
+        if self.client < 0:
+            raise RuntimeError("could not connect to a PyBullet physics server")
+        cid = self.client
+        p.setGravity(*gravity, physicsClientId=cid)
+        p.setPhysicsEngineParameter(fixedTimeStep=self.physics_dt, numSubSteps=0, physicsClientId=cid)
+        self.body: int | None = None
+        self.n_dof = 0
+        self._joints: list[int] = []
+        self._zeros: list[float] = []
+        self._spec: RobotSpec | None = None
+
+    # --- robot ----------------------------------------------------------------------------------
+    def load_robot(self, spec: RobotSpec) -> int:
+        """Load ``spec`` (replacing a robot loaded before), torque mode, no hidden damping."""
+        cid = self._cid
+        if self.body is not None:
+            p.removeBody(self.body, physicsClientId=cid)
+        path = write_urdf(spec)
+        self.body = p.loadURDF(
+            str(path), useFixedBase=True, flags=p.URDF_USE_INERTIA_FROM_FILE, physicsClientId=cid
+        )
+        self.n_dof = spec.n_dof
+        self._joints = list(range(spec.n_dof))
+        self._zeros = [0.0] * spec.n_dof
+        for link in [-1, *self._joints]:
+            p.changeDynamics(
+                self.body, link, linearDamping=0.0, angularDamping=0.0, jointDamping=0.0, physicsClientId=cid
+            )
+        p.setJointMotorControlArray(
+            self.body, self._joints, p.VELOCITY_CONTROL, forces=self._zeros, physicsClientId=cid
+        )
+        self._spec = spec
+        return self.body
+
+    @property
+    def spec(self) -> RobotSpec:
+        if self._spec is None:
+            raise RuntimeError("no robot loaded")
+        return self._spec
+
+    def reset_state(self, q: Array, qd: Array) -> None:
+        """Set joint positions [rad] and velocities [rad/s]."""
+        for j in self._joints:
+            p.resetJointState(self.body, j, float(q[j]), float(qd[j]), physicsClientId=self._cid)
+
+    def joint_state(self) -> tuple[Array, Array]:
+        """Joint positions [rad] and velocities [rad/s]."""
+        states = p.getJointStates(self.body, self._joints, physicsClientId=self._cid)
+        q = np.fromiter((s[0] for s in states), float, self.n_dof)
+        qd = np.fromiter((s[1] for s in states), float, self.n_dof)
+        return q, qd
+
+    def step(self, torque: Array) -> None:
+        """Apply joint torques [N·m] for one physics step and advance."""
+        cid = self._cid
+        p.setJointMotorControlArray(self.body, self._joints, p.TORQUE_CONTROL, forces=torque, physicsClientId=cid)
+        p.stepSimulation(physicsClientId=cid)
+
+    def link_position(self, link: int, offset: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> Array:
+        """World position [m] of a point at ``offset`` [m] in link ``link``'s frame."""
+        state = p.getLinkState(self.body, link, computeForwardKinematics=True, physicsClientId=self._cid)
+        pos, orn = state[4], state[5]
+        rot = np.array(p.getMatrixFromQuaternion(orn)).reshape(3, 3)
+        return np.asarray(pos) + rot @ np.asarray(offset)
+
+    # --- model queries (used by tests to check the analytic model) -------------------------------
+    def mass_matrix(self, q: Array) -> Array:
+        return np.array(p.calculateMassMatrix(self.body, [float(v) for v in q], physicsClientId=self._cid))
+
+    def inverse_dynamics(self, q: Array, qd: Array, qdd: Array) -> Array:
+        """PyBullet's RNEA (gravity included, no friction) [N·m]."""
+        args = [[float(v) for v in a] for a in (q, qd, qdd)]
+        return np.array(p.calculateInverseDynamics(self.body, *args, physicsClientId=self._cid))
+
+    # --- rendering --------------------------------------------------------------------------------
+    def render(
+        self,
+        width: int = 480,
+        height: int = 360,
+        target: tuple[float, float, float] = (0.0, 0.0, 0.0),
+        distance: float = 1.5,
+        yaw: float = 0.0,
+        pitch: float = -89.0,
+    ) -> NDArray[np.uint8]:
+        """An RGB image (height, width, 3) from an off-screen camera (no display needed)."""
+        cid = self._cid
+        view = p.computeViewMatrixFromYawPitchRoll(target, distance, yaw, pitch, 0.0, 2, physicsClientId=cid)
+        proj = p.computeProjectionMatrixFOV(60.0, width / height, 0.05, 20.0, physicsClientId=cid)
+        _, _, rgba, _, _ = p.getCameraImage(
+            width, height, view, proj, renderer=p.ER_TINY_RENDERER, physicsClientId=cid
+        )
+        return np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[:, :, :3].copy()
+
+    # --- lifetime ---------------------------------------------------------------------------------
+    @property
+    def _cid(self) -> int:
+        if self.client is None:
+            raise RuntimeError("the simulation is closed")
+        return self.client
+
+    @property
+    def connected(self) -> bool:
+        return self.client is not None and p.isConnected(self.client)
+
+    def close(self) -> None:
+        """Disconnect the client; safe to call more than once."""
+        if self.client is not None:
+            try:
+                if p.isConnected(self.client):
+                    p.disconnect(self.client)
+            finally:
+                self.client = None
+                self.body = None
+
+    def __del__(self) -> None:  # last resort; envs call close()
+        try:
+            self.close()
+        except Exception:  # noqa: BLE001 - interpreter shutdown
+            pass
+
+    def __enter__(self) -> Simulation:
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.close()
