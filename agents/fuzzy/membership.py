@@ -1,0 +1,219 @@
+"""Membership functions: small frozen dataclasses with a vectorised ``__call__``.
+
+Every function maps a crisp value ``x`` (any shape, in the physical unit of the variable it
+belongs to: rad, rad/s, V, ...) to a degree of membership in ``[0, 1]`` of the same shape.
+The shapes are the textbook ones (Passino & Yurkovich, *Fuzzy Control*, 1998, ch. 2; Wang,
+*A Course in Fuzzy Systems and Control*, 1997, ch. 3); the Gaussian is the set the seed-002
+paper uses for its Lyapunov fuzzy PD (Table 2 and eq. (11)).
+
+The piecewise-linear shapes expose their ``breakpoints`` so that a
+:class:`~agents.fuzzy.variable.FuzzyVariable` can tabulate a whole partition once and evaluate
+it by one interpolation (no Python loop over sets per call).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+Array = NDArray[np.float64]
+
+__all__ = [
+    "Gaussian",
+    "LeftShoulder",
+    "MembershipFunction",
+    "PiecewiseLinear",
+    "RightShoulder",
+    "Trapezoidal",
+    "Triangular",
+]
+
+
+def _check_finite(name: str, **values: float) -> None:
+    for key, value in values.items():
+        if isinstance(value, bool) or not isinstance(value, int | float | np.floating | np.integer):
+            raise TypeError(f"{name}: parameter {key}={value!r} must be a real number")
+        if not math.isfinite(float(value)):
+            raise ValueError(f"{name}: parameter {key}={value!r} must be finite")
+
+
+def _check_ordered(name: str, **values: float) -> None:
+    _check_finite(name, **values)
+    keys = list(values)
+    for lo, hi in zip(keys, keys[1:], strict=False):
+        if values[lo] > values[hi]:
+            order = " <= ".join(keys)
+            raise ValueError(
+                f"{name}: parameters must satisfy {order}; got "
+                + ", ".join(f"{k}={values[k]!r}" for k in keys)
+            )
+    if values[keys[0]] == values[keys[-1]]:
+        raise ValueError(
+            f"{name}: degenerate set, {keys[0]} == {keys[-1]} == {values[keys[0]]!r}; "
+            f"need {keys[0]} < {keys[-1]}"
+        )
+
+
+@runtime_checkable
+class MembershipFunction(Protocol):
+    """A fuzzy set on the real line: ``mu = mf(x)`` with ``mu`` in ``[0, 1]``, shape of ``x``."""
+
+    def __call__(self, x: ArrayLike) -> Array: ...
+
+    @property
+    def peak(self) -> float:
+        """A point of full membership [unit of the variable] (the centre used by centre-average)."""
+        ...
+
+
+@runtime_checkable
+class PiecewiseLinear(MembershipFunction, Protocol):
+    """A membership function that is linear between its ``breakpoints`` and constant outside them."""
+
+    @property
+    def breakpoints(self) -> tuple[tuple[float, float], ...]:
+        """``((x0, mu0), (x1, mu1), ...)`` with ``x`` non-decreasing; constant beyond both ends."""
+        ...
+
+
+def _ramp_up(x: Array, a: float, b: float) -> Array:
+    """0 for x <= a, 1 for x >= b, linear between (a vertical edge when a == b)."""
+    if a == b:
+        return (x >= a).astype(np.float64)
+    return np.clip((x - a) / (b - a), 0.0, 1.0)
+
+
+def _ramp_down(x: Array, c: float, d: float) -> Array:
+    """1 for x <= c, 0 for x >= d, linear between (a vertical edge when c == d)."""
+    if c == d:
+        return (x <= d).astype(np.float64)
+    return np.clip((d - x) / (d - c), 0.0, 1.0)
+
+
+@dataclass(frozen=True, slots=True)
+class Triangular:
+    """Triangle with feet ``a``, ``c`` and peak ``b`` (``a <= b <= c``, ``a < c``).
+
+    ``a == b`` or ``b == c`` give a right-angled triangle (a vertical edge at the peak).
+    """
+
+    a: float
+    b: float
+    c: float
+
+    def __post_init__(self) -> None:
+        _check_ordered("Triangular", a=self.a, b=self.b, c=self.c)
+
+    def __call__(self, x: ArrayLike) -> Array:
+        x = np.asarray(x, dtype=np.float64)
+        return np.minimum(_ramp_up(x, self.a, self.b), _ramp_down(x, self.b, self.c))
+
+    @property
+    def peak(self) -> float:
+        return float(self.b)
+
+    @property
+    def breakpoints(self) -> tuple[tuple[float, float], ...]:
+        return ((self.a, 0.0), (self.b, 1.0), (self.c, 0.0))
+
+
+@dataclass(frozen=True, slots=True)
+class Trapezoidal:
+    """Trapezoid with feet ``a``, ``d`` and plateau ``[b, c]`` (``a <= b <= c <= d``, ``a < d``)."""
+
+    a: float
+    b: float
+    c: float
+    d: float
+
+    def __post_init__(self) -> None:
+        _check_ordered("Trapezoidal", a=self.a, b=self.b, c=self.c, d=self.d)
+
+    def __call__(self, x: ArrayLike) -> Array:
+        x = np.asarray(x, dtype=np.float64)
+        return np.minimum(_ramp_up(x, self.a, self.b), _ramp_down(x, self.c, self.d))
+
+    @property
+    def peak(self) -> float:
+        return 0.5 * (float(self.b) + float(self.c))
+
+    @property
+    def breakpoints(self) -> tuple[tuple[float, float], ...]:
+        return ((self.a, 0.0), (self.b, 1.0), (self.c, 1.0), (self.d, 0.0))
+
+
+@dataclass(frozen=True, slots=True)
+class LeftShoulder:
+    """Open to the left: 1 for ``x <= a``, falling linearly to 0 at ``b`` (``a < b``).
+
+    The usual left end of a partition ("negative big"): every reading below the universe
+    keeps full membership instead of dropping to zero.
+    """
+
+    a: float
+    b: float
+
+    def __post_init__(self) -> None:
+        _check_ordered("LeftShoulder", a=self.a, b=self.b)
+
+    def __call__(self, x: ArrayLike) -> Array:
+        return _ramp_down(np.asarray(x, dtype=np.float64), self.a, self.b)
+
+    @property
+    def peak(self) -> float:
+        return float(self.a)
+
+    @property
+    def breakpoints(self) -> tuple[tuple[float, float], ...]:
+        return ((self.a, 1.0), (self.b, 0.0))
+
+
+@dataclass(frozen=True, slots=True)
+class RightShoulder:
+    """Open to the right: 0 for ``x <= a``, rising linearly to 1 at ``b`` and staying there (``a < b``)."""
+
+    a: float
+    b: float
+
+    def __post_init__(self) -> None:
+        _check_ordered("RightShoulder", a=self.a, b=self.b)
+
+    def __call__(self, x: ArrayLike) -> Array:
+        return _ramp_up(np.asarray(x, dtype=np.float64), self.a, self.b)
+
+    @property
+    def peak(self) -> float:
+        return float(self.b)
+
+    @property
+    def breakpoints(self) -> tuple[tuple[float, float], ...]:
+        return ((self.a, 0.0), (self.b, 1.0))
+
+
+@dataclass(frozen=True, slots=True)
+class Gaussian:
+    """Gaussian ``exp(-(x - mean)² / (2 sigma²))`` with ``sigma > 0`` (same unit as ``x``).
+
+    The seed-002 paper (section 4) writes its sets as ``G(x, a) = exp(-(x - a)²)``, i.e.
+    ``sigma = 1/sqrt(2)`` in the paper's normalised error; here the width is explicit.
+    """
+
+    mean: float
+    sigma: float
+
+    def __post_init__(self) -> None:
+        _check_finite("Gaussian", mean=self.mean, sigma=self.sigma)
+        if self.sigma <= 0.0:
+            raise ValueError(f"Gaussian: sigma={self.sigma!r} must be > 0")
+
+    def __call__(self, x: ArrayLike) -> Array:
+        z = (np.asarray(x, dtype=np.float64) - self.mean) / self.sigma
+        return np.exp(-0.5 * z * z)
+
+    @property
+    def peak(self) -> float:
+        return float(self.mean)

@@ -1,0 +1,233 @@
+"""Lyapunov-synthesised fuzzy PD controller of seed 002 (section 4, Table 2, eq. (11)).
+
+Closed form, per joint i (decoupled; no model of the arm is used):
+
+    u_i = a_u,i · [tanh(a_ep,i · e_p,i) + tanh(a_ev,i · e_v,i)],   e_p = q_ref − q,  e_v = q̇_ref − q̇,
+
+clipped to the actuator range [V]. Since |tanh| < 1, |u_i| < 2 a_u,i (the seed's ±10 V with a_u = 5 V).
+
+**Sign.** The seed writes u = −a_u[…] for its own sign convention (its eq. (10) assumes the input
+acts like ė_v). Here a positive voltage produces a positive joint torque, so the joint
+acceleration rises with u and ė_v = q̈_ref − q̈ *falls* with u. For one joint modelled as
+J q̈ + b q̇ = k u (k > 0: torque constant × gear ratio / armature resistance; b ≥ 0: viscous
+friction plus back-EMF damping), regulation to a constant q_ref (e_v = −q̇) and the law above,
+take V = (k a_u / a_ep) ln cosh(a_ep e_p) + ½ J q̇² (positive definite, radially unbounded):
+
+    V̇ = −k a_u tanh(a_ep e_p) q̇ + q̇ (k u − b q̇) = −k a_u q̇ tanh(a_ev q̇) − b q̇² ≤ 0,
+
+and V̇ ≡ 0 forces q̇ ≡ 0, hence tanh(a_ep e_p) = 0, i.e. e_p = 0 (LaSalle): the equilibrium is
+globally asymptotically stable. With the opposite sign the same computation gives
+V̇ = +k a_u q̇ tanh(a_ev q̇) − b q̇² plus an indefinite cross term — positive feedback. For the
+coupled horizontal arm (no gravity) the same V with ½ q̇ᵀM(q)q̇ works by skew-symmetry of
+Ṁ − 2C. Near zero error the law is a PD with K_p = a_u a_ep = (50, 45) V/rad and
+K_d = a_u a_ev = (0.25, 0.225) V·s/rad, both positive, as a stabilising PD must be.
+
+**Rule form** (``form="rules"``) builds the same controller from fuzzy rules with
+:mod:`agents.fuzzy`: Gaussian sets P/N on e_p and e_v with centre ±c and width σ, the four
+rules of Table 2 (in this sign convention: P∧P → U_P, N∧N → U_N, P∧N and N∧P → U_Z), product
+t-norm and centre of gravity over singleton output centres (U_P, U_Z, U_N) = (+2a_u, 0, −2a_u).
+With α = c e/σ² the Gaussians satisfy P/N = e^{2α}, and the four firing strengths give
+
+    u = 2a_u (P_p P_v − N_p N_v) / ((P_p + N_p)(P_v + N_v))
+      = 2a_u sinh(α + β) / (2 cosh α cosh β) = a_u (tanh α + tanh β),
+
+so the rule form equals the closed form *exactly* when c/σ² = a. We take c = σ = 1/a
+(P is centred where tanh reaches 0.76: 0.1 rad for a_ep = 10, 20 rad/s for a_ev = 0.05).
+The inputs are clipped to |a e| ≤ 20, beyond which tanh is 1.0 in float64 anyway, so the
+clipping changes nothing and keeps every Gaussian above underflow. The seed's own display
+(two 2-rule systems, one per error, summed) is the same identity split in two.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any, Literal
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from agents.fuzzy import FuzzyVariable, Gaussian, Rule, SugenoSystem
+
+Array = NDArray[np.float64]
+
+__all__ = ["SEED002_GAINS", "LyapunovFuzzyPD", "lyapunov_fuzzy_pd_law"]
+
+#: Seed 002 (section 6) gains of the 2-link arm: a_ep [1/rad], a_ev [s/rad], a_u [V].
+SEED002_GAINS: dict[str, tuple[float, float]] = {"a_ep": (10.0, 9.0), "a_ev": (0.05, 0.045), "a_u": (5.0, 5.0)}
+_REQUIRED_KEYS = ("q", "qd", "q_ref", "qd_ref")
+_TANH_SATURATION = 20.0  # tanh(±20) == ±1.0 in float64
+
+
+def lyapunov_fuzzy_pd_law(e_p: ArrayLike, e_v: ArrayLike, a_ep: ArrayLike, a_ev: ArrayLike, a_u: ArrayLike) -> Array:
+    """Seed-002 eq. (11) in this project's sign: a_u [tanh(a_ep e_p) + tanh(a_ev e_v)] [V], unclipped.
+
+    ``e_p`` [rad] and ``e_v`` [rad/s] broadcast against the per-joint gains (last axis = joint).
+    """
+    e_p, e_v = np.asarray(e_p, dtype=np.float64), np.asarray(e_v, dtype=np.float64)
+    return np.asarray(a_u) * (np.tanh(np.asarray(a_ep) * e_p) + np.tanh(np.asarray(a_ev) * e_v))
+
+
+def _per_joint(name: str, value: float | Sequence[float] | ArrayLike, n: int, positive: bool = True) -> Array:
+    arr = np.asarray(value, dtype=np.float64)
+    if arr.ndim == 0:
+        arr = np.full(n, float(arr))
+    if arr.shape != (n,):
+        raise ValueError(f"{name}={np.asarray(value).tolist()} must be a scalar or {n} values (one per joint)")
+    if not np.all(np.isfinite(arr)) or (positive and not np.all(arr > 0)):
+        raise ValueError(f"{name}={arr.tolist()} must be finite{' and > 0' if positive else ''}")
+    return arr
+
+
+def _joint_rule_system(a_ep: float, a_ev: float, a_u: float) -> SugenoSystem:
+    """Table 2 for one joint with the Gaussian sets derived in the module docstring."""
+
+    def pn(name: str, a: float) -> FuzzyVariable:
+        c = 1.0 / a  # centre = width = 1/a  ⇒  c/σ² = a
+        lim = _TANH_SATURATION / a
+        return FuzzyVariable(name, (-lim, lim), {"N": Gaussian(-c, c), "P": Gaussian(c, c)})
+
+    # Output sets: U_N, U_Z, U_P; only their centres (singletons) enter centre of gravity.
+    u = FuzzyVariable("u", (-2 * a_u, 2 * a_u), {n: Gaussian(m, 1e-3 * a_u) for n, m in
+                                                  (("N", -2 * a_u), ("Z", 0.0), ("P", 2 * a_u))})
+    centre = dict(zip(u.names, u.peaks.tolist(), strict=True))
+    table = (("P", "P", "P"), ("P", "N", "Z"), ("N", "P", "Z"), ("N", "N", "N"))
+    rules = [Rule({"e_p": ep, "e_v": ev}, centre[out]) for ep, ev, out in table]
+    return SugenoSystem.from_rules([pn("e_p", a_ep), pn("e_v", a_ev)], rules, tnorm="product")
+
+
+class LyapunovFuzzyPD:
+    """The seed-002 fuzzy PD as a :class:`fuzzy_envs.policy.Policy` (stateless).
+
+    Args:
+        obs_layout: name → slice into the flat observation; needs ``q`` [rad], ``qd`` [rad/s],
+            ``q_ref`` [rad], ``qd_ref`` [rad/s], all of the same length n (number of joints).
+        a_ep: position-error gains [1/rad], scalar or n values, > 0.
+        a_ev: velocity-error gains [s/rad], > 0.
+        a_u: output half-range [V] (|u| < 2 a_u before clipping), > 0.
+        action_low, action_high: actuator range [V] the output is clipped to.
+        form: ``"closed"`` (eq. (11), fast) or ``"rules"`` (Table 2 through :mod:`agents.fuzzy`).
+    """
+
+    def __init__(
+        self,
+        obs_layout: Mapping[str, slice],
+        a_ep: float | Sequence[float] = SEED002_GAINS["a_ep"],
+        a_ev: float | Sequence[float] = SEED002_GAINS["a_ev"],
+        a_u: float | Sequence[float] = SEED002_GAINS["a_u"],
+        action_low: float | Sequence[float] = -10.0,
+        action_high: float | Sequence[float] = 10.0,
+        form: Literal["closed", "rules"] = "closed",
+    ) -> None:
+        if not isinstance(obs_layout, Mapping):
+            raise TypeError(f"obs_layout must be a mapping name -> slice, got {type(obs_layout).__name__}")
+        missing = [k for k in _REQUIRED_KEYS if k not in obs_layout]
+        if missing:
+            raise ValueError(f"obs_layout lacks {missing}; needs {list(_REQUIRED_KEYS)}, has {list(obs_layout)}")
+        starts, n = [], None
+        for key in _REQUIRED_KEYS:
+            s = obs_layout[key]
+            if not isinstance(s, slice) or not isinstance(s.start, int) or not isinstance(s.stop, int) \
+                    or s.step not in (None, 1) or not 0 <= s.start < s.stop:
+                raise ValueError(f"obs_layout[{key!r}]={s!r} must be a slice(start, stop) with 0 <= start < stop")
+            length = s.stop - s.start
+            if n is not None and length != n:
+                raise ValueError(f"obs_layout[{key!r}] has {length} entries but 'q' has {n}; all must match")
+            n = length
+            starts.append(s.start)
+        assert n is not None
+        if form not in ("closed", "rules"):
+            raise ValueError(f"form={form!r} not supported; allowed: 'closed', 'rules'")
+        self.n_joints = n
+        self.form = form
+        self.obs_layout = dict(obs_layout)
+        self.a_ep = _per_joint("a_ep", a_ep, n)
+        self.a_ev = _per_joint("a_ev", a_ev, n)
+        self.a_u = _per_joint("a_u", a_u, n)
+        self.action_low = _per_joint("action_low", action_low, n, positive=False)
+        self.action_high = _per_joint("action_high", action_high, n, positive=False)
+        if not np.all(self.action_low < self.action_high):
+            raise ValueError(f"action_low={self.action_low.tolist()} must be < action_high={self.action_high.tolist()}")
+        self._min_obs_dim = max(obs_layout[k].stop for k in _REQUIRED_KEYS)
+        self._idx = {k: np.arange(obs_layout[k].start, obs_layout[k].stop) for k in _REQUIRED_KEYS}
+        # Per-joint Python tuples for the single-observation fast path (no numpy calls there).
+        self._rows = [
+            (starts[0] + i, starts[1] + i, starts[2] + i, starts[3] + i, float(self.a_ep[i]), float(self.a_ev[i]),
+             float(self.a_u[i]), float(self.action_low[i]), float(self.action_high[i]))
+            for i in range(n)
+        ]
+        self.rule_systems = (
+            [_joint_rule_system(*p) for p in zip(self.a_ep, self.a_ev, self.a_u, strict=True)]
+            if form == "rules" else []
+        )
+
+    @classmethod
+    def from_env(cls, env: Any, **overrides: Any) -> LyapunovFuzzyPD:
+        """Build from an env's ``unwrapped.obs_layout``, ``action_space`` and ``robot_name``.
+
+        ``planar2`` gets the seed-002 preset. Other robots keep the seed's a_ep and a_ev (joint
+        i ≥ 2 takes joint 2's distal gains) and scale a_u to half the smaller action bound, so the
+        law still spans the actuator range without exceeding it. ``overrides`` are any
+        constructor argument and win over both.
+        """
+        u = env.unwrapped
+        layout, space, robot = u.obs_layout, u.action_space, getattr(u, "robot_name", "")
+        low = np.asarray(space.low, dtype=np.float64).reshape(-1)
+        high = np.asarray(space.high, dtype=np.float64).reshape(-1)
+        n = layout["q"].stop - layout["q"].start
+        pick = [min(i, 1) for i in range(n)]
+        kw: dict[str, Any] = {
+            "a_ep": [SEED002_GAINS["a_ep"][j] for j in pick],
+            "a_ev": [SEED002_GAINS["a_ev"][j] for j in pick],
+            "a_u": list(SEED002_GAINS["a_u"]) if robot == "planar2" and n == 2
+            else (0.5 * np.minimum(np.abs(low), np.abs(high))).tolist(),
+            "action_low": low.tolist(),
+            "action_high": high.tolist(),
+        }
+        kw.update(overrides)
+        return cls(layout, **kw)
+
+    def reset(self) -> None:
+        """Nothing to reset: the controller is static (seed 002, "only three parameters per DOF")."""
+
+    def predict(
+        self,
+        observation: ArrayLike,
+        state: Any = None,
+        episode_start: Any = None,
+        deterministic: bool = True,
+    ) -> tuple[NDArray[np.float32], None]:
+        """Voltages [V] for one observation ``(obs_dim,)`` → ``(n,)`` or a batch ``(N, obs_dim)`` → ``(N, n)``."""
+        obs = observation if type(observation) is np.ndarray else np.asarray(observation)
+        if obs.ndim == 1 and self.form == "closed" and obs.shape[0] >= self._min_obs_dim:
+            v = obs.tolist()
+            tanh = math.tanh
+            out = []
+            for iq, iqd, iqr, iqdr, a_ep, a_ev, a_u, lo, hi in self._rows:
+                u = a_u * (tanh(a_ep * (v[iqr] - v[iq])) + tanh(a_ev * (v[iqdr] - v[iqd])))
+                out.append(lo if u < lo else hi if u > hi else u)
+            if not math.isfinite(sum(out)):
+                raise ValueError(f"observation contains non-finite values: {v}")
+            return np.array(out, dtype=np.float32), None
+        return self._predict_array(obs), None
+
+    def _predict_array(self, obs: NDArray[Any]) -> NDArray[np.float32]:
+        if obs.ndim not in (1, 2) or obs.shape[-1] < self._min_obs_dim:
+            raise ValueError(
+                f"observation shape {obs.shape} not allowed; expected (obs_dim,) or (N, obs_dim) "
+                f"with obs_dim >= {self._min_obs_dim} (from obs_layout)"
+            )
+        o = np.asarray(obs, dtype=np.float64)
+        if not np.all(np.isfinite(o)):
+            raise ValueError("observation contains non-finite values")
+        e_p = o[..., self._idx["q_ref"]] - o[..., self._idx["q"]]
+        e_v = o[..., self._idx["qd_ref"]] - o[..., self._idx["qd"]]
+        if self.form == "closed":
+            u = lyapunov_fuzzy_pd_law(e_p, e_v, self.a_ep, self.a_ev, self.a_u)
+        else:
+            cols = [
+                np.asarray(fis(np.stack([e_p[..., i], e_v[..., i]], axis=-1)))
+                for i, fis in enumerate(self.rule_systems)
+            ]
+            u = np.stack(cols, axis=-1)
+        return np.clip(u, self.action_low, self.action_high).astype(np.float32)
