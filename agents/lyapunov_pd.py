@@ -54,12 +54,18 @@ Array = NDArray[np.float64]
 __all__ = ["SEED002_GAINS", "LyapunovFuzzyPD", "lyapunov_fuzzy_pd_law"]
 
 #: Seed 002 (section 6) gains of the 2-link arm: a_ep [1/rad], a_ev [s/rad], a_u [V].
-SEED002_GAINS: dict[str, tuple[float, float]] = {"a_ep": (10.0, 9.0), "a_ev": (0.05, 0.045), "a_u": (5.0, 5.0)}
+SEED002_GAINS: dict[str, tuple[float, float]] = {
+    "a_ep": (10.0, 9.0),
+    "a_ev": (0.05, 0.045),
+    "a_u": (5.0, 5.0),
+}
 _REQUIRED_KEYS = ("q", "qd", "q_ref", "qd_ref")
 _TANH_SATURATION = 20.0  # tanh(±20) == ±1.0 in float64
 
 
-def lyapunov_fuzzy_pd_law(e_p: ArrayLike, e_v: ArrayLike, a_ep: ArrayLike, a_ev: ArrayLike, a_u: ArrayLike) -> Array:
+def lyapunov_fuzzy_pd_law(
+    e_p: ArrayLike, e_v: ArrayLike, a_ep: ArrayLike, a_ev: ArrayLike, a_u: ArrayLike
+) -> Array:
     """Seed-002 eq. (11) in this project's sign: a_u [tanh(a_ep e_p) + tanh(a_ev e_v)] [V], unclipped.
 
     ``e_p`` [rad] and ``e_v`` [rad/s] broadcast against the per-joint gains (last axis = joint).
@@ -73,7 +79,9 @@ def _per_joint(name: str, value: float | Sequence[float] | ArrayLike, n: int, po
     if arr.ndim == 0:
         arr = np.full(n, float(arr))
     if arr.shape != (n,):
-        raise ValueError(f"{name}={np.asarray(value).tolist()} must be a scalar or {n} values (one per joint)")
+        raise ValueError(
+            f"{name}={np.asarray(value).tolist()} must be a scalar or {n} values (one per joint)"
+        )
     if not np.all(np.isfinite(arr)) or (positive and not np.all(arr > 0)):
         raise ValueError(f"{name}={arr.tolist()} must be finite{' and > 0' if positive else ''}")
     return arr
@@ -88,8 +96,11 @@ def _joint_rule_system(a_ep: float, a_ev: float, a_u: float) -> SugenoSystem:
         return FuzzyVariable(name, (-lim, lim), {"N": Gaussian(-c, c), "P": Gaussian(c, c)})
 
     # Output sets: U_N, U_Z, U_P; only their centres (singletons) enter centre of gravity.
-    u = FuzzyVariable("u", (-2 * a_u, 2 * a_u), {n: Gaussian(m, 1e-3 * a_u) for n, m in
-                                                  (("N", -2 * a_u), ("Z", 0.0), ("P", 2 * a_u))})
+    u = FuzzyVariable(
+        "u",
+        (-2 * a_u, 2 * a_u),
+        {n: Gaussian(m, 1e-3 * a_u) for n, m in (("N", -2 * a_u), ("Z", 0.0), ("P", 2 * a_u))},
+    )
     centre = dict(zip(u.names, u.peaks.tolist(), strict=True))
     table = (("P", "P", "P"), ("P", "N", "Z"), ("N", "P", "Z"), ("N", "N", "N"))
     rules = [Rule({"e_p": ep, "e_v": ev}, centre[out]) for ep, ev, out in table]
@@ -123,13 +134,22 @@ class LyapunovFuzzyPD:
             raise TypeError(f"obs_layout must be a mapping name -> slice, got {type(obs_layout).__name__}")
         missing = [k for k in _REQUIRED_KEYS if k not in obs_layout]
         if missing:
-            raise ValueError(f"obs_layout lacks {missing}; needs {list(_REQUIRED_KEYS)}, has {list(obs_layout)}")
+            raise ValueError(
+                f"obs_layout lacks {missing}; needs {list(_REQUIRED_KEYS)}, has {list(obs_layout)}"
+            )
         starts, n = [], None
         for key in _REQUIRED_KEYS:
             s = obs_layout[key]
-            if not isinstance(s, slice) or not isinstance(s.start, int) or not isinstance(s.stop, int) \
-                    or s.step not in (None, 1) or not 0 <= s.start < s.stop:
-                raise ValueError(f"obs_layout[{key!r}]={s!r} must be a slice(start, stop) with 0 <= start < stop")
+            if (
+                not isinstance(s, slice)
+                or not isinstance(s.start, int)
+                or not isinstance(s.stop, int)
+                or s.step not in (None, 1)
+                or not 0 <= s.start < s.stop
+            ):
+                raise ValueError(
+                    f"obs_layout[{key!r}]={s!r} must be a slice(start, stop) with 0 <= start < stop"
+                )
             length = s.stop - s.start
             if n is not None and length != n:
                 raise ValueError(f"obs_layout[{key!r}] has {length} entries but 'q' has {n}; all must match")
@@ -147,18 +167,30 @@ class LyapunovFuzzyPD:
         self.action_low = _per_joint("action_low", action_low, n, positive=False)
         self.action_high = _per_joint("action_high", action_high, n, positive=False)
         if not np.all(self.action_low < self.action_high):
-            raise ValueError(f"action_low={self.action_low.tolist()} must be < action_high={self.action_high.tolist()}")
+            raise ValueError(
+                f"action_low={self.action_low.tolist()} must be < action_high={self.action_high.tolist()}"
+            )
         self._min_obs_dim = max(obs_layout[k].stop for k in _REQUIRED_KEYS)
         self._idx = {k: np.arange(obs_layout[k].start, obs_layout[k].stop) for k in _REQUIRED_KEYS}
         # Per-joint Python tuples for the single-observation fast path (no numpy calls there).
         self._rows = [
-            (starts[0] + i, starts[1] + i, starts[2] + i, starts[3] + i, float(self.a_ep[i]), float(self.a_ev[i]),
-             float(self.a_u[i]), float(self.action_low[i]), float(self.action_high[i]))
+            (
+                starts[0] + i,
+                starts[1] + i,
+                starts[2] + i,
+                starts[3] + i,
+                float(self.a_ep[i]),
+                float(self.a_ev[i]),
+                float(self.a_u[i]),
+                float(self.action_low[i]),
+                float(self.action_high[i]),
+            )
             for i in range(n)
         ]
         self.rule_systems = (
             [_joint_rule_system(*p) for p in zip(self.a_ep, self.a_ev, self.a_u, strict=True)]
-            if form == "rules" else []
+            if form == "rules"
+            else []
         )
 
     @classmethod
@@ -179,7 +211,8 @@ class LyapunovFuzzyPD:
         kw: dict[str, Any] = {
             "a_ep": [SEED002_GAINS["a_ep"][j] for j in pick],
             "a_ev": [SEED002_GAINS["a_ev"][j] for j in pick],
-            "a_u": list(SEED002_GAINS["a_u"]) if robot == "planar2" and n == 2
+            "a_u": list(SEED002_GAINS["a_u"])
+            if robot == "planar2" and n == 2
             else (0.5 * np.minimum(np.abs(low), np.abs(high))).tolist(),
             "action_low": low.tolist(),
             "action_high": high.tolist(),
@@ -197,7 +230,10 @@ class LyapunovFuzzyPD:
         episode_start: Any = None,
         deterministic: bool = True,
     ) -> tuple[NDArray[np.float32], None]:
-        """Voltages [V] for one observation ``(obs_dim,)`` → ``(n,)`` or a batch ``(N, obs_dim)`` → ``(N, n)``."""
+        """Voltages [V]: one observation ``(obs_dim,)`` → ``(n,)``; a batch ``(N, obs_dim)`` → ``(N, n)``.
+
+        Returns a new float32 array each call (callers may keep it) and ``None`` as the state.
+        """
         obs = observation if type(observation) is np.ndarray else np.asarray(observation)
         if obs.ndim == 1 and self.form == "closed" and obs.shape[0] >= self._min_obs_dim:
             v = obs.tolist()

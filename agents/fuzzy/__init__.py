@@ -16,7 +16,14 @@ Example — a 5 × 5 singleton fuzzy PD table::
     U = fis(np.random.rand(1000, 2))   # batch -> (1000,)
 """
 
-from agents.fuzzy.inference import MamdaniSystem, Rule, SugenoSystem, centre_average, centroid, centroid_weights
+from agents.fuzzy.inference import (
+    MamdaniSystem,
+    Rule,
+    SugenoSystem,
+    centre_average,
+    centroid,
+    centroid_weights,
+)
 from agents.fuzzy.membership import (
     Gaussian,
     LeftShoulder,

@@ -78,8 +78,10 @@ def centroid(points: ArrayLike, mu: ArrayLike, empty_value: float = math.nan) ->
     x = np.asarray(points, dtype=np.float64)
     m = np.asarray(mu, dtype=np.float64)
     if x.ndim != 1 or x.size < 2 or m.shape[-1:] != x.shape or not np.all(np.diff(x) > 0):
-        raise ValueError(f"centroid: points must be >= 2 increasing values matching mu's last axis; "
-                         f"got points {x.shape}, mu {m.shape}")
+        raise ValueError(
+            f"centroid: points must be >= 2 increasing values matching mu's last axis; "
+            f"got points {x.shape}, mu {m.shape}"
+        )
     moment, area = centroid_weights(x)
     den = m @ area
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -114,7 +116,9 @@ class SugenoSystem:
         empty_value: float = math.nan,
     ) -> None:
         if not isinstance(rule_base, RuleBase):
-            raise TypeError(f"rule_base must be a GridRuleBase or ListRuleBase, got {type(rule_base).__name__}")
+            raise TypeError(
+                f"rule_base must be a GridRuleBase or ListRuleBase, got {type(rule_base).__name__}"
+            )
         if order not in (0, 1):
             raise ValueError(f"order={order!r} not supported; allowed: 0 or 1")
         self.rule_base = rule_base
@@ -139,7 +143,7 @@ class SugenoSystem:
         c = np.array(value, dtype=np.float64)  # always a private copy
         nr, rb = self.rule_base.n_rules, self.rule_base
         if isinstance(rb, GridRuleBase) and c.shape[: len(rb.shape)] == rb.shape and len(rb.shape) > 1:
-            c = c.reshape(nr, *c.shape[len(rb.shape):])
+            c = c.reshape(nr, *c.shape[len(rb.shape) :])
         if self.order == 0:
             ok = c.ndim in (1, 2) and c.shape[0] == nr
             want = f"({nr},) or ({nr}, n_out)"
@@ -147,7 +151,9 @@ class SugenoSystem:
             ok = c.ndim in (2, 3) and c.shape[0] == nr and c.shape[-1] == rb.n_inputs + 1
             want = f"({nr}, {rb.n_inputs + 1}) or ({nr}, n_out, {rb.n_inputs + 1})"
         if not ok:
-            raise ValueError(f"consequents shape {c.shape} not allowed for order {self.order}; expected {want}")
+            raise ValueError(
+                f"consequents shape {c.shape} not allowed for order {self.order}; expected {want}"
+            )
         if not np.all(np.isfinite(c)):
             raise ValueError("consequents must be finite")
         self._c = np.ascontiguousarray(c)
@@ -198,7 +204,9 @@ class MamdaniSystem:
         empty_value: float = math.nan,
     ) -> None:
         if not isinstance(rule_base, RuleBase):
-            raise TypeError(f"rule_base must be a GridRuleBase or ListRuleBase, got {type(rule_base).__name__}")
+            raise TypeError(
+                f"rule_base must be a GridRuleBase or ListRuleBase, got {type(rule_base).__name__}"
+            )
         if not isinstance(output, FuzzyVariable):
             raise TypeError(f"output must be a FuzzyVariable, got {type(output).__name__}")
         if implication not in ("min", "product"):

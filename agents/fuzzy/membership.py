@@ -13,6 +13,7 @@ it by one interpolation (no Python loop over sets per call).
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
@@ -44,7 +45,7 @@ def _check_finite(name: str, **values: float) -> None:
 def _check_ordered(name: str, **values: float) -> None:
     _check_finite(name, **values)
     keys = list(values)
-    for lo, hi in zip(keys, keys[1:], strict=False):
+    for lo, hi in itertools.pairwise(keys):
         if values[lo] > values[hi]:
             order = " <= ".join(keys)
             raise ValueError(

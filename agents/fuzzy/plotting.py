@@ -26,7 +26,9 @@ def _new_axes(projection: str | None = None) -> Any:
     return fig.add_subplot(1, 1, 1, projection=projection)
 
 
-def plot_memberships(variable: FuzzyVariable, ax: Any | None = None, n_points: int = 501, unit: str = "") -> Any:
+def plot_memberships(
+    variable: FuzzyVariable, ax: Any | None = None, n_points: int = 501, unit: str = ""
+) -> Any:
     """Draw every set of ``variable`` over its universe; returns the ``Axes``."""
     if not isinstance(variable, FuzzyVariable):
         raise TypeError(f"variable must be a FuzzyVariable, got {type(variable).__name__}")

@@ -89,7 +89,9 @@ class RuleBase:
                 f"for inputs {list(self.input_names)}"
             )
         if not np.all(np.isfinite(arr)):
-            raise ValueError(f"inputs must be finite, got {arr.tolist() if arr.size < 20 else 'non-finite values'}")
+            raise ValueError(
+                f"inputs must be finite, got {arr.tolist() if arr.size < 20 else 'non-finite values'}"
+            )
         return np.clip(arr, self._low, self._high), single
 
     def memberships(self, x: ArrayLike) -> list[Array]:

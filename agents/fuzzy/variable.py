@@ -16,6 +16,7 @@ variables, complete partitions); Passino & Yurkovich, *Fuzzy Control* (1998), ch
 from __future__ import annotations
 
 import bisect
+import itertools
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -55,7 +56,7 @@ def _continuous_breakpoints(mf: MembershipFunction) -> tuple[tuple[float, float]
     if bps is None:
         return None
     xs = [float(p[0]) for p in bps]
-    if any(x1 == x0 for x0, x1 in zip(xs, xs[1:], strict=False)):
+    if any(x1 == x0 for x0, x1 in itertools.pairwise(xs)):
         return None  # vertical edge: a jump that interpolation cannot represent at the jump point
     return tuple(bps)
 
@@ -248,7 +249,9 @@ def uniform_triangular(
     if c.ndim != 1 or c.size < 2:
         raise ValueError(f"uniform_triangular {name!r}: need >= 2 centres in a 1-D sequence, got {centres!r}")
     if not np.all(np.isfinite(c)) or not np.all(np.diff(c) > 0):
-        raise ValueError(f"uniform_triangular {name!r}: centres {c.tolist()} must be finite and strictly increasing")
+        raise ValueError(
+            f"uniform_triangular {name!r}: centres {c.tolist()} must be finite and strictly increasing"
+        )
     names = tuple(set_names) if set_names is not None else default_set_names(c.size)
     if len(names) != c.size or len(set(names)) != c.size:
         raise ValueError(
