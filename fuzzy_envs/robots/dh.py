@@ -104,8 +104,8 @@ class DHTable:
 
     def twists_are_right_angles(self, tol: float = 1e-9) -> bool:
         """True when every α_i ∈ {0, ±π/2} (within ``tol`` rad), the class the seed's eq. 8 assumes."""
-        al = np.asarray(self.alpha)
-        return bool(np.all(np.min(np.abs(al[:, None] - np.array([0.0, np.pi / 2, -np.pi / 2])), axis=1) < tol))
+        dist = np.abs(np.asarray(self.alpha)[:, None] - np.array([0.0, np.pi / 2, -np.pi / 2]))
+        return bool(np.all(dist.min(axis=1) < tol))
 
     # ------------------------------------------------------------------ kinematics
     def _check_q(self, q: ArrayLike) -> Array:
@@ -125,8 +125,9 @@ class DHTable:
         ca, sa = c["ca"], c["sa"]
         n = self.n_joints
         local = np.zeros((*q.shape[:-1], n, 4, 4))
-        local[..., 0, 0], local[..., 0, 1], local[..., 0, 2], local[..., 0, 3] = ct, -st * ca, st * sa, c["a"] * ct
-        local[..., 1, 0], local[..., 1, 1], local[..., 1, 2], local[..., 1, 3] = st, ct * ca, -ct * sa, c["a"] * st
+        local[..., 0, 0], local[..., 0, 1], local[..., 0, 2] = ct, -st * ca, st * sa
+        local[..., 1, 0], local[..., 1, 1], local[..., 1, 2] = st, ct * ca, -ct * sa
+        local[..., 0, 3], local[..., 1, 3] = c["a"] * ct, c["a"] * st
         local[..., 2, 1], local[..., 2, 2], local[..., 2, 3] = sa, ca, c["d"]
         local[..., 3, 3] = 1.0
         frames = np.empty((*q.shape[:-1], n + 1, 4, 4))
