@@ -321,12 +321,12 @@ def test_mamdani_matches_skfuzzy_control(implication: str) -> None:
         if implication == "min":  # skfuzzy.control clips (min implication), max accumulation
             sim.input["e"], sim.input["de"] = float(xi[0]), float(xi[1])
             sim.compute()
-            reference = sim.output["y"]
+            reference, tol = sim.output["y"], uy[1] - uy[0]  # skfuzzy adds the clip crossings
         else:  # brute force: max over rules of w_r * mu_{set(r)}(y), then skfuzzy's centroid
             w = mam.rule_base.firing_strengths(xi)
             agg = (w[:, None] * y.memberships(uy).T[table.ravel()]).max(axis=0)
-            reference = skf.defuzz(uy, agg, "centroid")
-        assert value == pytest.approx(reference, abs=1e-9)  # same universe: same numbers
+            reference, tol = skf.defuzz(uy, agg, "centroid"), 1e-9  # same samples: same numbers
+        assert value == pytest.approx(reference, abs=tol)
     np.testing.assert_allclose(ours, [mam(xi) for xi in x], atol=1e-12)
 
 
