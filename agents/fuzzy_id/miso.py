@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from agents.fuzzy_id.clustering import select_n_clusters
+from agents.fuzzy_id.clustering import fcm_memberships, select_n_clusters
 from agents.fuzzy_id.rules import normalized_rule_outputs, tune_weights_batch
 from agents.fuzzy_id.structure import (
     core_bounds,
@@ -40,6 +40,11 @@ class FitSettings:
         m_grid: fuzziness values m scanned by the tuning PI (seed: m = 1.5–2).
         inputs: per output, fixed main-input indices into [q, q̇, q̈] (None: choose by π).
         max_inputs: at most this many main inputs per output (seed: 5 of 12).
+        input_count: how many of the candidates, in increasing π, become main inputs: "tuning"
+            tries 1 … max_inputs and keeps the count with the smallest tuning PI; "gap" keeps those
+            before the largest gap of log π (the seed's visual reading of Table 1).
+        cluster_samples: fuzzy c-means runs on at most this many evenly strided structure samples
+            (memberships of all structure samples then follow from eq. 7); None: all.
         peak_threshold: output membership regarded as "one" for the cores of eq. 9.
         core_quantiles: robust extent of the cores (quantiles of the peak points).
         learning_rate: α of eq. 12, in (0, 1].
@@ -55,6 +60,8 @@ class FitSettings:
     m_grid: tuple[float, ...] = (1.5, 1.7, 2.0, 2.5)
     inputs: tuple[tuple[int, ...], ...] | None = None
     max_inputs: int | None = 5
+    input_count: str = "tuning"
+    cluster_samples: int | None = 4000
     peak_threshold: float = 0.8
     core_quantiles: tuple[float, float] = (0.02, 0.98)
     learning_rate: float = 0.5
@@ -70,6 +77,10 @@ class FitSettings:
             raise ValueError(f"m_grid={self.m_grid!r}: need at least one fuzziness value m > 1")
         if self.n_clusters is not None and (int(self.n_clusters) != self.n_clusters or self.n_clusters < 2):
             raise ValueError(f"n_clusters={self.n_clusters!r}: must be None or an integer ≥ 2")
+        if self.input_count not in ("tuning", "gap"):
+            raise ValueError(f"input_count={self.input_count!r}: allowed are 'tuning' and 'gap'")
+        if self.cluster_samples is not None and self.cluster_samples < 10:
+            raise ValueError(f"cluster_samples={self.cluster_samples!r}: must be None or ≥ 10")
         if not 0.0 < self.learning_rate <= 1.0:
             raise ValueError(f"learning_rate={self.learning_rate!r}: must lie in (0, 1]")
 
@@ -109,7 +120,9 @@ class MisoFuzzyModel:
 
     def with_weights(self, weights: Array) -> MisoFuzzyModel:
         """A copy with other rule weights (e.g. after online adaptation)."""
-        return MisoFuzzyModel(self.inputs, self.corners, self.y_rep, np.asarray(weights, float), self.m, self.scale)
+        return MisoFuzzyModel(
+            self.inputs, self.corners, self.y_rep, np.asarray(weights, float), self.m, self.scale
+        )
 
 
 @dataclass(frozen=True)
@@ -124,34 +137,24 @@ class MisoReport:
     inputs: list[int] = field(default_factory=list)
 
 
-def build_structure(
-    x: Array, y: Array, m: float, settings: FitSettings, fixed_inputs: tuple[int, ...] | None = None
-) -> tuple[MisoFuzzyModel, dict[int, float], Array]:
-    """Steps 1–3 of the flowchart on the structure set for one m; all weights one.
+def _cluster_outputs(y: Array, m: float, settings: FitSettings) -> tuple[Array, Array, dict[int, float]]:
+    """Step 1: FCM of the output data and c by S_c; returns (centres (c,), u (c, N), {c: S_c})."""
+    rng = (settings.n_clusters,) * 2 if settings.n_clusters is not None else settings.cluster_range
+    sub = y
+    if settings.cluster_samples is not None and y.size > settings.cluster_samples:
+        sub = y[:: -(-y.size // settings.cluster_samples)]
+    c, scores, fits = select_n_clusters(sub, m, rng, tol=settings.fcm_tol, max_iter=settings.fcm_max_iter)
+    centers = fits[c].centers[:, 0].copy()
+    return centers, fcm_memberships(y, centers[:, None], m), scores
 
-    Returns:
-        ``(model, {c: S_c}, π indices of all candidates)``.
-    """
-    if settings.n_clusters is not None:
-        rng = (int(settings.n_clusters), int(settings.n_clusters))
-    else:
-        rng = settings.cluster_range
-    c, scores, fits = select_n_clusters(y, m, rng, tol=settings.fcm_tol, max_iter=settings.fcm_max_iter)
-    fit = fits[c]
-    peaks = peak_masks(fit.u, settings.peak_threshold)
-    cores = core_bounds(x, peaks, settings.core_quantiles)
-    pi = pi_index(x, cores)
-    if fixed_inputs is not None:
-        sel = np.asarray(sorted(fixed_inputs), dtype=np.intp)
-        if sel.size == 0 or sel.min() < 0 or sel.max() >= x.shape[1]:
-            raise ValueError(f"inputs={fixed_inputs!r}: need indices in [0, {x.shape[1]})")
-    else:
-        max_in = None if settings.max_inputs is None else min(settings.max_inputs, x.shape[1])
-        sel = select_main_inputs(pi, max_in)
-    corners = trapezoids_from_cores(x[:, sel], cores[:, sel, :], m)
-    scale = float(max(np.max(np.abs(y)), 1e-12))
-    model = MisoFuzzyModel(sel, corners, fit.centers[:, 0].copy(), np.ones(c), float(m), scale)
-    return model, scores, pi
+
+def _candidate_selections(pi: Array, n_cand: int, settings: FitSettings) -> list[NDArray[np.intp]]:
+    """Step 2: the main-input sets to try, from the π index."""
+    max_in = n_cand if settings.max_inputs is None else min(settings.max_inputs, n_cand)
+    if settings.input_count == "gap":
+        return [select_main_inputs(pi, max_in)]
+    order = np.argsort(pi, kind="stable")
+    return [np.sort(order[:k]).astype(np.intp) for k in range(1, max_in + 1)]
 
 
 def tune(model: MisoFuzzyModel, x: Array, y: Array, settings: FitSettings) -> tuple[MisoFuzzyModel, float]:
@@ -171,19 +174,47 @@ def fit_miso(
     settings: FitSettings,
     fixed_inputs: tuple[int, ...] | None = None,
 ) -> tuple[MisoFuzzyModel, MisoReport]:
-    """Identify one MISO model: structure per m, tuned weights, best m by tuning PI (Fig. 4)."""
+    """Identify one MISO model (flowchart of Fig. 2) and report the intermediate indices.
+
+    For every m of ``settings.m_grid``: cluster the structure outputs (c by S_c), compute π, build
+    the antecedents for each candidate main-input set, tune the weights on the tuning set; keep the
+    (m, inputs) with the smallest tuning PI (eq. 11, Fig. 4).
+
+    Args:
+        x_struct, y_struct: structure set, candidate inputs ``(N_s, r0)`` and outputs ``(N_s,)``.
+        x_tune, y_tune: tuning set.
+        settings: identification settings.
+        fixed_inputs: main inputs to use instead of choosing them by π.
+    """
+    x_struct = np.asarray(x_struct, dtype=np.float64)
+    y_struct = np.asarray(y_struct, dtype=np.float64)
+    if fixed_inputs is not None:
+        fixed = np.asarray(sorted(set(fixed_inputs)), dtype=np.intp)
+        if fixed.size == 0 or fixed.min() < 0 or fixed.max() >= x_struct.shape[1]:
+            raise ValueError(
+                f"inputs={fixed_inputs!r}: need a non-empty set of indices in [0, {x_struct.shape[1]})"
+            )
+    scale = float(max(np.max(np.abs(y_struct)), 1e-12))
     best: tuple[float, MisoFuzzyModel] | None = None
     validity: dict[float, dict[int, float]] = {}
     pis: dict[float, list[float]] = {}
     pi_vs_m: dict[float, float] = {}
-    for m in settings.m_grid:
-        model, scores, pi = build_structure(x_struct, y_struct, float(m), settings, fixed_inputs)
-        model, perf = tune(model, x_tune, y_tune, settings)
-        validity[float(m)] = scores
-        pis[float(m)] = pi.tolist()
-        pi_vs_m[float(m)] = perf
-        if best is None or perf < best[0]:
-            best = (perf, model)
+    for m in map(float, settings.m_grid):
+        centers, u, validity[m] = _cluster_outputs(y_struct, m, settings)
+        cores = core_bounds(x_struct, peak_masks(u, settings.peak_threshold), settings.core_quantiles)
+        pi = pi_index(x_struct, cores)
+        pis[m] = pi.tolist()
+        selections = (
+            [fixed] if fixed_inputs is not None else _candidate_selections(pi, x_struct.shape[1], settings)
+        )
+        pi_vs_m[m] = np.inf
+        for sel in selections:
+            corners = trapezoids_from_cores(x_struct[:, sel], cores[:, sel, :], m)
+            model = MisoFuzzyModel(sel, corners, centers, np.ones(centers.size), m, scale)
+            model, perf = tune(model, x_tune, y_tune, settings)
+            pi_vs_m[m] = min(pi_vs_m[m], perf)
+            if best is None or perf < best[0]:
+                best = (perf, model)
     assert best is not None  # m_grid is non-empty (FitSettings)
     chosen = best[1]
     report = MisoReport(chosen.m, chosen.n_rules, validity, pis, pi_vs_m, chosen.inputs.tolist())

@@ -134,7 +134,9 @@ def prepare_identification_data(
     if wire_lengths is not None:
         w2 = np.atleast_2d(np.asarray(wire_lengths, dtype=np.float64).T).T
         if w2.shape[0] != q2.shape[0]:
-            raise ValueError(f"wire_lengths has {w2.shape[0]} samples but q has {q2.shape[0]}: they must match")
+            raise ValueError(
+                f"wire_lengths has {w2.shape[0]} samples but q has {q2.shape[0]}: they must match"
+            )
         wire, wire_d, wire_dd = central_differences(butter_lowpass(w2, dt, wire_cutoff_hz, order), dt)
     return PreparedData(qf, qd, qdd, tauf[1:-1].copy(), wire, wire_d, wire_dd)
 
