@@ -127,11 +127,13 @@ def fuzzy_c_means(
         u_old = u
         un = np.fmax(u_old / u_old.sum(axis=0, keepdims=True), _EPS)
         um = un**m
-        centers = (um @ xs) / um.sum(axis=1, keepdims=True)
+        # einsum/sum rather than BLAS: these products are tiny and BLAS threading only adds overhead
+        centers = np.einsum("cn,nf->cf", um, xs) / um.sum(axis=1, keepdims=True)
         d = np.fmax(np.sqrt(((centers[:, None, :] - xs[None, :, :]) ** 2).sum(axis=2)), _EPS)
         history.append(float((um * d**2).sum()))
         u = _inverse_power_partition(d, m)
-        if np.linalg.norm(u - u_old) < tol:
+        diff = u - u_old
+        if np.sqrt(np.sum(diff * diff)) < tol:  # Frobenius norm, as skfuzzy
             break
     return FCMResult(centers=centers, u=u, objective=np.asarray(history), n_iter=it)
 

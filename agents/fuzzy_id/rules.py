@@ -95,12 +95,14 @@ def tune_weights_batch(
     yt = np.asarray(y, dtype=np.float64)
     w = np.ones(ys.shape[1]) if weights is None else np.array(weights, dtype=np.float64)
     n = ys.shape[0]
-    history = [float(np.mean((yt - ys @ w) ** 2))]
-    gram = ys.T @ ys / n  # PI is quadratic in W: the batch gradient needs only these two moments
+    # PI is quadratic in W: the batch gradient and PI need only these three moments of the data
+    gram = ys.T @ ys / n
     cross = ys.T @ yt / n
+    mean_sq = float(yt @ yt / n)
+    history = [float(np.mean((yt - ys @ w) ** 2))]
     for _ in range(int(n_epochs)):
         w = np.fmax(w + 2.0 * learning_rate * (cross - gram @ w), 0.0)  # eq. 13, projected
-        pi = float(np.mean((yt - ys @ w) ** 2))
+        pi = max(mean_sq - 2.0 * float(w @ cross) + float(w @ gram @ w), 0.0)
         history.append(pi)
         if history[-2] - pi <= tol * max(history[-2], 1e-300):
             break
