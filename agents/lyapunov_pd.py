@@ -47,11 +47,11 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from agents.fuzzy import FuzzyVariable, Gaussian, Rule, SugenoSystem
+from agents.fuzzy import FuzzyVariable, Gaussian, GridRuleBase, SugenoSystem
 
 Array = NDArray[np.float64]
 
-__all__ = ["SEED002_GAINS", "LyapunovFuzzyPD", "lyapunov_fuzzy_pd_law"]
+__all__ = ["SEED002_GAINS", "TABLE2", "LyapunovFuzzyPD", "lyapunov_fuzzy_pd_law"]
 
 #: Seed 002 (section 6) gains of the 2-link arm: a_ep [1/rad], a_ev [s/rad], a_u [V].
 SEED002_GAINS: dict[str, tuple[float, float]] = {
@@ -59,6 +59,13 @@ SEED002_GAINS: dict[str, tuple[float, float]] = {
     "a_ev": (0.05, 0.045),
     "a_u": (5.0, 5.0),
 }
+#: Seed-002 Table 2 in this project's sign convention: (e_p set, e_v set) → output set.
+TABLE2: tuple[tuple[str, str, str], ...] = (
+    ("P", "P", "P"),
+    ("P", "N", "Z"),
+    ("N", "P", "Z"),
+    ("N", "N", "N"),
+)
 _REQUIRED_KEYS = ("q", "qd", "q_ref", "qd_ref")
 _TANH_SATURATION = 20.0  # tanh(±20) == ±1.0 in float64
 
@@ -102,9 +109,12 @@ def _joint_rule_system(a_ep: float, a_ev: float, a_u: float) -> SugenoSystem:
         {n: Gaussian(m, 1e-3 * a_u) for n, m in (("N", -2 * a_u), ("Z", 0.0), ("P", 2 * a_u))},
     )
     centre = dict(zip(u.names, u.peaks.tolist(), strict=True))
-    table = (("P", "P", "P"), ("P", "N", "Z"), ("N", "P", "Z"), ("N", "N", "N"))
-    rules = [Rule({"e_p": ep, "e_v": ev}, centre[out]) for ep, ev, out in table]
-    return SugenoSystem.from_rules([pn("e_p", a_ep), pn("e_v", a_ev)], rules, tnorm="product")
+    # Table 2 is a complete 2 × 2 grid, so a GridRuleBase holds it (and gets the fast path).
+    rule_base = GridRuleBase([pn("e_p", a_ep), pn("e_v", a_ev)], tnorm="product")
+    consequents = np.zeros(rule_base.n_rules)
+    for ep, ev, out in TABLE2:
+        consequents[rule_base.rule_index({"e_p": ep, "e_v": ev})] = centre[out]
+    return SugenoSystem(rule_base, consequents)
 
 
 class LyapunovFuzzyPD:
@@ -244,6 +254,16 @@ class LyapunovFuzzyPD:
                 out.append(lo if u < lo else hi if u > hi else u)
             if not math.isfinite(sum(out)):
                 raise ValueError(f"observation contains non-finite values: {v}")
+            return np.array(out, dtype=np.float32), None
+        if obs.ndim == 1 and obs.shape[0] >= self._min_obs_dim:
+            v = obs.tolist()
+            out = []
+            for (iq, iqd, iqr, iqdr, *_, lo, hi), fis in zip(self._rows, self.rule_systems, strict=True):
+                e_p, e_v = v[iqr] - v[iq], v[iqdr] - v[iqd]
+                if not math.isfinite(e_p + e_v):
+                    raise ValueError(f"observation contains non-finite values: {v}")
+                u = fis(np.array((e_p, e_v)))
+                out.append(lo if u < lo else hi if u > hi else u)
             return np.array(out, dtype=np.float32), None
         return self._predict_array(obs), None
 

@@ -63,3 +63,16 @@ class DynamicsModel(Protocol):
     def inverse_dynamics(self, q: Array, qd: Array, qdd: Array) -> Array:
         """τ [N·m] including Coriolis, gravity and friction."""
         ...
+
+
+def observation_fields(
+    observation: Any, layout: dict[str, slice], names: tuple[str, ...]
+) -> tuple[NDArray[np.float64], ...]:
+    """The named fields of a flat observation (``(dim,)`` or a batch ``(N, dim)``) as float64 arrays,
+    read through an env's published ``obs_layout``; an unknown name raises ``KeyError`` listing
+    the layout."""
+    obs = np.asarray(observation, dtype=np.float64)
+    missing = [n for n in names if n not in layout]
+    if missing:
+        raise KeyError(f"observation layout has no field(s) {missing}; it has {list(layout)}")
+    return tuple(obs[..., layout[n]] for n in names)

@@ -10,6 +10,7 @@ applies: actuator torque minus the spec's friction, plus any disturbance.
 
 from __future__ import annotations
 
+import os
 from typing import Any
 
 import numpy as np
@@ -40,6 +41,9 @@ class Simulation:
         if not (np.isfinite(physics_dt) and physics_dt > 0):
             raise ValueError(f"physics_dt must be a positive number of seconds, got {physics_dt!r}")
         self.physics_dt = float(physics_dt)
+        if render_mode == "human" and not os.environ.get("DISPLAY"):
+            # PyBullet's GUI client aborts the whole process without an X display; refuse instead.
+            raise RuntimeError("render_mode='human' needs a display (DISPLAY is not set); use 'rgb_array'")
         mode = p.GUI if render_mode == "human" else p.DIRECT
         self.client: int | None = p.connect(mode)
         if self.client < 0:

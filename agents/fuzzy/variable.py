@@ -87,6 +87,7 @@ class FuzzyVariable:
     _gauss_mean: Array = field(init=False, repr=False)
     _gauss_inv_sigma: Array = field(init=False, repr=False)
     _other_idx: tuple[int, ...] = field(init=False, repr=False)
+    _gauss_pairs: tuple[tuple[float, float], ...] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name:
@@ -141,6 +142,11 @@ class FuzzyVariable:
         set_(self, "_gauss_mean", np.array([mfs[i].mean for i in gauss], dtype=np.float64))  # type: ignore[attr-defined]
         set_(self, "_gauss_inv_sigma", np.array([1.0 / mfs[i].sigma for i in gauss], dtype=np.float64))  # type: ignore[attr-defined]
         set_(self, "_other_idx", tuple(other))
+        only_few_gauss = len(gauss) == len(mfs) <= 8
+        pairs = (
+            tuple((float(mfs[i].mean), 1.0 / float(mfs[i].sigma)) for i in gauss) if only_few_gauss else ()
+        )  # type: ignore[attr-defined]
+        set_(self, "_gauss_pairs", pairs)
 
     # ------------------------------------------------------------------ inspection
     @property
@@ -215,6 +221,9 @@ class FuzzyVariable:
             k = bisect.bisect_right(xs, x) - 1
             dx = x - xs[k]
             return self._table[k] + dx * self._slope[k], self._table_sum[k] + dx * self._slope_sum[k]
+        if self._gauss_pairs:  # few Gaussian sets: scalar math beats numpy's per-call overhead
+            vals = [math.exp(-0.5 * ((x - m) * s) ** 2) for m, s in self._gauss_pairs]
+            return np.array(vals), math.fsum(vals)
         mu = self.memberships_scalar(x)
         return mu, float(mu.sum())
 

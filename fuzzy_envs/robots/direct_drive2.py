@@ -46,7 +46,7 @@ def direct_drive2_spec(payload_kg: float = 0.0) -> RobotSpec:
         actuators=(TorqueActuator(TORQUE_LIMITS[0]), TorqueActuator(TORQUE_LIMITS[1])),
         vertical=True,
         joint_range=(-3.0, 3.0),
-        velocity_limit=10.0,
+        velocity_limit=6.0,
         base_height=1.0,
         description="seed 004: 2-DOF vertical direct-drive arm (torque input, 150/15 N·m)",
     )

@@ -45,8 +45,7 @@ def test_rule_form_equals_closed_form_to_1e9() -> None:
 
 def test_rule_form_fires_table2_rules() -> None:
     fis = LyapunovFuzzyPD(LAYOUT, form="rules").rule_systems[0]
-    ante = [dict(a) for a in fis.rule_base.antecedents]
-    consequents = dict(zip([(a["e_p"], a["e_v"]) for a in ante], fis.consequents.tolist(), strict=True))
+    consequents = dict(zip(fis.rule_base.labels(), fis.consequents.tolist(), strict=True))
     assert consequents == {("P", "P"): 10.0, ("P", "N"): 0.0, ("N", "P"): 0.0, ("N", "N"): -10.0}
     mu_ep, _ = fis.rule_base.memberships([0.1, 0.0])
     assert mu_ep[1] == pytest.approx(1.0)  # P on e_p is centred at 1/a_ep = 0.1 rad

@@ -1,0 +1,188 @@
+"""Classical joint-space controllers: PD, PD + gravity compensation, computed torque.
+
+All are deterministic :class:`~fuzzy_envs.policy.Policy` objects in the env's physical action
+units. They read (q, q̇, q_d, q̇_d, q̈_d) from the observation through the env's ``obs_layout``;
+model-based ones get a :class:`~fuzzy_envs.policy.DynamicsModel` at construction (the analytic
+nominal model, a mismatched one, or a fitted fuzzy inverse dynamics) — never the env itself.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from fuzzy_envs.policy import DynamicsModel, observation_fields
+
+Array = NDArray[np.float64]
+FIELDS = ("q", "qd", "q_ref", "qd_ref", "qdd_ref")
+
+#: PD presets per robot: seed 002's gains (Kp [V/rad], Kd [V·s/rad]) for planar2; for the
+#: torque-driven arms, gains [N·m/rad, N·m·s/rad] chosen for a 10–20 rad/s bandwidth at the
+#: nominal inertia (no paper gives PD gains for them).
+PD_PRESETS: dict[str, tuple[tuple[float, ...], tuple[float, ...]]] = {
+    "planar2": ((40.0, 30.0), (0.01, 0.005)),
+    "direct_drive2": ((400.0, 40.0), (40.0, 4.0)),
+    "scara": ((1500.0, 400.0), (120.0, 30.0)),
+}
+#: Computed-torque presets per robot, Kp [1/s²], Kv [1/s] (critically damped, ω_n ≈ 39 rad/s for
+#: direct_drive2 at its 2.5 ms period; ω_n = 40 rad/s for the 1 ms arms).
+CTC_PRESETS: dict[str, tuple[tuple[float, ...], tuple[float, ...]]] = {
+    "planar2": ((400.0, 400.0), (40.0, 40.0)),
+    "direct_drive2": ((1500.0, 1500.0), (77.5, 77.5)),
+    "scara": ((1600.0, 1600.0), (80.0, 80.0)),
+}
+
+
+def _gains(name: str, value: Sequence[float] | float | Array, n: int | None = None) -> Array:
+    arr = np.atleast_1d(np.asarray(value, dtype=float))
+    if n is not None and arr.shape == (1,):
+        arr = np.full(n, arr[0])
+    if arr.ndim != 1 or (n is not None and arr.shape != (n,)) or not np.all(np.isfinite(arr)) or np.any(arr < 0):
+        raise ValueError(f"{name} must be {n or 'n'} finite values >= 0, got {value!r}")
+    return arr
+
+
+def _robot(env: Any) -> str:
+    return str(getattr(env.unwrapped, "robot_name", ""))
+
+
+class _JointController:
+    """Shared plumbing: layout, action bounds, batch handling."""
+
+    def __init__(self, obs_layout: Mapping[str, slice], action_low: Array, action_high: Array) -> None:
+        self.obs_layout = dict(obs_layout)
+        missing = [f for f in FIELDS if f not in self.obs_layout]
+        if missing:
+            raise KeyError(f"observation layout lacks {missing}; has {list(self.obs_layout)}")
+        self.low = np.asarray(action_low, float)
+        self.high = np.asarray(action_high, float)
+
+    def _fields(self, observation: Any) -> tuple[Array, ...]:
+        return observation_fields(observation, self.obs_layout, FIELDS)
+
+    def _out(self, u: Array) -> NDArray[np.float32]:
+        return np.clip(u, self.low, self.high).astype(np.float32)
+
+    def reset(self) -> None:
+        """Stateless: nothing to reset."""
+
+
+class PD(_JointController):
+    """u = K_p e + K_d ė with e = q_d − q, ė = q̇_d − q̇ (independent joints), clipped to the bounds.
+
+    ``PD.from_env(env)`` uses seed 002's gains on ``Planar2Track-v0`` (K_p = 40, 30 V/rad,
+    K_d = 0.01, 0.005 V·s/rad) and the :data:`PD_PRESETS` on the other robots.
+    """
+
+    def __init__(
+        self,
+        kp: Sequence[float] | Array,
+        kd: Sequence[float] | Array,
+        obs_layout: Mapping[str, slice],
+        action_low: Array,
+        action_high: Array,
+    ) -> None:
+        super().__init__(obs_layout, action_low, action_high)
+        n = self.low.shape[0]
+        self.kp, self.kd = _gains("kp", kp, n), _gains("kd", kd, n)
+
+    @classmethod
+    def from_env(cls, env: Any, **overrides: Any) -> PD:
+        kp, kd = PD_PRESETS.get(_robot(env), ((1.0,) * 2, (0.1,) * 2))
+        base = env.unwrapped
+        kwargs = {"kp": kp, "kd": kd, "obs_layout": base.obs_layout,
+                  "action_low": base.action_space.low, "action_high": base.action_space.high}
+        kwargs.update(overrides)
+        return cls(**kwargs)
+
+    def predict(
+        self, observation: Any, state: Any = None, episode_start: Any = None, deterministic: bool = True
+    ) -> tuple[NDArray[np.float32], Any]:
+        q, qd, q_ref, qd_ref, _ = self._fields(observation)
+        return self._out(self.kp * (q_ref - q) + self.kd * (qd_ref - qd)), None
+
+
+class PDGravity(PD):
+    """PD plus the nominal model's gravity torque: u = K_p e + K_d ė + ĝ(q) (torque-driven arms)."""
+
+    def __init__(self, model: DynamicsModel, kp: Any, kd: Any, obs_layout: Mapping[str, slice],
+                 action_low: Array, action_high: Array) -> None:
+        super().__init__(kp, kd, obs_layout, action_low, action_high)
+        self.model = model
+
+    @classmethod
+    def from_env(cls, env: Any, **overrides: Any) -> PDGravity:
+        kp, kd = PD_PRESETS.get(_robot(env), ((1.0,) * 2, (0.1,) * 2))
+        base = env.unwrapped
+        kwargs = {"model": base.nominal_model(), "kp": kp, "kd": kd, "obs_layout": base.obs_layout,
+                  "action_low": base.action_space.low, "action_high": base.action_space.high}
+        kwargs.update(overrides)
+        return cls(**kwargs)
+
+    def predict(
+        self, observation: Any, state: Any = None, episode_start: Any = None, deterministic: bool = True
+    ) -> tuple[NDArray[np.float32], Any]:
+        q, qd, q_ref, qd_ref, _ = self._fields(observation)
+        u = self.kp * (q_ref - q) + self.kd * (qd_ref - qd) + self.model.gravity(q)
+        return self._out(u), None
+
+
+class ComputedTorque(_JointController):
+    """Computed-torque control (inverse dynamics + PD), seed 004 eq. (2.2)::
+
+        τ = M̂(q) [q̈_d + K_v ė + K_p e] + Ĉ(q, q̇) q̇ + ĝ(q) + f̂(q̇)
+
+    evaluated as one call ``model.inverse_dynamics(q, q̇, q̈_d + K_v ė + K_p e)`` so any
+    :class:`DynamicsModel` works — the exact or a mismatched analytic model, or a fitted fuzzy
+    inverse dynamics. ``K_p`` [1/s²], ``K_v`` [1/s]. For a voltage-driven arm the torque is
+    converted to volts through the actuator's static gain and back-EMF (``torque_to_input``).
+    """
+
+    def __init__(
+        self,
+        model: DynamicsModel,
+        kp: Sequence[float] | Array,
+        kv: Sequence[float] | Array,
+        obs_layout: Mapping[str, slice],
+        action_low: Array,
+        action_high: Array,
+        input_gain: Array | None = None,
+        velocity_damping: Array | None = None,
+    ) -> None:
+        super().__init__(obs_layout, action_low, action_high)
+        n = self.low.shape[0]
+        self.model = model
+        self.kp, self.kv = _gains("kp", kp, n), _gains("kv", kv, n)
+        self.input_gain = None if input_gain is None else np.asarray(input_gain, float)
+        self.velocity_damping = np.zeros(n) if velocity_damping is None else np.asarray(velocity_damping, float)
+
+    @classmethod
+    def from_env(cls, env: Any, model: DynamicsModel | None = None, **overrides: Any) -> ComputedTorque:
+        """CTC with the env's nominal model (or ``model``) and the robot's preset gains."""
+        base = env.unwrapped
+        kp, kv = CTC_PRESETS.get(_robot(env), ((100.0,) * 2, (20.0,) * 2))
+        spec = base.base_spec
+        gain = np.array([j.actuator.input_gain for j in spec.joints])
+        damping = np.array([j.actuator.velocity_damping for j in spec.joints])
+        kwargs: dict[str, Any] = {
+            "model": model if model is not None else base.nominal_model(),
+            "kp": kp, "kv": kv, "obs_layout": base.obs_layout,
+            "action_low": base.action_space.low, "action_high": base.action_space.high,
+            "input_gain": None if np.all(gain == 1.0) else gain,
+            "velocity_damping": damping,
+        }
+        kwargs.update(overrides)
+        return cls(**kwargs)
+
+    def predict(
+        self, observation: Any, state: Any = None, episode_start: Any = None, deterministic: bool = True
+    ) -> tuple[NDArray[np.float32], Any]:
+        q, qd, q_ref, qd_ref, qdd_ref = self._fields(observation)
+        v = qdd_ref + self.kv * (qd_ref - qd) + self.kp * (q_ref - q)
+        tau = self.model.inverse_dynamics(q, qd, v)
+        if self.input_gain is not None:  # voltage drive: τ = k V − b q̇  ⇒  V = (τ + b q̇)/k
+            tau = (tau + self.velocity_damping * qd) / self.input_gain
+        return self._out(tau), None

@@ -1,0 +1,386 @@
+"""``RobotTaskEnv``: one robot + one joint-tracking task + one PyBullet simulation, as a gymnasium env."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from numpy.typing import NDArray
+
+from fuzzy_envs.robots import ROBOTS, analytic_model
+from fuzzy_envs.robots.dynamics import FrictionModel
+from fuzzy_envs.robots.spec import Friction, RobotSpec
+from fuzzy_envs.sim import Simulation
+from fuzzy_envs.tasks.joint_tracking import (
+    ENCODER_RESOLUTION,
+    PAPER_STRIBECK_RATIO,
+    TRACKING_SETTINGS,
+    TrackingSetting,
+)
+from fuzzy_envs.tasks.references import JointReference
+from fuzzy_envs.tasks.sensing import VELOCITY_ESTIMATES, JointSensor, SensorConfig
+
+Array = NDArray[np.float64]
+REALISM = ("ideal", "paper")
+
+
+def _positive(name: str, value: Any, allow_zero: bool = False) -> float:
+    ok = isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
+    if not ok or value < 0 or (value == 0 and not allow_zero):
+        bound = ">= 0" if allow_zero else "> 0"
+        raise ValueError(f"{name} must be a finite number {bound}, got {value!r}")
+    return float(value)
+
+
+def _per_joint(name: str, value: Any, n: int) -> Array:
+    arr = np.asarray(value, dtype=float)
+    if arr.ndim == 0:
+        arr = np.full(n, float(arr))
+    if arr.shape != (n,) or not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be a finite scalar or {n} values, got {value!r}")
+    return arr
+
+
+class RobotTaskEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
+    """Joint trajectory tracking with a torque- or voltage-driven arm in PyBullet.
+
+    **Description.** The arm starts at rest with an initial error from the reference and must
+    follow q_d(t) (analytic position, velocity, acceleration). Robots and papers: ``planar2``
+    (seed 002, voltage), ``direct_drive2`` (seed 004, torque), ``scara`` (seed 003, torque).
+
+    **Action space.** ``Box(-u_max, u_max, (n,), float32)`` in the actuator's physical unit:
+    volts for DC-motor joints (planar2: ±10 V), N·m for direct-drive/torque-mode joints
+    (direct_drive2: ±150/±15 N·m; scara: ±150/±60 N·m). Out-of-range actions are clipped to the
+    bounds; ``info["saturated"]`` flags inputs at their limit; a NaN/inf action or a wrong shape raises.
+
+    **Observation space.** ``Box(-inf, inf, (5n + n·K,), float32)``; the layout is published as
+    ``env.unwrapped.obs_layout`` (ordered name → slice):
+
+    ============  ======  =============================================
+    name          size    meaning
+    ============  ======  =============================================
+    ``q``         n       measured joint positions [rad]
+    ``qd``        n       measured (or estimated) joint velocities [rad/s]
+    ``q_ref``     n       reference position q_d(t) [rad]
+    ``qd_ref``    n       reference velocity [rad/s]
+    ``qdd_ref``   n       reference acceleration [rad/s²]
+    ``lookahead`` n·K     q_d(t + k·Δt), k = 1..K, joint-major per k [rad] (only if K > 0)
+    ============  ======  =============================================
+
+    **Reward.** r = −Σ_i (e_i/σ)² − w_u·mean_i (u_i/u_max,i)², e = q_d − q (true positions),
+    σ = the setting's error scale (0.05 rad planar2/scara, 0.02 rad direct_drive2), w_u = 0.01.
+    The two terms are in ``info["reward_terms"]``.
+
+    **Starting state.** q(0) = q_d(0) + ``initial_error`` (seed 002: (10°, −10°)), q̇(0) = 0; for a
+    step reference q(0) = the pre-step position (0) + ``initial_error``.
+
+    **Episode end.** Truncation after ``duration`` by gymnasium's ``TimeLimit`` (added at
+    registration). Termination only on a physics failure (non-finite state or a joint velocity
+    beyond 100× its limit): the last finite observation is returned and ``info["failure"]`` says why.
+
+    **Arguments** (all keyword; an unknown name raises ``TypeError`` listing the allowed ones):
+    ``robot`` (id), ``trajectory`` (a name of the robot's setting — e.g. ``"parabolic_blend"``,
+    ``"cubic"``, ``"sinusoid"``, ``"random"`` — or a :class:`JointReference`), ``payload_kg`` [kg]
+    (point mass at the tool, unknown to :meth:`nominal_model` unless asked), ``control_dt`` [s]
+    (action period; a multiple of ``physics_dt``), ``physics_dt`` [s], ``duration`` [s],
+    ``initial_error`` [rad], ``random_initial_error`` [rad] (uniform ± added at reset),
+    ``reference_lookahead`` (K), ``torque_disturbance`` σ [N·m] (white, per control step),
+    ``sensor_noise`` σ [rad] on positions (velocity noise σ/Δt·0.1 when velocities are true),
+    ``plant_perturbation`` p (link masses and inertias scaled by U[1−p, 1+p] at each reset),
+    ``realism`` (``"ideal"`` or ``"paper"``: quantised encoders, differenced velocity and Stribeck
+    friction where the paper's arm has them), ``encoder_resolution`` [rad/count],
+    ``velocity_estimate`` (``"true"``/``"difference"``), ``stribeck_ratio`` (f_s/f_c of the plant),
+    ``render_mode``.
+
+    **Version history.** v0: initial release.
+    """
+
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 30}  # noqa: RUF012 - gymnasium API
+
+    def __init__(
+        self,
+        robot: str = "planar2",
+        trajectory: str | JointReference | None = None,
+        payload_kg: float = 0.0,
+        control_dt: float | None = None,
+        physics_dt: float | None = None,
+        duration: float | None = None,
+        initial_error: Sequence[float] | float | None = None,
+        random_initial_error: float = 0.0,
+        reference_lookahead: int = 0,
+        torque_disturbance: float | Sequence[float] = 0.0,
+        sensor_noise: float = 0.0,
+        plant_perturbation: float = 0.0,
+        realism: str | None = None,
+        encoder_resolution: Sequence[float] | float | None = None,
+        velocity_estimate: str | None = None,
+        stribeck_ratio: float | None = None,
+        render_mode: str | None = None,
+    ) -> None:
+        if robot not in TRACKING_SETTINGS:
+            raise ValueError(f"unknown robot {robot!r}; allowed: {sorted(TRACKING_SETTINGS)}")
+        setting: TrackingSetting = TRACKING_SETTINGS[robot]
+        self.setting = setting
+        self.robot_name = robot
+        self.base_spec: RobotSpec = ROBOTS[robot]()
+        n = self.base_spec.n_dof
+        self.n_dof = n
+
+        # --- the task ---------------------------------------------------------------------------
+        trajectory = setting.default_trajectory if trajectory is None else trajectory
+        if isinstance(trajectory, str):
+            if trajectory not in setting.trajectories:
+                raise ValueError(
+                    f"unknown trajectory {trajectory!r} for {robot}; allowed: {sorted(setting.trajectories)} "
+                    "or a JointReference instance"
+                )
+            choice = setting.trajectories[trajectory]
+            self._reference_factory, default_duration = choice.factory, choice.duration
+            self._random_reference = choice.random
+        elif callable(trajectory) and getattr(trajectory, "n_dof", None) == n:
+            fixed = trajectory
+            self._reference_factory, default_duration = (lambda rng: fixed), 10.0
+            self._random_reference = False
+        else:
+            raise ValueError(f"trajectory must be a name or a JointReference with n_dof={n}, got {trajectory!r}")
+        self.trajectory_name = trajectory if isinstance(trajectory, str) else type(trajectory).__name__
+        self.reference: JointReference = self._reference_factory(np.random.default_rng(0))
+
+        if not isinstance(payload_kg, int | float) or isinstance(payload_kg, bool) or not math.isfinite(payload_kg):
+            raise ValueError(f"payload_kg must be a finite number >= 0 [kg], got {payload_kg!r}")
+        if payload_kg < 0:
+            raise ValueError(f"payload_kg must be >= 0 [kg], got {payload_kg!r}")
+        self.payload_kg = float(payload_kg)
+
+        self.physics_dt = _positive("physics_dt", setting.physics_dt if physics_dt is None else physics_dt)
+        self.control_dt = _positive("control_dt", setting.control_dt if control_dt is None else control_dt)
+        ratio = self.control_dt / self.physics_dt
+        if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6:
+            raise ValueError(
+                f"control_dt ({self.control_dt} s) must be a whole multiple of physics_dt ({self.physics_dt} s)"
+            )
+        self.n_substeps = round(ratio)
+        self.duration = _positive("duration", default_duration if duration is None else duration)
+        self.max_episode_steps = max(1, round(self.duration / self.control_dt))
+        self.metric_t0 = min(setting.metric_t0, 0.5 * self.duration)
+        init = setting.initial_error if initial_error is None else initial_error
+        self.initial_error = _per_joint("initial_error", init, n)
+        self.random_initial_error = _positive("random_initial_error", random_initial_error, allow_zero=True)
+        if not isinstance(reference_lookahead, int) or isinstance(reference_lookahead, bool) or reference_lookahead < 0:
+            raise ValueError(f"reference_lookahead must be an int >= 0 (steps), got {reference_lookahead!r}")
+        self.lookahead = reference_lookahead
+        self.torque_disturbance = _per_joint("torque_disturbance", torque_disturbance, n)
+        if np.any(self.torque_disturbance < 0):
+            raise ValueError(f"torque_disturbance must be >= 0 [N·m], got {torque_disturbance!r}")
+        self.sensor_noise = _positive("sensor_noise", sensor_noise, allow_zero=True)
+        self.plant_perturbation = _positive("plant_perturbation", plant_perturbation, allow_zero=True)
+        if self.plant_perturbation >= 1:
+            raise ValueError(f"plant_perturbation must be in [0, 1), got {plant_perturbation!r}")
+
+        # --- realism: sensing and friction beyond the nominal model -----------------------------
+        self.realism = setting.realism if realism is None else realism
+        if self.realism not in REALISM:
+            raise ValueError(f"realism must be one of {REALISM}, got {realism!r}")
+        paper = self.realism == "paper"
+        if encoder_resolution is None and paper:
+            encoder_resolution = ENCODER_RESOLUTION.get(robot)
+        if velocity_estimate is None:
+            velocity_estimate = "difference" if paper else "true"
+        if velocity_estimate not in VELOCITY_ESTIMATES:
+            raise ValueError(f"velocity_estimate must be one of {VELOCITY_ESTIMATES}, got {velocity_estimate!r}")
+        res = None if encoder_resolution is None else tuple(_per_joint("encoder_resolution", encoder_resolution, n))
+        self.sensor_config = SensorConfig(
+            encoder_resolution=res,
+            velocity_estimate=velocity_estimate,
+            position_noise=self.sensor_noise,
+            velocity_noise=0.0 if velocity_estimate == "difference" else 0.1 * self.sensor_noise / self.control_dt,
+        )
+        if stribeck_ratio is None:
+            stribeck_ratio = PAPER_STRIBECK_RATIO.get(robot, 1.0) if paper else 1.0
+        self.stribeck_ratio = _positive("stribeck_ratio", stribeck_ratio)
+        self.render_mode = render_mode
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
+
+        # --- spaces and layout ------------------------------------------------------------------
+        limits = self.base_spec.input_limits
+        self.action_space = spaces.Box(-limits.astype(np.float32), limits.astype(np.float32), dtype=np.float32)
+        self._u_low, self._u_high = -limits, limits
+        names = [("q", n), ("qd", n), ("q_ref", n), ("qd_ref", n), ("qdd_ref", n)]
+        if self.lookahead:
+            names.append(("lookahead", n * self.lookahead))
+        self.obs_layout: dict[str, slice] = {}
+        start = 0
+        for name, size in names:
+            self.obs_layout[name] = slice(start, start + size)
+            start += size
+        self.observation_space = spaces.Box(-np.inf, np.inf, (start,), dtype=np.float32)
+        self.action_unit = self.base_spec.joints[0].actuator.unit
+        self._lookahead_dt = self.control_dt * np.arange(1, self.lookahead + 1)
+
+        # --- plant ------------------------------------------------------------------------------
+        self.sim = Simulation(self.physics_dt, render_mode=render_mode, gravity=self.base_spec.gravity)
+        self._plant_spec: RobotSpec | None = None
+        self._sensor = JointSensor(self.sensor_config, n, self.control_dt)
+        self._error_scale = setting.error_scale
+        self._effort_weight = 0.01
+        self.t = 0.0
+        self._q = np.zeros(n)
+        self._qd = np.zeros(n)
+        self._obs = np.zeros(start, dtype=np.float32)
+        self._load_plant(self._plant_for(np.ones(n)))
+
+    # --- plant construction ---------------------------------------------------------------------
+    def _plant_for(self, scale: Array) -> RobotSpec:
+        spec = self.base_spec
+        if np.any(scale != 1.0):
+            spec = spec.with_link_scaling(scale)
+        if self.stribeck_ratio != 1.0:
+            spec = spec.with_friction(
+                tuple(
+                    Friction(
+                        viscous=j.friction.viscous,
+                        coulomb=j.friction.coulomb,
+                        static=self.stribeck_ratio * j.friction.coulomb,
+                        stribeck_velocity=0.05,
+                        smoothing_velocity=j.friction.smoothing_velocity,
+                    )
+                    for j in spec.joints
+                )
+            )
+        return spec.with_payload(self.payload_kg)
+
+    def _load_plant(self, spec: RobotSpec) -> None:
+        if spec != self._plant_spec:
+            self.sim.load_robot(spec)
+            self._plant_spec = spec
+            acts = [j.actuator for j in spec.joints]
+            self._gain = np.array([a.input_gain for a in acts])
+            self._damping = np.array([a.velocity_damping for a in acts])
+            self._friction = FrictionModel(tuple(j.friction for j in spec.joints))
+            self._vel_limit = 10.0 * np.array([j.velocity_limit for j in spec.joints])
+
+    @property
+    def plant_spec(self) -> RobotSpec:
+        """The spec of the simulated plant this episode (payload, perturbation, extra friction)."""
+        assert self._plant_spec is not None
+        return self._plant_spec
+
+    def nominal_model(self, include_payload: bool = False, include_friction: bool = True) -> Any:
+        """The analytic :class:`~fuzzy_envs.policy.DynamicsModel` a controller may be given: the
+        robot's spec without the payload (unless ``include_payload``), without the episode's
+        parameter perturbation and without friction beyond the spec's (Stribeck)."""
+        spec = self.base_spec.with_payload(self.payload_kg) if include_payload else self.base_spec
+        return analytic_model(spec, include_friction=include_friction)
+
+    # --- gymnasium API --------------------------------------------------------------------------
+    def reset(
+        self, *, seed: int | None = None, options: Mapping[str, Any] | None = None
+    ) -> tuple[NDArray[np.float32], dict[str, Any]]:
+        super().reset(seed=seed)
+        options = dict(options or {})
+        rng = self.np_random
+        if self._random_reference or self.reference is None:
+            self.reference = self._reference_factory(rng)
+        scale = np.ones(self.n_dof)
+        if self.plant_perturbation > 0:
+            p = self.plant_perturbation
+            scale = rng.uniform(1 - p, 1 + p, self.n_dof)
+        self._load_plant(self._plant_for(scale))
+        q_ref0, _, _ = self.reference(0.0)
+        # A step reference starts the arm where it rests before the step, not at q_d(0).
+        q_start = np.asarray(getattr(self.reference, "start_position", q_ref0), float)
+        err = np.asarray(options.get("initial_error", self.initial_error), float)
+        if self.random_initial_error > 0:
+            err = err + rng.uniform(-self.random_initial_error, self.random_initial_error, self.n_dof)
+        self._q = q_start + err
+        self._qd = np.zeros(self.n_dof)
+        self.sim.reset_state(self._q, self._qd)
+        self.t = 0.0
+        self._sensor.reset(self._q, rng)
+        self._last_good_obs = self._observe(self._q, self._qd)
+        info = {"t": 0.0, "q_ref": q_ref0, "error": q_ref0 - self._q, "link_scale": scale}
+        return self._last_good_obs.copy(), info
+
+    def _observe(self, q: Array, qd: Array) -> NDArray[np.float32]:
+        q_m, qd_m = self._sensor.measure(q, qd, self.np_random)
+        q_ref, qd_ref, qdd_ref = self.reference(self.t)
+        self._ref = q_ref
+        n = self.n_dof
+        obs = self._obs
+        obs[0:n] = q_m
+        obs[n : 2 * n] = qd_m
+        obs[2 * n : 3 * n] = q_ref
+        obs[3 * n : 4 * n] = qd_ref
+        obs[4 * n : 5 * n] = qdd_ref
+        if self.lookahead:
+            ahead, _, _ = self.reference(self.t + self._lookahead_dt)
+            obs[5 * n :] = ahead.ravel()
+        return obs
+
+    def step(self, action: Any) -> tuple[NDArray[np.float32], float, bool, bool, dict[str, Any]]:
+        u = np.asarray(action, dtype=float)
+        if u.shape != (self.n_dof,):
+            u = u.reshape(-1) if u.size == self.n_dof and u.ndim <= 2 else u
+            if u.shape != (self.n_dof,):
+                raise ValueError(f"action must have shape ({self.n_dof},), got {np.shape(action)}")
+        if not np.isfinite(u).all():
+            raise ValueError(f"action must be finite, got {u.tolist()} (allowed: {self._u_low} .. {self._u_high})")
+        applied = np.minimum(np.maximum(u, self._u_low), self._u_high)
+        # at the limit counts as saturated, whether the env or the policy did the clipping
+        saturated = np.abs(applied) >= self._u_high * (1.0 - 1e-6)
+        disturbance = 0.0
+        if self.torque_disturbance.any():
+            disturbance = self.np_random.normal(0.0, 1.0, self.n_dof) * self.torque_disturbance
+        qd = self._qd
+        drive = self._gain * applied
+        sim = self.sim
+        for _ in range(self.n_substeps):
+            tau = drive - self._damping * qd - self._friction(qd) + disturbance
+            sim.step(tau)
+            q, qd = sim.joint_state()
+        self.t += self.control_dt
+        failure = None
+        if not (np.isfinite(q).all() and np.isfinite(qd).all()):
+            failure = "non-finite joint state"
+        elif (np.abs(qd) > self._vel_limit).any():
+            failure = f"joint velocity {qd.tolist()} rad/s beyond 10x the limit"
+        if failure is not None:
+            info = {"t": self.t, "failure": failure, "applied_input": applied, "saturated": saturated}
+            return self._last_good_obs.copy(), -1e3, True, False, info
+        self._q, self._qd = q, qd
+        obs = self._observe(q, qd)
+        self._last_good_obs = obs
+        err = self._ref - q
+        r_track = -float(np.sum((err / self._error_scale) ** 2))
+        r_effort = -self._effort_weight * float(np.mean((applied / self._u_high) ** 2))
+        info = {
+            "t": self.t,
+            "q": q,
+            "q_ref": self._ref,
+            "error": err,
+            "action": u,
+            "applied_input": applied,
+            "saturated": saturated,
+            "joint_torque": drive - self._damping * qd,
+            "reward_terms": {"tracking": r_track, "effort": r_effort},
+        }
+        return obs.copy(), r_track + r_effort, False, False, info
+
+    def render(self) -> NDArray[np.uint8] | None:
+        if self.render_mode != "rgb_array":
+            return None
+        spec = self.base_spec
+        reach = float(sum(abs(j.origin_xyz[0]) for j in spec.joints[1:]) + spec.tool_offset[0])
+        base_z = spec.joints[0].origin_xyz[2]
+        vertical = spec.joints[0].origin_rpy != (0.0, 0.0, 0.0)
+        if vertical:
+            return self.sim.render(target=(0.0, 0.0, base_z), distance=2.8 * reach, yaw=90.0, pitch=0.0)
+        return self.sim.render(target=(0.0, 0.0, base_z), distance=2.8 * reach, yaw=0.0, pitch=-89.0)
+
+    def close(self) -> None:
+        self.sim.close()

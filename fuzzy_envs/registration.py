@@ -1,0 +1,55 @@
+"""Registration of every env id: a loop over (robot, task) that also fills ``ENV_IDS``.
+
+Episode length depends on the kwargs (``trajectory``, ``duration``, ``control_dt``), so the
+registered entry point is :func:`make_tracking_env`, which builds the env and wraps it in
+gymnasium's :class:`~gymnasium.wrappers.TimeLimit` with the matching number of steps: truncation
+stays gymnasium's, not the env's.
+"""
+
+from __future__ import annotations
+
+import inspect
+from typing import Any
+
+import gymnasium as gym
+from gymnasium.wrappers import TimeLimit
+
+from fuzzy_envs.env import RobotTaskEnv
+
+ENV_IDS: list[str] = []
+
+#: env id → (entry point, fixed kwargs)
+TRACKING_IDS = {
+    "Planar2Track-v0": "planar2",
+    "DirectDrive2Track-v0": "direct_drive2",
+    "ScaraTrack-v0": "scara",
+}
+
+_TRACKING_KWARGS = sorted(set(inspect.signature(RobotTaskEnv.__init__).parameters) - {"self", "robot"})
+
+
+def _check_kwargs(env_id: str, kwargs: dict[str, Any], allowed: list[str]) -> None:
+    unknown = sorted(set(kwargs) - set(allowed))
+    if unknown:
+        raise TypeError(f"{env_id}: unknown keyword argument(s) {unknown}; allowed: {allowed}")
+
+
+def make_tracking_env(robot: str, **kwargs: Any) -> gym.Env:
+    """Build ``RobotTaskEnv(robot, **kwargs)`` wrapped in ``TimeLimit(duration / control_dt)``."""
+    env_id = next((k for k, v in TRACKING_IDS.items() if v == robot), robot)
+    _check_kwargs(env_id, kwargs, _TRACKING_KWARGS)
+    env = RobotTaskEnv(robot=robot, **kwargs)
+    return TimeLimit(env, max_episode_steps=env.max_episode_steps)
+
+
+def register_envs() -> None:
+    """Register all ids (idempotent)."""
+    for env_id, robot in TRACKING_IDS.items():
+        if env_id not in gym.registry:
+            gym.register(
+                id=env_id,
+                entry_point="fuzzy_envs.registration:make_tracking_env",
+                kwargs={"robot": robot},
+            )
+        if env_id not in ENV_IDS:
+            ENV_IDS.append(env_id)

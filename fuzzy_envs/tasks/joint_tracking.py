@@ -1,0 +1,118 @@
+"""Joint trajectory tracking (seeds 002, 003, 004): the papers' reference sets and default settings.
+
+A :class:`TrackingSetting` holds what a paper fixes for one robot: control and physics periods,
+the named references with their durations, the initial error and the metric start time.
+``TRACKING_SETTINGS[robot]`` is the paper default that ``<Robot>Track-v0`` starts from.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from fuzzy_envs.tasks.references import (
+    Cubic,
+    ExpSinusoid,
+    JointReference,
+    ParabolicBlend,
+    Ramp,
+    Sinusoid,
+    Step,
+    SumOfSines,
+)
+
+#: A reference factory: given the env's generator (for random families), the reference.
+ReferenceFactory = Callable[[np.random.Generator], JointReference]
+
+
+@dataclass(frozen=True)
+class TrajectoryChoice:
+    factory: ReferenceFactory
+    duration: float  # s
+    random: bool = False  # drawn anew at every reset
+
+
+@dataclass(frozen=True)
+class TrackingSetting:
+    """A paper's tracking setting for one robot (SI units: s, rad)."""
+
+    robot: str
+    seed: str
+    control_dt: float
+    physics_dt: float
+    trajectories: dict[str, TrajectoryChoice]
+    default_trajectory: str
+    initial_error: tuple[float, ...]
+    metric_t0: float  # s, start of the steady-state metrics window
+    error_scale: float  # rad, σ in the reward's tracking term
+    realism: str = "ideal"
+
+
+def _random(center: tuple[float, float], amp: tuple[float, float], fmax: float) -> ReferenceFactory:
+    return lambda rng: SumOfSines.sample(rng, np.asarray(center), np.asarray(amp), fmax)
+
+
+Q45 = math.pi / 4
+
+TRACKING_SETTINGS: dict[str, TrackingSetting] = {
+    "planar2": TrackingSetting(
+        robot="planar2",
+        seed="002",
+        control_dt=1e-3,
+        physics_dt=5e-4,
+        trajectories={
+            "parabolic_blend": TrajectoryChoice(lambda rng: ParabolicBlend((0.0, 0.0), (Q45, Q45), 3.42, 10.0), 10.0),
+            "cubic": TrajectoryChoice(lambda rng: Cubic((0.0, 0.0), (Q45, Q45), 10.0), 10.0),
+            "sinusoid": TrajectoryChoice(lambda rng: Sinusoid((math.pi / 9, math.pi / 6), (0.05, 0.1)), 20.0),
+            "random": TrajectoryChoice(_random((0.0, 0.0), (0.6, 0.6), 0.2), 10.0, random=True),
+        },
+        default_trajectory="parabolic_blend",
+        initial_error=(math.radians(10.0), math.radians(-10.0)),
+        metric_t0=2.0,
+        error_scale=0.05,
+    ),
+    "direct_drive2": TrackingSetting(
+        robot="direct_drive2",
+        seed="004",
+        control_dt=2.5e-3,
+        physics_dt=5e-4,
+        trajectories={
+            "exp_sinusoid": TrajectoryChoice(
+                lambda rng: ExpSinusoid(
+                    b=(math.pi / 4, math.pi / 3), c=(math.pi / 9, 4 * math.pi / 9), d=(2.0, 1.8), omega=(7.5, 1.75)
+                ),
+                10.0,
+            ),
+            "random": TrajectoryChoice(_random((0.0, 0.0), (0.8, 0.8), 0.5), 10.0, random=True),
+        },
+        default_trajectory="exp_sinusoid",
+        initial_error=(0.0, 0.0),
+        metric_t0=0.0,
+        error_scale=0.02,
+        realism="paper",
+    ),
+    "scara": TrackingSetting(
+        robot="scara",
+        seed="003",
+        control_dt=1e-3,
+        physics_dt=5e-4,
+        trajectories={
+            "step": TrajectoryChoice(lambda rng: Step((0.5, 0.5)), 2.0),
+            "ramp": TrajectoryChoice(lambda rng: Ramp((0.5, 0.5)), 2.0),
+            "sinusoid": TrajectoryChoice(lambda rng: Sinusoid((0.5, 0.5), (0.5, 0.5)), 2.0),
+            "random": TrajectoryChoice(_random((0.0, 0.0), (0.8, 0.8), 1.0), 2.0, random=True),
+        },
+        default_trajectory="step",
+        initial_error=(0.0, 0.0),
+        metric_t0=1.0,
+        error_scale=0.05,
+    ),
+}
+
+#: The CICESE arm's encoders (Kelly, Santibáñez & Loría 2005): 1 024 000 and 655 360 counts/rev.
+ENCODER_RESOLUTION = {"direct_drive2": (2 * math.pi / 1_024_000, 2 * math.pi / 655_360)}
+#: Friction beyond the seed's model in the "paper" plant: Stribeck static/Coulomb ratio.
+PAPER_STRIBECK_RATIO = {"direct_drive2": 1.3}

@@ -1,0 +1,86 @@
+"""PD and computed torque on the tracking envs, through the common evaluation code."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from baselines import PD, ComputedTorque, PDGravity
+from fuzzy_envs.evaluation import compare, evaluate
+
+
+def test_ctc_with_exact_model_tracks_direct_drive2() -> None:
+    df = evaluate(ComputedTorque.from_env, "DirectDrive2Track-v0", seeds=[0], realism="ideal")
+    row = df.iloc[0]
+    assert not row["failed"]
+    assert row["l2_deg"] < 0.05  # degrees, ideal sensing, exact model
+    assert row["peak_input_j1"] <= 150 and row["peak_input_j2"] <= 15
+    assert row["saturated_fraction_j1"] == 0 and row["saturated_fraction_j2"] == 0
+
+
+def test_ctc_with_wrong_model_tracks_worse() -> None:
+    import gymnasium as gym
+
+    # 0.5 kg: heavier payloads drive joint 2 into its 15 N·m limit on this trajectory
+    env = gym.make("DirectDrive2Track-v0", realism="ideal", payload_kg=0.5)
+    exact = ComputedTorque.from_env(env, model=env.unwrapped.nominal_model(include_payload=True))
+    nominal = ComputedTorque.from_env(env)
+    e_exact = evaluate(exact, env, seeds=[0]).iloc[0]["l2_deg"]
+    e_nominal = evaluate(nominal, env, seeds=[0]).iloc[0]["l2_deg"]
+    env.close()
+    assert e_exact < 0.05 < e_nominal
+
+
+def test_pd_with_seed002_gains_is_stable_on_planar2() -> None:
+    import gymnasium as gym
+
+    env = gym.make("Planar2Track-v0")
+    pd = PD.from_env(env)
+    np.testing.assert_allclose(pd.kp, [40, 30])
+    np.testing.assert_allclose(pd.kd, [0.01, 0.005])
+    row = evaluate(pd, env, seeds=[0]).iloc[0]
+    env.close()
+    assert not row["failed"]
+    # bounded error of the seed's order after the 2 s transient (seed: max 0.028 / 0.044 rad)
+    assert row["max_error_j1"] < 0.06 and row["max_error_j2"] < 0.06
+    assert row["settling_time_j1"] < 10.0
+
+
+def test_pd_gravity_beats_pd_on_vertical_arm() -> None:
+    pd = evaluate(PD.from_env, "DirectDrive2Track-v0", seeds=[0], realism="ideal").iloc[0]
+    pdg = evaluate(PDGravity.from_env, "DirectDrive2Track-v0", seeds=[0], realism="ideal").iloc[0]
+    assert pdg["l2_deg"] < pd["l2_deg"]
+
+
+def test_policies_handle_batched_observations() -> None:
+    import gymnasium as gym
+
+    env = gym.make("ScaraTrack-v0")
+    obs, _ = env.reset(seed=0)
+    for policy in (PD.from_env(env), PDGravity.from_env(env), ComputedTorque.from_env(env)):
+        single, _ = policy.predict(obs)
+        batch, _ = policy.predict(np.stack([obs, obs]))
+        assert single.shape == (2,) and batch.shape == (2, 2)
+        np.testing.assert_allclose(batch[0], single, rtol=1e-6)
+    env.close()
+
+
+def test_bad_gains_raise() -> None:
+    import gymnasium as gym
+
+    env = gym.make("ScaraTrack-v0")
+    with pytest.raises(ValueError, match="kp must be"):
+        PD.from_env(env, kp=[1.0, -2.0])
+    env.close()
+
+
+def test_compare_writes_table_and_plots(tmp_path) -> None:
+    table = compare(
+        {"PD": PD.from_env, "CTC": ComputedTorque.from_env},
+        ["ScaraTrack-v0"],
+        seeds=[0, 1],
+        out_dir=tmp_path,
+    )
+    assert len(table) == 4 and set(table["policy"]) == {"PD", "CTC"}
+    assert (tmp_path / "results.csv").exists() and (tmp_path / "ScaraTrack-v0_tracking.png").exists()
+    assert not list(tmp_path.glob(".*tmp"))

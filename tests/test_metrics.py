@@ -1,0 +1,55 @@
+"""Metrics on signals whose values are known in closed form."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from fuzzy_envs import metrics
+
+
+def test_constant_error_metrics() -> None:
+    t = np.arange(0, 10.0 + 1e-9, 1e-3)
+    e = np.column_stack([np.full_like(t, 0.01), np.full_like(t, -0.02)])
+    np.testing.assert_allclose(metrics.rms_error(t, e, 2.0), [0.01, 0.02])
+    np.testing.assert_allclose(metrics.max_abs_error(t, e, 2.0), [0.01, 0.02])
+    np.testing.assert_allclose(metrics.l2_norm(t, e), [0.01 * np.sqrt(10), 0.02 * np.sqrt(10)], rtol=1e-9)
+    # 8001 samples at 1 ms in [2, 10] s
+    np.testing.assert_allclose(metrics.seed002_norm(t, e, 2.0), [0.01 * np.sqrt(8001), 0.02 * np.sqrt(8001)], rtol=1e-6)
+    total, per = metrics.seed004_l2(t, e, 0.0)
+    np.testing.assert_allclose(per, np.degrees([0.01, 0.02]), rtol=1e-9)
+    assert total == pytest.approx(np.degrees(np.sqrt(0.01**2 + 0.02**2)))
+
+
+def test_seed002_norm_resamples_coarse_signals() -> None:
+    t_fine = np.arange(0, 4 + 1e-9, 1e-3)
+    t_coarse = np.arange(0, 4 + 1e-9, 2.5e-3)
+    f = lambda t: np.column_stack([0.1 * t, np.sin(t)])  # noqa: E731
+    a = metrics.seed002_norm(t_fine, f(t_fine), 2.0)
+    b = metrics.seed002_norm(t_coarse, f(t_coarse), 2.0)
+    np.testing.assert_allclose(a, b, rtol=1e-3)
+
+
+def test_settling_overshoot_effort_saturation() -> None:
+    t = np.linspace(0, 5, 5001)
+    e = np.column_stack([0.2 * np.exp(-2 * t), np.where(t < 1, 0.5, 0.0)])
+    ts = metrics.settling_time(t, e, 0.01)
+    assert ts[0] == pytest.approx(np.log(20) / 2, abs=2e-3)
+    assert ts[1] == pytest.approx(1.0, abs=2e-3)
+    q = np.column_stack([1 - np.exp(-t) * np.cos(3 * t), np.minimum(t, 1.0)])
+    ov = metrics.overshoot(q, np.zeros(2), np.ones(2))
+    assert ov[0] == pytest.approx(100 * np.max(-np.exp(-t) * np.cos(3 * t)), rel=1e-6)
+    assert ov[1] == pytest.approx(0.0)
+    u = np.column_stack([np.full_like(t, 2.0), np.zeros_like(t)])
+    np.testing.assert_allclose(metrics.control_effort(t, u), [4.0 * 5.0, 0.0], rtol=2e-3)
+    sat = np.column_stack([t > 4, t > 10])
+    np.testing.assert_allclose(metrics.saturated_fraction(sat), [np.mean(t > 4), 0.0])
+
+
+def test_cartesian_metrics() -> None:
+    t = np.arange(0, 1.4 + 1e-9, 0.02)
+    err = np.where(t < 0.5, 0.01, 1e-4)
+    m = metrics.cartesian_metrics(t, err, t_stop=1.0)
+    assert m["e_max"] == pytest.approx(0.01)
+    assert m["e_ss"] == pytest.approx(1e-4)
+    assert m["time_to_tol"] == pytest.approx(0.5, abs=0.021)

@@ -1,0 +1,49 @@
+"""References: analytic derivatives equal finite differences; shapes; paper values."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from fuzzy_envs.tasks.joint_tracking import TRACKING_SETTINGS
+
+ALL = [(robot, name) for robot, s in TRACKING_SETTINGS.items() for name in s.trajectories]
+
+
+@pytest.mark.parametrize(("robot", "name"), ALL)
+def test_derivatives_match_finite_differences(robot: str, name: str) -> None:
+    choice = TRACKING_SETTINGS[robot].trajectories[name]
+    ref = choice.factory(np.random.default_rng(3))
+    h = 1e-6
+    # avoid the kinks of piecewise references (blend ends, t = 0 steps)
+    ts = np.array([0.37, 1.3, 2.9, 4.1, 5.5, 7.7, 9.1])
+    ts = ts[ts < choice.duration - 0.05]
+    q, qd, qdd = ref(ts)
+    qp, qdp, _ = ref(ts + h)
+    qm, qdm, _ = ref(ts - h)
+    np.testing.assert_allclose(qd, (qp - qm) / (2 * h), atol=1e-6, rtol=1e-5)
+    np.testing.assert_allclose(qdd, (qdp - qdm) / (2 * h), atol=1e-5, rtol=1e-4)
+    q0, qd0, qdd0 = ref(0.5)
+    assert q0.shape == qd0.shape == qdd0.shape == (ref.n_dof,)
+    np.testing.assert_allclose(q0, ref(np.array([0.5]))[0][0])
+
+
+def test_seed002_references() -> None:
+    s = TRACKING_SETTINGS["planar2"].trajectories
+    cubic = s["cubic"].factory(np.random.default_rng())
+    for t in (1.0, 4.0, 9.0):  # seed: 1.35 t² − 0.09 t³ degrees
+        assert math.degrees(cubic(t)[0][0]) == pytest.approx(1.35 * t**2 - 0.09 * t**3, rel=1e-9)
+    lspb = s["parabolic_blend"].factory(np.random.default_rng())
+    assert math.degrees(lspb(10.0)[0][0]) == pytest.approx(45.0)
+    assert lspb(3.42)[1][0] == pytest.approx(lspb(5.0)[1][0])  # linear segment reached at 3.42 s
+    sin = s["sinusoid"].factory(np.random.default_rng())
+    assert sin(2.5)[0][1] == pytest.approx(math.pi / 6 * math.sin(2 * math.pi * 0.1 * 2.5))
+
+
+def test_random_reference_depends_on_generator_only() -> None:
+    f = TRACKING_SETTINGS["planar2"].trajectories["random"].factory
+    a, b, c = f(np.random.default_rng(5)), f(np.random.default_rng(5)), f(np.random.default_rng(6))
+    assert a == b and a != c
+    np.testing.assert_allclose(a(0.0)[0], 0.0, atol=1e-12)
