@@ -19,6 +19,8 @@ Goals: ours ≥ 1000× faster than scikit-fuzzy single (≤ 10 µs), ≤ 0.3 µs
 from __future__ import annotations
 
 import argparse
+import contextlib
+import io
 import json
 import time
 from collections.abc import Callable
@@ -39,7 +41,7 @@ HALF_WIDTH = 0.02  # half-width of the rectangles standing in for singletons in 
 class BenchOptions:
     """Command-line options."""
 
-    n_single: int = 300
+    n_single: int = 100
     """distinct random inputs evaluated one by one (scikit-fuzzy caches repeated inputs)"""
     batch: int = 10_000
     """inputs in the batched call"""
@@ -96,7 +98,8 @@ def build_skfuzzy(ours: SugenoSystem, table: np.ndarray) -> Any:
 def build_simpful(ours: SugenoSystem, table: np.ndarray) -> Any:
     import simpful as sf
 
-    fs = sf.FuzzySystem(operators=["AND_PRODUCT"], show_banner=False, verbose=False)
+    with contextlib.redirect_stdout(io.StringIO()):  # simpful prints its model type
+        fs = sf.FuzzySystem(operators=["AND_PRODUCT"], show_banner=False, verbose=False)
     names = ours.rule_base.inputs[0].names
     ext = [CENTRES[0] - 0.5, *CENTRES, CENTRES[-1] + 0.5]  # shoulders = wider triangles inside [-1, 1]
     for var in ours.rule_base.inputs:
@@ -105,9 +108,11 @@ def build_simpful(ours: SugenoSystem, table: np.ndarray) -> Any:
     rules = []
     for i, a in enumerate(names):
         for j, b in enumerate(names):
-            fs.set_crisp_output_value(f"c{i * 5 + j}", float(table[i, j]))
+            with contextlib.redirect_stdout(io.StringIO()):
+                fs.set_crisp_output_value(f"c{i * 5 + j}", float(table[i, j]))
             rules.append(f"IF (x1 IS {a}) AND (x2 IS {b}) THEN (y IS c{i * 5 + j})")
-    fs.add_rules(rules, verbose=False)
+    with contextlib.redirect_stdout(io.StringIO()):
+        fs.add_rules(rules, verbose=False)
     return fs
 
 
@@ -117,7 +122,7 @@ def run(opts: BenchOptions) -> dict[str, Any]:
     ours = build_ours(table)
     sk, spf = build_skfuzzy(ours, table), build_simpful(ours, table)
     xs = rng.uniform(-1.0, 1.0, size=(opts.n_single, 2))
-    rows = [x for x in xs]
+    rows = list(xs)
     big = rng.uniform(-1.0, 1.0, size=(opts.batch, 2))
 
     def ours_single() -> list[float]:
@@ -140,9 +145,16 @@ def run(opts: BenchOptions) -> dict[str, Any]:
         return out
 
     y_ours = np.array(ours_single())
+    n, r = opts.n_single, opts.repeats
+    t0 = time.perf_counter()
+    y_sk = np.array(sk_single())  # one pass is both the check and the timing (~50 ms per input)
+    t_sk = (time.perf_counter() - t0) / n
+    t0 = time.perf_counter()
+    y_spf = np.array(simpful_single())
+    t_spf = (time.perf_counter() - t0) / n
     err = {
-        "scikit-fuzzy": float(np.abs(np.array(sk_single()) - y_ours).max()),
-        "simpful": float(np.abs(np.array(simpful_single()) - y_ours).max()),
+        "scikit-fuzzy": float(np.abs(y_sk - y_ours).max()),
+        "simpful": float(np.abs(y_spf - y_ours).max()),
         "ours batch": float(np.abs(np.asarray(ours(xs)) - y_ours).max()),
     }
     loop_big = np.array([ours(x) for x in big[:1000]])
@@ -151,16 +163,15 @@ def run(opts: BenchOptions) -> dict[str, Any]:
     if bad:
         raise SystemExit(f"outputs disagree beyond tol={opts.tol}: {bad}")
 
-    n, r = opts.n_single, opts.repeats
     t = {
         "ours single": _best_per_call(ours_single, n, r),
-        "scikit-fuzzy": _best_per_call(sk_single, n, max(1, r // 2)),
-        "simpful": _best_per_call(simpful_single, n, max(1, r // 2)),
+        "scikit-fuzzy": t_sk,
+        "simpful": min(t_spf, _best_per_call(simpful_single, n, 1)),
         "ours batch": _best_per_call(lambda: ours(big), opts.batch, r),
     }
     layout = {"q": slice(0, 2), "qd": slice(2, 4), "q_ref": slice(4, 6), "qd_ref": slice(6, 8)}
     obs = rng.normal(size=(2000, 8)).astype(np.float32)
-    obs_rows = [o for o in obs]
+    obs_rows = list(obs)
     pd_t = {}
     for form in ("closed", "rules"):
         pd = LyapunovFuzzyPD(layout, form=form)  # type: ignore[arg-type]
