@@ -42,8 +42,16 @@ def make_tracking_env(robot: str, **kwargs: Any) -> gym.Env:
     return TimeLimit(env, max_episode_steps=env.max_episode_steps)
 
 
+#: Modules that register further env families; each defines ``register(env_ids: list[str]) -> None``
+#: which calls ``gym.register`` for its ids (if not yet registered) and appends them to ``env_ids``.
+FAMILY_MODULES = ("fuzzy_envs.kinematic_env", "fuzzy_envs.digger_env")
+
+
 def register_envs() -> None:
     """Register all ids (idempotent)."""
+    import importlib
+    import importlib.util
+
     for env_id, robot in TRACKING_IDS.items():
         if env_id not in gym.registry:
             gym.register(
@@ -53,3 +61,6 @@ def register_envs() -> None:
             )
         if env_id not in ENV_IDS:
             ENV_IDS.append(env_id)
+    for name in FAMILY_MODULES:
+        if importlib.util.find_spec(name) is not None:
+            importlib.import_module(name).register(ENV_IDS)

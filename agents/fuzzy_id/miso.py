@@ -55,7 +55,7 @@ class FitSettings:
         fcm_tol, fcm_max_iter: stopping rule of fuzzy c-means.
     """
 
-    cluster_range: tuple[int, int] = (2, 8)
+    cluster_range: tuple[int, int] = (2, 12)
     n_clusters: int | None = None
     m_grid: tuple[float, ...] = (1.5, 1.7, 2.0, 2.5)
     inputs: tuple[tuple[int, ...], ...] | None = None

@@ -99,7 +99,7 @@ def test_filter_and_central_differences_recover_acceleration() -> None:
     dt, w = 1e-3, 2 * np.pi * 2.0
     t = np.arange(4000) * dt
     noisy = 0.5 * np.sin(w * t) + np.random.default_rng(0).normal(0, 1e-4, t.size)
-    q, qd, qdd = central_differences(butter_lowpass(noisy, dt, 35.0), dt)
+    _q, qd, qdd = central_differences(butter_lowpass(noisy, dt, 35.0), dt)
     inner = slice(200, -200)  # filtfilt edge transients
     assert np.max(np.abs(qdd[inner] + 0.5 * w**2 * np.sin(w * t[1:-1][inner]))) < 0.05 * 0.5 * w**2
     assert np.max(np.abs(qd[inner] - 0.5 * w * np.cos(w * t[1:-1][inner]))) < 0.01 * 0.5 * w
