@@ -291,7 +291,7 @@ class FuzzyInverseDynamics:
         return self._nominal_friction(qd)
 
     # ------------------------------------------------------------------ online
-    def adapt(self, q: Array, qd: Array, qdd: Array, tau: Array, learning_rate: float = 0.05) -> Array:
+    def adapt(self, q: Array, qd: Array, qdd: Array, tau: Array, learning_rate: float = 0.01) -> Array:
         """Online rule-weight update (eq. 13 with N = 1) on consecutive samples, in time order.
 
         Args:

@@ -1,4 +1,4 @@
-"""A default synthetic identification data set: the seed-004 direct-drive 2-link arm under multisine excitation.
+"""Default synthetic identification data: the seed-004 direct-drive 2-link arm under multisine excitation.
 
 Used by ``scripts/bench_fuzzy_id.py`` and for examples; independent of the PyBullet robots. The
 closed-form model is the one SPEC §1 gives for ``direct_drive2`` (seed 004):
