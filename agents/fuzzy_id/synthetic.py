@@ -64,7 +64,11 @@ def multisine_trajectory(
     return q, qd, qdd
 
 
-def default_dataset(n_samples: int = 20_000, seed: int = 0) -> tuple[Array, Array, Array, Array]:
-    """``(q, qd, qdd, tau)`` of the seed-004 arm on a multisine at 1 kHz (exact, noise-free)."""
-    q, qd, qdd = multisine_trajectory(n_samples, seed=seed)
+def default_dataset(
+    n_samples: int = 20_000, seed: int = 0, n_segments: int = 5
+) -> tuple[Array, Array, Array, Array]:
+    """``(q, qd, qdd, tau)`` of the seed-004 arm: ``n_segments`` multisines (seeds seed, seed+1, …)
+    of ``n_samples // n_segments`` samples each at 1 kHz, concatenated (exact, noise-free)."""
+    parts = [multisine_trajectory(n_samples // n_segments, seed=seed + s) for s in range(n_segments)]
+    q, qd, qdd = (np.concatenate([p[i] for p in parts]) for i in range(3))
     return q, qd, qdd, two_link_inverse_dynamics(q, qd, qdd)
