@@ -41,12 +41,21 @@ def trapezoid_membership(x: Array, corners: Array) -> Array:
     """
     xe = np.asarray(x, dtype=np.float64)[..., None, :]
     a, b, c, d = (corners[..., k] for k in range(4))
-    with np.errstate(invalid="ignore", divide="ignore"):
-        rise = np.where(np.isfinite(a), (xe - a) / np.fmax(b - a, 1e-300), 1.0)
-        fall = np.where(np.isfinite(d), (d - xe) / np.fmax(d - c, 1e-300), 1.0)
-    rise = np.where(xe >= b, 1.0, rise)
-    fall = np.where(xe <= c, 1.0, fall)
-    return np.clip(np.minimum(rise, fall), 0.0, 1.0)
+    # rise = (x − a)/(b − a) = 1 + (x − b)·s_l with slope s_l = 1/(b − a) (0 for a shoulder, huge for a
+    # vertical edge); the same for the fall. Two multiply-adds and a clip per element.
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s_l = np.where(np.isfinite(a), np.fmin(1.0 / (b - a), 1e300), 0.0)
+        s_r = np.where(np.isfinite(d), np.fmin(1.0 / (d - c), 1e300), 0.0)
+    b = np.where(s_l > 0.0, b, 0.0)  # a shoulder's b and c only multiply a zero slope: keep them finite
+    c = np.where(s_r > 0.0, c, 0.0)
+    rise = xe - b  # in-place from here on: this is the hot loop of inverse_dynamics
+    rise *= s_l
+    rise += 1.0
+    fall = c - xe
+    fall *= s_r
+    fall += 1.0
+    np.minimum(rise, fall, out=rise)
+    return np.clip(rise, 0.0, 1.0, out=rise)
 
 
 def normalized_rule_outputs(x: Array, corners: Array, y_rep: Array) -> Array:
@@ -60,9 +69,12 @@ def normalized_rule_outputs(x: Array, corners: Array, y_rep: Array) -> Array:
     Returns:
         ``(..., c)``.
     """
-    mu = np.fmax(trapezoid_membership(x, corners), MEMBERSHIP_FLOOR)
-    omega = np.prod(mu, axis=-1)
-    return np.asarray(omega * y_rep / omega.sum(axis=-1, keepdims=True))
+    mu = trapezoid_membership(x, corners)
+    omega = np.prod(np.fmax(mu, MEMBERSHIP_FLOOR, out=mu), axis=-1)
+    total = omega.sum(axis=-1, keepdims=True)
+    omega *= y_rep
+    omega /= total
+    return omega
 
 
 def tune_weights_batch(
