@@ -1,0 +1,502 @@
+"""Stable-baselines3 comparison agents: training with rl-baselines3-zoo hyperparameters, and the
+:class:`SB3Policy` adapter that makes a saved model a deterministic Policy in physical units.
+
+Pipeline of one training env (the zoo's ``create_envs`` order)::
+
+    gym.make(env_id, **env_kwargs)          # control_dt = action repeat, duration = episode length
+    → Monitor(**monitor_kwargs)             # episode return/length (+ info_keywords) to monitor/*.csv
+    → [ResidualAction(base, fraction)]      # only for residual RL (baselines.residual)
+    → env_wrapper chain from the YAML       # e.g. gymnasium.wrappers.RescaleAction to [-1, 1]
+    → DummyVecEnv / SubprocVecEnv(n_envs) → [VecNormalize] → [VecFrameStack]
+
+A goal-conditioned ``Dict`` observation (``observation``/``achieved_goal``/``desired_goal``)
+switches off-policy algorithms to ``HerReplayBuffer`` (``n_sampled_goal=4``, ``future``, unless
+the entry sets ``replay_buffer_kwargs``) and the policy to ``MultiInputPolicy``.
+
+A model folder holds ``model.zip``, ``vecnormalize.pkl`` (if used), ``metadata.json`` (written
+last: a folder with it is complete) and ``command.txt``.
+"""
+
+from __future__ import annotations
+
+import json
+import pickle
+import platform
+import shutil
+import subprocess
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from datetime import datetime, timezone
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from numpy.typing import NDArray
+
+from baselines.rl_callbacks import AtomicCheckpointCallback, TrackingMetricsCallback, atomic_file
+from baselines.rl_config import OFF_POLICY, ZooConfig, action_noise, algo_class, chain_wrappers, is_goal_space
+
+REPO_ROOT = Path(__file__).resolve().parent.parent
+METADATA_VERSION = 1
+#: wrappers that change only the action, so :class:`SB3Policy` can undo them exactly
+ACTION_WRAPPERS = (
+    "gymnasium.wrappers.RescaleAction",
+    "gymnasium.wrappers.ClipAction",
+    "baselines.residual.ResidualAction",
+)
+
+
+@dataclass(frozen=True)
+class ResidualSpec:
+    """Residual RL: ``base`` (Policy factory ``env -> Policy`` or dotted name), its recorded
+    ``name``, and the correction bound ``fraction`` of the half actuator range."""
+
+    base: Any
+    name: str
+    fraction: float = 0.2
+
+
+@dataclass(frozen=True)
+class TrainSpec:
+    """One training run (what ``scripts/train.py`` parses)."""
+
+    algo: str  #: ppo, sac, td3 (also a2c, ddpg)
+    env_id: str  #: a registered id (``fuzzy_envs.ENV_IDS``)
+    out: Path  #: output folder (must not exist, or be empty)
+    config: ZooConfig  #: the env's entry, preprocessed (``rl_config.preprocess``)
+    env_kwargs: Mapping[str, Any] = field(default_factory=dict)  #: kwargs of gym.make (control_dt [s], ...)
+    seed: int = 0
+    save_freq: int = 10_000  #: checkpoint period [env steps, all envs]; <= 0: none
+    vec_env: str = "auto"  #: dummy, subproc, or auto (subproc when n_envs > 1)
+    tensorboard: bool = True
+    progress_bar: bool = True
+    residual: ResidualSpec | None = None
+    command: str = ""
+    device: str = "cpu"
+    torch_threads: int = 1  #: torch intra-op threads (the machine is shared)
+    verbose: int = 0
+
+
+def _versions() -> dict[str, str]:
+    import importlib.metadata as md
+
+    out = {"python": platform.python_version()}
+    for pkg in ("fuzzy_envs", "stable_baselines3", "torch", "gymnasium", "numpy", "pybullet"):
+        try:
+            out[pkg] = md.version(pkg)
+        except md.PackageNotFoundError:
+            out[pkg] = "not installed"
+    return out
+
+
+def git_revision() -> str | None:
+    """``git rev-parse HEAD`` of the repo, or ``None`` (no git, not a checkout)."""
+    try:
+        res = subprocess.run(
+            ["git", "rev-parse", "HEAD"], cwd=REPO_ROOT, capture_output=True, text=True, timeout=10
+        )
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return res.stdout.strip() or None if res.returncode == 0 else None
+
+
+def _jsonable(value: Any) -> Any:
+    if isinstance(value, Mapping):
+        return {str(k): _jsonable(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, str | int | float | bool) or value is None:
+        return value
+    return repr(value)
+
+
+def wrapper_names(spec: TrainSpec) -> list[dict[str, Any]]:
+    """The applied wrapper chain (after Monitor) as ``[{name, kwargs}]``."""
+    chain = []
+    if spec.residual is not None:
+        chain.append(
+            {
+                "name": "baselines.residual.ResidualAction",
+                "kwargs": {"base_policy": spec.residual.name, "fraction": spec.residual.fraction},
+            }
+        )
+    chain += [{"name": n, "kwargs": _jsonable(k)} for n, k in spec.config.wrappers]
+    return chain
+
+
+def make_wrapper(spec: TrainSpec) -> Callable[[gym.Env], gym.Env] | None:
+    """The callable applied after Monitor: residual (if any), then the YAML's env_wrapper chain."""
+    yaml_chain = chain_wrappers(spec.config.wrappers)
+    if spec.residual is None:
+        return yaml_chain
+    residual = spec.residual
+
+    def wrap(env: gym.Env) -> gym.Env:
+        from baselines.residual import ResidualAction
+
+        env = ResidualAction(env, residual.base, residual.fraction)
+        return yaml_chain(env) if yaml_chain is not None else env
+
+    return wrap
+
+
+def physical_bounds(env: gym.Env) -> tuple[NDArray[np.float64], NDArray[np.float64]] | None:
+    """The bounds ``RescaleAction`` maps [-1, 1] onto (its inner env's space), or ``None``."""
+    from gymnasium.wrappers import RescaleAction
+
+    layer = env
+    while isinstance(layer, gym.Wrapper):
+        if isinstance(layer, RescaleAction):
+            inner = layer.env.action_space
+            return inner.low.astype(float), inner.high.astype(float)
+        layer = layer.env
+    return None
+
+
+def probe_env(spec: TrainSpec) -> dict[str, Any]:
+    """Build one wrapped env to validate kwargs and wrappers and read layout/bounds (then close it)."""
+    try:
+        raw = gym.make(spec.env_id, **dict(spec.env_kwargs))
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"cannot make {spec.env_id} with env_kwargs {dict(spec.env_kwargs)}: {exc}") from exc
+    try:
+        wrap = make_wrapper(spec)
+        env = wrap(raw) if wrap is not None else raw
+        base = env.unwrapped
+        layout = getattr(base, "obs_layout", None)
+        bounds = physical_bounds(env)
+        return {
+            "obs_layout": None if layout is None else {k: [s.start, s.stop] for k, s in layout.items()},
+            "observation_space": repr(env.observation_space),
+            "goal_conditioned": is_goal_space(env.observation_space),
+            "env_action_low": base.action_space.low.tolist(),
+            "env_action_high": base.action_space.high.tolist(),
+            "model_action_space": repr(env.action_space),
+            "physical_action_low": None if bounds is None else bounds[0].tolist(),
+            "physical_action_high": None if bounds is None else bounds[1].tolist(),
+            "control_dt": getattr(base, "control_dt", None),
+            "max_episode_steps": env.spec.max_episode_steps if env.spec is not None else None,
+            "robot_name": getattr(base, "robot_name", None),
+        }
+    finally:
+        raw.close()
+
+
+def check_output_dir(out: Path) -> None:
+    """Refuse an existing non-empty output folder (never mix two runs)."""
+    if out.exists() and (not out.is_dir() or any(out.iterdir())):
+        raise FileExistsError(f"output folder {str(out)!r} exists and is not empty; choose a new one")
+
+
+def _save_folder(folder: Path, model: Any, meta: Mapping[str, Any], command: str) -> None:
+    """Write model.zip, vecnormalize.pkl, command.txt and (last) metadata.json, each atomically."""
+    folder.mkdir(parents=True, exist_ok=True)
+
+    def save_zip(tmp: Path) -> None:
+        with open(tmp, "wb") as fh:
+            model.save(fh)
+
+    atomic_file(folder / "model.zip", save_zip)
+    vn = model.get_vec_normalize_env()
+    if vn is not None:
+        atomic_file(folder / "vecnormalize.pkl", lambda tmp: vn.save(str(tmp)))
+    atomic_file(folder / "command.txt", lambda tmp: tmp.write_text(command + "\n"))
+    atomic_file(folder / "metadata.json", lambda tmp: tmp.write_text(json.dumps(_jsonable(meta), indent=2)))
+
+
+def train(spec: TrainSpec) -> Path:
+    """Train ``spec.algo`` on ``spec.env_id``; returns the model folder (``spec.out``).
+
+    Everything is validated before ``spec.out`` is created. A KeyboardInterrupt stops training,
+    saves the current model (metadata ``interrupted: true``) and leaves the last checkpoint.
+    """
+    import torch
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
+
+    cls = algo_class(spec.algo)
+    cfg = spec.config
+    if spec.env_id not in gym.registry:
+        import fuzzy_envs
+
+        raise ValueError(f"unknown env id {spec.env_id!r}; registered tracking ids: {fuzzy_envs.ENV_IDS}")
+    if spec.vec_env not in ("auto", "dummy", "subproc"):
+        raise ValueError(f"vec_env must be auto, dummy or subproc, got {spec.vec_env!r}")
+    out = Path(spec.out)
+    check_output_dir(out)
+    probe = probe_env(spec)
+    torch.set_num_threads(max(1, spec.torch_threads))
+
+    env_id = spec.env_id
+
+    def make_env(**kwargs: Any) -> gym.Env:
+        return gym.make(env_id, **kwargs)
+
+    vec_cls = (
+        SubprocVecEnv
+        if spec.vec_env == "subproc" or (spec.vec_env == "auto" and cfg.n_envs > 1)
+        else DummyVecEnv
+    )
+    created = not out.exists()
+    out.mkdir(parents=True, exist_ok=True)
+    try:
+        venv, model, meta = _build(spec, cls, cfg, probe, make_env, vec_cls, out)
+    except BaseException:
+        if created:  # nothing half-written: a run that never started leaves no folder
+            shutil.rmtree(out, ignore_errors=True)
+        raise
+    started = time.perf_counter()
+
+    def checkpoint(folder: Path, steps: int) -> None:
+        _save_folder(
+            folder,
+            model,
+            {**meta, "steps_done": steps, "checkpoint": True, "wall_time_s": time.perf_counter() - started},
+            spec.command,
+        )
+
+    callbacks: list[Any] = [TrackingMetricsCallback()]
+    if spec.save_freq > 0:
+        callbacks.append(
+            AtomicCheckpointCallback(
+                max(1, spec.save_freq // cfg.n_envs), out / "checkpoints", checkpoint, verbose=spec.verbose
+            )
+        )
+    interrupted = False
+    try:
+        model.learn(cfg.n_timesteps, callback=callbacks, progress_bar=spec.progress_bar, tb_log_name=cfg.algo)
+    except KeyboardInterrupt:
+        interrupted = True
+    finally:
+        wall = time.perf_counter() - started
+        try:
+            _save_folder(
+                out,
+                model,
+                {
+                    **meta,
+                    "steps_done": int(model.num_timesteps),
+                    "interrupted": interrupted,
+                    "wall_time_s": wall,
+                    "steps_per_s": model.num_timesteps / max(wall, 1e-9),
+                    "created_utc": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+                },
+                spec.command,
+            )
+        finally:
+            venv.close()
+    if interrupted:
+        raise KeyboardInterrupt(f"training interrupted; model saved to {out}")
+    return out
+
+
+def _build(
+    spec: TrainSpec,
+    cls: type,
+    cfg: ZooConfig,
+    probe: dict[str, Any],
+    make_env: Callable[..., gym.Env],
+    vec_cls: type,
+    out: Path,
+) -> tuple[Any, Any, dict[str, Any]]:
+    """The vectorised, wrapped training env, the SB3 model and the metadata of a run."""
+    from stable_baselines3 import HerReplayBuffer
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import VecFrameStack, VecNormalize
+
+    env_id, env_kwargs = spec.env_id, dict(spec.env_kwargs)
+    venv = make_vec_env(
+        make_env,
+        n_envs=cfg.n_envs,
+        seed=spec.seed,
+        env_kwargs=env_kwargs,
+        monitor_dir=str(out / "monitor"),
+        wrapper_class=make_wrapper(spec),
+        vec_env_cls=vec_cls,
+        monitor_kwargs=dict(cfg.monitor_kwargs),
+    )
+    if cfg.normalize:
+        venv = VecNormalize(venv, **cfg.normalize_kwargs)
+    if cfg.frame_stack:
+        venv = VecFrameStack(venv, int(cfg.frame_stack))
+    kwargs = dict(cfg.model_kwargs)
+    if probe["goal_conditioned"] or isinstance(venv.observation_space, gym.spaces.Dict):
+        if kwargs.get("policy") == "MlpPolicy":
+            kwargs["policy"] = "MultiInputPolicy"
+        if probe["goal_conditioned"] and cfg.algo in OFF_POLICY and "replay_buffer_class" not in kwargs:
+            kwargs["replay_buffer_class"] = HerReplayBuffer
+            kwargs.setdefault(
+                "replay_buffer_kwargs", {"n_sampled_goal": 4, "goal_selection_strategy": "future"}
+            )
+    noise = action_noise(cfg.noise, venv.action_space.shape[0])
+    if noise is not None:
+        kwargs["action_noise"] = noise
+    meta: dict[str, Any] = {
+        "format_version": METADATA_VERSION,
+        "algo": cfg.algo,
+        "env_id": env_id,
+        "env_kwargs": env_kwargs,
+        "wrappers": wrapper_names(spec),
+        "monitor_kwargs": cfg.monitor_kwargs,
+        "normalize": cfg.normalize,
+        "normalize_kwargs": cfg.normalize_kwargs,
+        "frame_stack": cfg.frame_stack,
+        "residual": None
+        if spec.residual is None
+        else {
+            "base": spec.residual.name,
+            "fraction": spec.residual.fraction,
+            "bound": probe["physical_action_high"],
+        },
+        "hyperparams": cfg.saved,
+        "hyperparams_file": cfg.source,
+        "n_envs": cfg.n_envs,
+        "vec_env": vec_cls.__name__,
+        "n_timesteps": cfg.n_timesteps,
+        "seed": spec.seed,
+        "her": kwargs.get("replay_buffer_class") is HerReplayBuffer,
+        **probe,
+        "versions": _versions(),
+        "git_revision": git_revision(),
+        "command": spec.command,
+    }
+    try:
+        model = cls(
+            env=venv,
+            seed=spec.seed,
+            verbose=spec.verbose,
+            device=spec.device,
+            tensorboard_log=str(out / "tb") if spec.tensorboard else None,
+            **kwargs,
+        )
+    except BaseException:
+        venv.close()
+        raise
+    return venv, model, meta
+
+
+def read_metadata(path: str | Path) -> tuple[Path, dict[str, Any]]:
+    """(model folder, metadata) of a model folder or of a ``model.zip`` inside one."""
+    p = Path(path)
+    folder = p.parent if p.suffix == ".zip" else p
+    meta_path = folder / "metadata.json"
+    if not meta_path.is_file():
+        raise FileNotFoundError(
+            f"{str(folder)!r} has no metadata.json: not a model folder written by baselines.rl"
+        )
+    try:
+        meta = json.loads(meta_path.read_text())
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"{meta_path}: corrupt metadata ({exc})") from exc
+    for key in ("algo", "env_id", "obs_layout"):
+        if key not in meta:
+            raise ValueError(f"{meta_path}: metadata lacks {key!r}")
+    return folder, meta
+
+
+class SB3Policy:
+    """A saved SB3 model as a deterministic :class:`~fuzzy_envs.policy.Policy` in physical units.
+
+    ``predict`` normalises the observation with the saved VecNormalize statistics (if any),
+    stacks frames (if trained with ``frame_stack``), asks the model for its deterministic action
+    in [-1, 1] and undoes ``RescaleAction``: u = low + (a + 1)(high − low)/2 [V or N·m].
+    """
+
+    def __init__(self, model: Any, metadata: Mapping[str, Any], obs_normalizer: Any = None) -> None:
+        self.model, self.metadata, self.normalizer = model, dict(metadata), obs_normalizer
+        low, high = metadata.get("physical_action_low"), metadata.get("physical_action_high")
+        self.low = None if low is None else np.asarray(low, float)
+        self.high = None if high is None else np.asarray(high, float)
+        self.n_stack = int(metadata.get("frame_stack") or 0)
+        self._stack: NDArray[np.float64] | None = None
+
+    @classmethod
+    def load(cls, path: str | Path, env: gym.Env, residual: bool = False) -> SB3Policy:
+        """Load the model folder ``path`` for ``env``; refuse another env id, observation layout,
+        control period or action bounds (``ValueError``), a corrupt model (``ValueError``)."""
+        folder, meta = read_metadata(path)
+        spec_id = getattr(getattr(env, "spec", None), "id", None) or getattr(env.unwrapped.spec, "id", None)
+        if spec_id is not None and spec_id != meta["env_id"]:
+            raise ValueError(f"{folder}: trained on {meta['env_id']}, refusing env {spec_id}")
+        base = env.unwrapped
+        layout = getattr(base, "obs_layout", None)
+        layout = None if layout is None else {k: [s.start, s.stop] for k, s in layout.items()}
+        if layout != meta["obs_layout"]:
+            raise ValueError(
+                f"{folder}: trained on observation layout {meta['obs_layout']}, env has {layout}"
+            )
+        dt = getattr(base, "control_dt", None)
+        if meta.get("control_dt") is not None and dt is not None and abs(dt - meta["control_dt"]) > 1e-12:
+            raise ValueError(
+                f"{folder}: trained at control_dt={meta['control_dt']} s, env has {dt} s "
+                f"(make the env with env_kwargs {meta.get('env_kwargs')})"
+            )
+        if not np.allclose(base.action_space.high, meta["env_action_high"]):
+            raise ValueError(
+                f"{folder}: trained for action bounds {meta['env_action_high']}, "
+                f"env has {base.action_space.high.tolist()}"
+            )
+        if bool(meta.get("residual")) != residual:
+            kind = (
+                "a residual model (use baselines.residual.ResidualPolicy)"
+                if meta.get("residual")
+                else "not a residual model (use SB3Policy)"
+            )
+            raise ValueError(f"{folder}: {kind}")
+        try:
+            model = algo_class(meta["algo"]).load(folder / "model.zip", device="cpu")
+        except Exception as exc:
+            raise ValueError(
+                f"{folder / 'model.zip'}: corrupt or unreadable SB3 model ({type(exc).__name__}: {exc})"
+            ) from exc
+        normalizer = None
+        if meta.get("normalize"):
+            try:
+                with open(folder / "vecnormalize.pkl", "rb") as fh:
+                    normalizer = pickle.load(fh)  # our own file, as VecNormalize.load does
+            except Exception as exc:
+                raise ValueError(f"{folder / 'vecnormalize.pkl'}: missing or corrupt ({exc})") from exc
+        return cls(model, meta, normalizer)
+
+    @classmethod
+    def from_env(cls, env: gym.Env, path: str | Path | None = None, **overrides: Any) -> SB3Policy:
+        """``SB3Policy.load(path, env)``; ``path`` (a model folder) is required."""
+        if path is None:
+            raise ValueError("SB3Policy.from_env needs path=<model folder>")
+        if overrides:
+            raise TypeError(f"unknown argument(s) {sorted(overrides)}; allowed: path")
+        return cls.load(path, env)
+
+    def reset(self) -> None:
+        self._stack = None
+
+    def _stacked(self, obs: NDArray[np.float64]) -> NDArray[np.float64]:
+        if self.n_stack <= 1:
+            return obs
+        if self._stack is None:  # VecFrameStack: zeros, newest frame last
+            self._stack = np.zeros((*obs.shape[:-1], obs.shape[-1] * self.n_stack))
+        d = obs.shape[-1]
+        self._stack = np.concatenate([self._stack[..., d:], obs], axis=-1)
+        return self._stack
+
+    def predict(
+        self, observation: Any, state: Any = None, episode_start: Any = None, deterministic: bool = True
+    ) -> tuple[NDArray[np.float32], Any]:
+        if isinstance(observation, Mapping):
+            obs: Any = {k: np.asarray(v, np.float32) for k, v in observation.items()}
+        else:
+            obs = np.asarray(observation, np.float32)
+        if self.normalizer is not None:
+            obs = self.normalizer.normalize_obs(obs)
+        if not isinstance(obs, Mapping):
+            obs = self._stacked(np.asarray(obs, float)).astype(np.float32)
+        action, _ = self.model.predict(obs, deterministic=True)
+        a = np.asarray(action, float)
+        if self.low is not None and self.high is not None:  # undo RescaleAction
+            a = self.low + (np.clip(a, -1.0, 1.0) + 1.0) * 0.5 * (self.high - self.low)
+        return a.astype(np.float32), None

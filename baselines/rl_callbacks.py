@@ -1,0 +1,145 @@
+"""Training callbacks: tracking metrics to TensorBoard, and checkpoints that are never half-written."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import tempfile
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from stable_baselines3.common.callbacks import BaseCallback
+
+#: TensorBoard names of the per-episode tracking metrics (units in the names).
+TRACKING_SCALARS = (
+    "tracking/rms_error_rad",
+    "tracking/max_error_rad",
+    "tracking/saturated_fraction",
+    "tracking/episode_time_s",
+)
+
+
+class TrackingMetricsCallback(BaseCallback):
+    """Log the tracking metrics of every finished training episode as TensorBoard scalars.
+
+    From the ``info`` of each step (``error`` [rad], ``saturated``, ``t`` [s], as every tracking
+    env publishes) it accumulates, per parallel env, Σe², max|e| and the saturated steps; when an
+    episode ends it records (means over the episodes of a logging interval):
+    ``tracking/rms_error_rad`` (RMS over joints and steps), ``tracking/max_error_rad``,
+    ``tracking/saturated_fraction`` (steps with any input at its limit) and
+    ``tracking/episode_time_s``. A custom-scalars layout grouping them is written once at start.
+    Steps whose info lacks ``error`` (a terminated physics failure) are skipped.
+    """
+
+    def __init__(self, verbose: int = 0) -> None:
+        super().__init__(verbose)
+        self._sq: np.ndarray | None = None
+
+    def _on_training_start(self) -> None:
+        n = self.training_env.num_envs
+        self._sq, self._max = np.zeros(n), np.zeros(n)
+        self._sat, self._count, self._joints = np.zeros(n), np.zeros(n), np.ones(n)
+        self._write_layout()
+
+    def _write_layout(self) -> None:
+        from stable_baselines3.common.logger import TensorBoardOutputFormat
+
+        for fmt in self.logger.output_formats:
+            if isinstance(fmt, TensorBoardOutputFormat):
+                from torch.utils.tensorboard.summary import custom_scalars
+
+                layout = {
+                    "tracking": {name.split("/")[1]: ["Multiline", [name]] for name in TRACKING_SCALARS}
+                }
+                fmt.writer._get_file_writer().add_summary(custom_scalars(layout))
+                fmt.writer.flush()
+
+    def _on_step(self) -> bool:
+        assert self._sq is not None
+        infos: list[dict[str, Any]] = self.locals.get("infos", [])
+        dones = np.asarray(self.locals.get("dones", np.zeros(len(infos), bool)), bool)
+        for i, info in enumerate(infos):
+            err = info.get("error")
+            if err is not None:
+                e = np.abs(np.asarray(err, float).ravel())
+                self._sq[i] += float(e @ e)
+                self._max[i] = max(self._max[i], float(e.max(initial=0.0)))
+                self._sat[i] += float(np.any(info.get("saturated", False)))
+                self._count[i] += 1
+                self._joints[i] = max(1, e.size)
+            if dones[i] and self._count[i] > 0:
+                n = self._count[i]
+                self.logger.record_mean(
+                    "tracking/rms_error_rad", float(np.sqrt(self._sq[i] / (n * self._joints[i])))
+                )
+                self.logger.record_mean("tracking/max_error_rad", float(self._max[i]))
+                self.logger.record_mean("tracking/saturated_fraction", float(self._sat[i] / n))
+                self.logger.record_mean("tracking/episode_time_s", float(info.get("t", np.nan)))
+            if dones[i]:
+                self._sq[i] = self._max[i] = self._sat[i] = self._count[i] = 0.0
+        return True
+
+
+def atomic_dir(final: Path, fill: Callable[[Path], None]) -> Path:
+    """Create directory ``final`` atomically: ``fill`` writes into a temporary sibling, which is
+    then renamed (a rename of a directory onto a name that does not exist is atomic on POSIX).
+    An interruption leaves at most a ``.tmp-*`` sibling, never a partial ``final``."""
+    final = Path(final)
+    final.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(dir=final.parent, prefix=f".tmp-{final.name}-"))
+    try:
+        fill(tmp)
+        os.replace(tmp, final)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return final
+
+
+def atomic_file(path: Path, write: Callable[[Path], None]) -> None:
+    """Write file ``path`` through a temporary sibling and ``os.replace``."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    os.close(fd)
+    try:
+        write(Path(tmp))
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+class AtomicCheckpointCallback(BaseCallback):
+    """Every ``save_freq`` calls (×n_envs steps) write a complete model folder
+    ``<save_dir>/step_<N>`` via :func:`atomic_dir` (``save_fn(folder, steps)`` fills it), then
+    delete older ones: an interrupt at any moment leaves the last complete checkpoint intact."""
+
+    def __init__(
+        self, save_freq: int, save_dir: Path, save_fn: Callable[[Path, int], None], verbose: int = 0
+    ):
+        super().__init__(verbose)
+        if save_freq < 1:
+            raise ValueError(f"save_freq must be >= 1 (calls), got {save_freq}")
+        self.save_freq, self.save_dir, self.save_fn = save_freq, Path(save_dir), save_fn
+        self.last: Path | None = None
+
+    def _on_step(self) -> bool:
+        if self.n_calls % self.save_freq == 0:
+            self.save_now()
+        return True
+
+    def save_now(self) -> Path:
+        steps = int(self.num_timesteps)
+        final = self.save_dir / f"step_{steps:09d}"
+        if final.exists():
+            return final
+        atomic_dir(final, lambda tmp: self.save_fn(tmp, steps))
+        for old in self.save_dir.glob("step_*"):
+            if old != final:
+                shutil.rmtree(old, ignore_errors=True)
+        self.last = final
+        if self.verbose:
+            print(f"checkpoint: {final}")
+        return final

@@ -1,0 +1,284 @@
+"""Hyperparameters in rl-baselines3-zoo's format, read with the zoo's semantics.
+
+A file ``hyperparams/<algo>.yml`` maps env ids to entries; an entry holds the algorithm's
+constructor arguments plus the zoo's own keys, which are taken out before the constructor is
+called (``rl_zoo3/exp_manager.py``, ``_preprocess_hyperparams``):
+
+=================  ==========================================================================
+key                meaning (zoo semantics)
+=================  ==========================================================================
+``n_timesteps``    training budget [env steps] (required)
+``n_envs``         parallel envs (default 1)
+``normalize``      ``true``, or a Python dict expression of :class:`VecNormalize` kwargs; the
+                   algorithm's ``gamma`` is copied into it
+``env_wrapper``    a dotted class name, or a list of names / ``{name: kwargs}`` applied in order
+``frame_stack``    :class:`VecFrameStack` depth
+``monitor_kwargs`` kwargs of SB3's ``Monitor`` (e.g. ``info_keywords``), dict or Python string
+``policy_kwargs``  Python dict expression (``nn`` = ``torch.nn``)
+``noise_type``     ``normal`` / ``ornstein-uhlenbeck`` with ``noise_std`` (off-policy only)
+``learning_rate``  number or ``lin_<initial>`` (linear schedule); same for ``clip_range``
+=================  ==========================================================================
+
+Every other key must be an argument of the algorithm's constructor (checked here, so a typo is
+an error naming the key rather than a ``TypeError`` deep inside SB3). The zoo's ``eval`` of
+strings is done with no builtins and only ``dict``, ``nn``, ``th`` in scope.
+"""
+
+from __future__ import annotations
+
+import copy
+import importlib
+import inspect
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from baselines.rl_yaml import load_yaml
+
+#: algorithm name → (module, class) in stable-baselines3
+ALGO_CLASSES: dict[str, str] = {"ppo": "PPO", "sac": "SAC", "td3": "TD3", "a2c": "A2C", "ddpg": "DDPG"}
+OFF_POLICY = ("sac", "td3", "ddpg")
+ZOO_KEYS = (
+    "n_timesteps",
+    "n_envs",
+    "normalize",
+    "env_wrapper",
+    "frame_stack",
+    "monitor_kwargs",
+    "noise_type",
+    "noise_std",
+    "callback",
+    "vec_env_wrapper",
+)
+
+
+def algo_class(algo: str) -> type:
+    """The SB3 class of ``algo`` (lower case, as the zoo's ``--algo``)."""
+    if not isinstance(algo, str) or algo.lower() not in ALGO_CLASSES:
+        raise ValueError(f"unknown algo {algo!r}; allowed: {sorted(ALGO_CLASSES)}")
+    import stable_baselines3
+
+    return getattr(stable_baselines3, ALGO_CLASSES[algo.lower()])
+
+
+def _eval(expr: str, key: str) -> Any:
+    import torch as th
+    from torch import nn
+
+    try:
+        return eval(expr, {"__builtins__": {}, "dict": dict, "nn": nn, "th": th})  # zoo semantics
+    except Exception as exc:
+        raise ValueError(f"hyperparameter {key}={expr!r} is not a valid Python expression: {exc}") from exc
+
+
+def get_class_by_name(name: str) -> Any:
+    """``"package.module.Class"`` → the object (as the zoo's ``get_class_by_name``)."""
+    module, _, attr = name.rpartition(".")
+    if not module:
+        raise ValueError(f"{name!r} is not a dotted 'module.Class' name")
+    try:
+        return getattr(importlib.import_module(module), attr)
+    except (ImportError, AttributeError) as exc:
+        raise ValueError(f"cannot import {name!r}: {exc}") from exc
+
+
+def parse_wrappers(spec: Any) -> list[tuple[str, dict[str, Any]]]:
+    """The zoo's ``env_wrapper`` value → ``[(dotted name, kwargs), ...]`` (not imported yet)."""
+    if spec is None:
+        return []
+    items = spec if isinstance(spec, list) else [spec]
+    out = []
+    for item in items:
+        if isinstance(item, str):
+            out.append((item, {}))
+        elif isinstance(item, dict) and len(item) == 1:
+            ((name, kwargs),) = item.items()
+            if kwargs is not None and not isinstance(kwargs, dict):
+                raise ValueError(f"env_wrapper {name!r}: kwargs must be a mapping, got {kwargs!r}")
+            out.append((str(name), dict(kwargs or {})))
+        else:
+            raise ValueError(f"env_wrapper items must be a name or {{name: kwargs}}, got {item!r}")
+    return out
+
+
+def chain_wrappers(wrappers: list[tuple[str, dict[str, Any]]]) -> Callable[[gym.Env], gym.Env] | None:
+    """One callable applying the wrappers in order (the zoo's ``get_wrapper_class``)."""
+    if not wrappers:
+        return None
+    classes = [(get_class_by_name(name), kwargs) for name, kwargs in wrappers]
+
+    def wrap(env: gym.Env) -> gym.Env:
+        for cls, kwargs in classes:
+            env = cls(env, **kwargs)
+        return env
+
+    return wrap
+
+
+@dataclass
+class ZooConfig:
+    """One env's entry after the zoo's preprocessing."""
+
+    algo: str
+    env_id: str
+    source: str
+    saved: dict[str, Any]  # the entry as written (plus overrides), for the metadata
+    model_kwargs: dict[str, Any]  # what goes to the SB3 constructor
+    n_timesteps: int
+    n_envs: int = 1
+    normalize: bool = False
+    normalize_kwargs: dict[str, Any] = field(default_factory=dict)
+    wrappers: list[tuple[str, dict[str, Any]]] = field(default_factory=list)
+    frame_stack: int | None = None
+    monitor_kwargs: dict[str, Any] = field(default_factory=dict)
+    noise: tuple[str, float] | None = None
+
+
+def read_entry(conf_file: str | Path, env_id: str) -> dict[str, Any]:
+    """The entry of ``env_id`` in ``conf_file`` (a copy); clear errors for a missing file/entry."""
+    path = Path(conf_file)
+    if not path.is_file():
+        raise FileNotFoundError(f"hyperparameter file {str(path)!r} does not exist")
+    data = load_yaml(path)
+    if not isinstance(data, dict):
+        raise ValueError(f"{path}: top level must map env ids to hyperparameters, got {type(data).__name__}")
+    if env_id not in data:
+        raise ValueError(
+            f"Hyperparameters not found for {env_id!r} in {path}; it has entries for: {sorted(data)}. "
+            "Add an entry for this env id (rl-baselines3-zoo format)."
+        )
+    entry = data[env_id]
+    if not isinstance(entry, dict):
+        raise ValueError(f"{path}: the entry of {env_id!r} must be a mapping, got {entry!r}")
+    return copy.deepcopy(entry)
+
+
+def _schedule(key: str, value: Any) -> Any:
+    from stable_baselines3.common.utils import ConstantSchedule, LinearSchedule
+
+    if isinstance(value, str):
+        kind, _, init = value.partition("_")
+        if kind != "lin":
+            raise ValueError(f"{key}={value!r}: a string schedule must be 'lin_<initial value>'")
+        return LinearSchedule(float(init), 0.0, 1.0)
+    if isinstance(value, int | float) and not isinstance(value, bool):
+        return value if value < 0 else ConstantSchedule(float(value))
+    raise ValueError(f"invalid value for {key}: {value!r}")
+
+
+def preprocess(
+    algo: str,
+    env_id: str,
+    entry: Mapping[str, Any],
+    source: str = "<entry>",
+    overrides: Mapping[str, Any] | None = None,
+) -> ZooConfig:
+    """Apply the zoo's preprocessing to one entry; unknown keys raise listing the allowed ones."""
+    cls = algo_class(algo)
+    algo = algo.lower()
+    hp = dict(entry)
+    hp.update(overrides or {})
+    saved = dict(sorted(hp.items()))
+    if "n_timesteps" not in hp:
+        raise ValueError(f"{source}: the entry of {env_id!r} has no n_timesteps")
+    allowed = set(inspect.signature(cls.__init__).parameters) - {
+        "self",
+        "env",
+        "seed",
+        "verbose",
+        "device",
+        "tensorboard_log",
+        "_init_setup_model",
+    }
+    unknown = sorted(set(hp) - allowed - set(ZOO_KEYS))
+    if unknown:
+        raise ValueError(
+            f"{source}: unknown hyperparameter(s) {unknown} for {algo}; allowed: "
+            f"{sorted(allowed | set(ZOO_KEYS))}"
+        )
+    if "callback" in hp or "vec_env_wrapper" in hp:
+        raise ValueError(f"{source}: 'callback' and 'vec_env_wrapper' are not supported by this trainer")
+    for key in ("learning_rate", "clip_range", "clip_range_vf"):
+        if key in hp:
+            hp[key] = _schedule(key, hp[key])
+    if isinstance(hp.get("train_freq"), list):
+        hp["train_freq"] = tuple(hp["train_freq"])
+    n_timesteps = hp.pop("n_timesteps")
+    if not isinstance(n_timesteps, int | float) or isinstance(n_timesteps, bool) or n_timesteps < 1:
+        raise ValueError(f"{source}: n_timesteps must be a number >= 1, got {n_timesteps!r}")
+    n_envs = hp.pop("n_envs", 1)
+    if not isinstance(n_envs, int) or isinstance(n_envs, bool) or n_envs < 1:
+        raise ValueError(f"{source}: n_envs must be an int >= 1, got {n_envs!r}")
+    normalize, norm_kwargs = hp.pop("normalize", False), {}
+    if isinstance(normalize, str):
+        normalize = _eval(normalize, "normalize")
+    if isinstance(normalize, dict):
+        norm_kwargs, normalize = dict(normalize), True
+    if not isinstance(normalize, bool):
+        raise ValueError(
+            f"{source}: normalize must be a bool or a dict of VecNormalize kwargs, got {normalize!r}"
+        )
+    if normalize and "gamma" in hp:
+        norm_kwargs["gamma"] = hp["gamma"]
+    for key in ("policy_kwargs", "replay_buffer_kwargs"):
+        if isinstance(hp.get(key), str):
+            hp[key] = _eval(hp[key], key)
+    if isinstance(hp.get("replay_buffer_class"), str):
+        hp["replay_buffer_class"] = get_class_by_name(hp["replay_buffer_class"])
+    monitor = hp.pop("monitor_kwargs", {}) or {}
+    if isinstance(monitor, str):
+        monitor = _eval(monitor, "monitor_kwargs")
+    if not isinstance(monitor, dict):
+        raise ValueError(f"{source}: monitor_kwargs must be a dict, got {monitor!r}")
+    if "info_keywords" in monitor:
+        monitor["info_keywords"] = tuple(monitor["info_keywords"])
+    frame_stack = hp.pop("frame_stack", None)
+    wrappers = parse_wrappers(hp.pop("env_wrapper", None))
+    noise = None
+    if hp.get("noise_type") is not None:
+        if algo not in OFF_POLICY:
+            raise ValueError(f"{source}: noise_type is only for off-policy algorithms {OFF_POLICY}")
+        kind = str(hp.pop("noise_type")).strip()
+        if kind not in ("normal", "ornstein-uhlenbeck"):
+            raise ValueError(f"{source}: unknown noise_type {kind!r}; allowed: normal, ornstein-uhlenbeck")
+        noise = (kind, float(hp.pop("noise_std", 0.1)))
+    hp.pop("noise_type", None)
+    if isinstance(hp.get("policy"), str) and "." in hp["policy"]:
+        hp["policy"] = get_class_by_name(hp["policy"])
+    return ZooConfig(
+        algo=algo,
+        env_id=env_id,
+        source=source,
+        saved=saved,
+        model_kwargs=hp,
+        n_timesteps=int(n_timesteps),
+        n_envs=n_envs,
+        normalize=normalize,
+        normalize_kwargs=norm_kwargs,
+        wrappers=wrappers,
+        frame_stack=frame_stack,
+        monitor_kwargs=monitor,
+        noise=noise,
+    )
+
+
+def action_noise(noise: tuple[str, float] | None, n_actions: int) -> Any:
+    """The zoo's ``noise_type``/``noise_std`` → an SB3 action-noise object (or ``None``)."""
+    if noise is None:
+        return None
+    from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckActionNoise
+
+    kind, std = noise
+    cls = NormalActionNoise if kind == "normal" else OrnsteinUhlenbeckActionNoise
+    return cls(mean=np.zeros(n_actions), sigma=std * np.ones(n_actions))
+
+
+def is_goal_space(space: gym.Space) -> bool:
+    """A goal-conditioned ``Dict`` observation (``observation``, ``achieved_goal``, ``desired_goal``)."""
+    return isinstance(space, gym.spaces.Dict) and {"observation", "achieved_goal", "desired_goal"} <= set(
+        space.spaces
+    )

@@ -1,0 +1,75 @@
+# TD3 hyperparameters in rl-baselines3-zoo format (top-level keys = env ids of fuzzy_envs).
+# Valid for:  python -m rl_zoo3.train --algo td3 --env Planar2Track-v0 --gym-packages fuzzy_envs \
+#               --conf-file hyperparams/td3.yml --env-kwargs control_dt:0.01
+# and for:    python scripts/train.py --algo td3 --env Planar2Track-v0 --env-kwargs control_dt:0.01
+# Action repeat is the env's own control period, passed as an env kwarg (zoo: --env-kwargs),
+# because the zoo's YAML has no env_kwargs key: control_dt 10 ms = 20 physics steps of 0.5 ms on
+# planar2 (10 actuator-level steps of its 1 ms paper rate), 4 on direct_drive2 (2.5 ms), 10 on scara (1 ms).
+# Small networks and train_freq 8 / gradient_steps 4 (0.5 gradient steps per env step) keep a
+# run inside ~15 min on the 2-core machine this project was built on.
+
+Planar2Track-v0:
+  n_timesteps: 60000
+  policy: 'MlpPolicy'
+  learning_rate: !!float 1e-3
+  buffer_size: 100000
+  batch_size: 256
+  learning_starts: 2000
+  gamma: 0.98
+  tau: 0.005
+  train_freq: 8
+  gradient_steps: 4
+  noise_type: 'normal'
+  noise_std: 0.1
+  policy_delay: 2
+  policy_kwargs: "dict(net_arch=[64, 64])"
+  normalize: "dict(norm_obs=True, norm_reward=False)"
+  env_wrapper:
+    - gymnasium.wrappers.RescaleAction:
+        min_action: -1.0
+        max_action: 1.0
+  monitor_kwargs: "dict(info_keywords=('error',))"
+
+DirectDrive2Track-v0:
+  n_timesteps: 60000
+  policy: 'MlpPolicy'
+  learning_rate: !!float 1e-3
+  buffer_size: 100000
+  batch_size: 256
+  learning_starts: 2000
+  gamma: 0.98
+  tau: 0.005
+  train_freq: 8
+  gradient_steps: 4
+  noise_type: 'normal'
+  noise_std: 0.1
+  policy_delay: 2
+  policy_kwargs: "dict(net_arch=[64, 64])"
+  normalize: "dict(norm_obs=True, norm_reward=False)"
+  env_wrapper:
+    - gymnasium.wrappers.RescaleAction:
+        min_action: -1.0
+        max_action: 1.0
+  monitor_kwargs: "dict(info_keywords=('error',))"
+
+ScaraTrack-v0:
+  n_timesteps: 60000
+  policy: 'MlpPolicy'
+  learning_rate: !!float 1e-3
+  buffer_size: 100000
+  batch_size: 256
+  learning_starts: 2000
+  gamma: 0.98
+  tau: 0.005
+  train_freq: 8
+  gradient_steps: 4
+  noise_type: 'normal'
+  noise_std: 0.1
+  policy_delay: 2
+  policy_kwargs: "dict(net_arch=[64, 64])"
+  normalize: "dict(norm_obs=True, norm_reward=False)"
+  env_wrapper:
+    - gymnasium.wrappers.RescaleAction:
+        min_action: -1.0
+        max_action: 1.0
+  monitor_kwargs: "dict(info_keywords=('error',))"
