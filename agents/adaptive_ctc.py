@@ -1,0 +1,368 @@
+"""Indirect adaptive fuzzy computed-torque control (AFC) of seed 004 (Llama, Kelly, Santibáñez, Centeno).
+
+The robot ``M(q)q̈ + C(q,q̇)q̇ + g(q) + f(q̇) = τ`` (2.1) is rewritten as ``q̈ = F(q,q̇) + G(q,q̇)τ``
+(3.3) with ``F = −M⁻¹(Cq̇ + g + f)`` [rad/s²] and ``G = M⁻¹``, so ``G⁻¹ = M`` [kg·m²]. Fuzzy systems
+estimate F and G⁻¹ and the control is the computed torque with the estimates (3.4)::
+
+    τ = Ĝ⁻¹(q, q̇ | θ_g) [q̈_d + K_v q̃̇ + K_p q̃ − F̂(q, q̇ | θ_f)],     q̃ = q_d − q.
+
+**Fuzzy systems** (eqs. 3.9–3.16, section 4.2). Every system has two inputs with five triangular
+sets NB, NS, ZE, PS, PB (shouldered ends; memberships of each input sum to 1, so the centre-average
+denominator is 1 and at most four of the 25 product rules fire), singleton consequents θ (the
+adaptive parameters, in the order of Table 3.1) and centre-average defuzzification:
+``y = Σ_r θ_r ξ_r(x)``, ξ_r = μ_i(x_1)·ν_j(x_2). Partitions: q ∈ {−60, −30, 0, 30, 60}°,
+q̇ ∈ {−180, −60, 0, 60, 180} °/s. F̂_1, F̂_2 take (q1, q2); Ĝ⁻¹_11, Ĝ⁻¹_12 = Ĝ⁻¹_21, Ĝ⁻¹_22 take
+(q2, q̇2): five systems. The rule base is :class:`agents.fuzzy.GridRuleBase` over
+:func:`agents.fuzzy.uniform_triangular` variables (:meth:`AdaptiveFuzzyCTC.fuzzy_systems` builds the
+equivalent :class:`~agents.fuzzy.SugenoSystem` objects); ``predict`` evaluates the same systems on
+the two active sets per input only, with scalar arithmetic, because only 4 of 25 rules fire.
+
+**Update laws.** With P = [[K_p + εK_v, εI], [εI, I]] (3.21) the Lyapunov equation gives
+Q = −(AᵀP + PA) = diag(2εK_p, 2(K_v − ε)) > 0 for 0 < ε < min K_v, and the weighted error that
+enters every law is s = ε q̃ + q̃̇ [rad/s]. Eq. (3.23) is used as published::
+
+    θ̇_f,i = −γ_f,i · s_i · ξ(q1, q2)                                         [rad/s³]
+
+The seed's (3.24), θ̇_g,ij = −γ_ij s_i ξ τ_j, is derived for fuzzy systems approximating G = M⁻¹
+(the error term (Ĝ − G)τ of (3.17)); the seed's own experiment (section 4.2) and this project's SPEC
+instead let the systems approximate **G⁻¹ = M** directly. Repeating the step from (3.20) to (3.22)
+for that parametrisation, the error term is M⁻¹(M − Ĝ⁻¹)w with w = q̈_d + K_v q̃̇ + K_p q̃ − F̂ the
+commanded acceleration; replacing the unknown M⁻¹ by a positive diagonal absorbed into γ_g gives::
+
+    θ̇_g,ij = +γ_g,ij · s_i · w_j · ξ(q2, q̇2),   θ̇_g,12 = γ_g,12 (s_1 w_2 + s_2 w_1) ξ / 2
+
+(the sign flips because G⁻¹, not G, is estimated; the symmetric entry takes the mean of both
+gradients). This is a deviation from the printed (3.24) and is not covered by the seed's proof; the
+projection below is what keeps the parameters bounded. Laws are integrated by forward Euler at the
+control period ``control_dt`` (2.5 ms on the CICESE arm).
+
+**Projection** (not in the seed). After each step F̂'s singletons are clipped to ±``f_bound``, and
+every active rule's symmetric 2×2 matrix [[θ11, θ12], [θ12, θ22]] is projected (eigenvalue
+clipping, the Frobenius projection) onto λ ∈ [``ginv_eig_min``, ``ginv_eig_max``]. Ĝ⁻¹ is a convex
+combination of those rule matrices, so it stays symmetric positive definite with the same
+eigenvalue bounds. When ``freeze_on_saturation`` and the torque is clipped to the actuator bound,
+the parameters are not updated that period (the law assumes the commanded torque acts).
+
+**No model parameter used.** Initial θ: F̂ ≡ ``f0`` = 0 and Ĝ⁻¹ ≡ diag(u_max,i / ``a_design``),
+a crude inertia guess from the action bounds and a design acceleration a_design = 100 rad/s²
+(direct_drive2: diag(1.5, 0.15) kg·m²). Gains default to K_p = 1500 s⁻², K_v = 77.5 s⁻¹ (critically
+damped, ω_n ≈ 39 rad/s, the same as the project's CTC preset for this arm, for a like-for-like
+comparison) and ε = 10 s⁻¹. The seed gives none of these values.
+
+**State.** The policy is stateful (its θ) and drives one plant: a batch of observations raises
+``ValueError``. ``reset()`` restores the initial θ unless ``warm_start=True``.
+"""
+
+from __future__ import annotations
+
+import bisect
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from agents.fuzzy import GridRuleBase, SugenoSystem, uniform_triangular
+
+Array = NDArray[np.float64]
+
+__all__ = ["QD_CENTRES_DEG_S", "Q_CENTRES_DEG", "AdaptiveFuzzyCTC", "memberships"]
+
+#: Seed 004, section 4.2: centres of NB..PB on q [deg] and on q̇ [deg/s].
+Q_CENTRES_DEG = (-60.0, -30.0, 0.0, 30.0, 60.0)
+QD_CENTRES_DEG_S = (-180.0, -60.0, 0.0, 60.0, 180.0)
+_FIELDS = ("q", "qd", "q_ref", "qd_ref", "qdd_ref")
+G_NAMES = ("g11", "g12", "g22")
+
+
+def memberships(x: ArrayLike, centres: ArrayLike) -> Array:
+    """Memberships of the shouldered triangular partition with ``centres`` (sorted) at ``x``.
+
+    Shape ``x.shape + (n_sets,)``; rows sum to 1; beyond the end centres the end set is 1.
+    """
+    c = np.asarray(centres, dtype=np.float64)
+    xa = np.clip(np.asarray(x, dtype=np.float64), c[0], c[-1])
+    k = np.clip(np.searchsorted(c, xa, side="right") - 1, 0, c.size - 2)
+    frac = (xa - c[k]) / (c[k + 1] - c[k])
+    mu = np.zeros((*xa.shape, c.size))
+    np.put_along_axis(mu, k[..., None], (1.0 - frac)[..., None], axis=-1)
+    np.put_along_axis(mu, (k + 1)[..., None], frac[..., None], axis=-1)
+    return mu
+
+
+def _vector(name: str, value: Any, n: int, positive: bool = True, allow_zero: bool = False) -> Array:
+    arr = np.asarray(value, dtype=np.float64)
+    if arr.ndim == 0:
+        arr = np.full(n, float(arr))
+    if arr.shape != (n,) or not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name}={np.asarray(value).tolist()} must be a finite scalar or {n} values")
+    if positive and not (np.all(arr >= 0) if allow_zero else np.all(arr > 0)):
+        raise ValueError(f"{name}={arr.tolist()} must be {'>= 0' if allow_zero else '> 0'}")
+    return arr
+
+
+def _centres(name: str, value: Any) -> Array:
+    c = np.asarray(value, dtype=np.float64)
+    if c.shape != (5,) or not np.all(np.isfinite(c)) or not np.all(np.diff(c) > 0):
+        raise ValueError(f"{name}={np.asarray(value).tolist()} must be 5 strictly increasing finite centres")
+    return c
+
+
+def _segment(x: float, c: list[float]) -> tuple[int, float]:
+    """Active pair (k, k+1) and the membership of set k+1, for one clipped scalar input."""
+    if x <= c[0]:
+        return 0, 0.0
+    if x >= c[-1]:
+        return len(c) - 2, 1.0
+    k = min(bisect.bisect_right(c, x) - 1, len(c) - 2)
+    return k, (x - c[k]) / (c[k + 1] - c[k])
+
+
+class AdaptiveFuzzyCTC:
+    """Seed-004 indirect adaptive fuzzy computed-torque controller for a 2-DOF arm (Policy).
+
+    Args:
+        obs_layout: name → slice; needs ``q``, ``qd``, ``q_ref``, ``qd_ref``, ``qdd_ref`` (2 each).
+        action_low, action_high: torque bounds [N·m]; the output is clipped to them.
+        control_dt: control period [s], the Euler step of the update laws.
+        kp [s⁻²], kv [s⁻¹]: PD gains of (3.4), > 0 per joint.
+        epsilon: ε of P (3.21) [s⁻¹], 0 < ε < min kv.
+        gamma_f: γ_f,i of (3.23) per joint [s⁻²·rad⁻¹·s... SI], ≥ 0 (0 freezes F̂).
+        gamma_g: γ_g for (g11, g12, g22) [SI], ≥ 0 (0 freezes Ĝ⁻¹).
+        f0: initial F̂ singletons per joint [rad/s²] (default 0).
+        ginv0: initial diagonal of Ĝ⁻¹ [kg·m²]; default u_max / a_design.
+        a_design: design acceleration [rad/s²] for the default ``ginv0`` (> 0).
+        f_bound: |θ_f| bound [rad/s²].
+        ginv_eig_min, ginv_eig_max: eigenvalue bounds of every Ĝ⁻¹ rule matrix [kg·m²].
+        freeze_on_saturation: skip the update in periods whose torque was clipped.
+        warm_start: ``reset()`` keeps the adapted θ (True) or restores the initial θ (False).
+        q_centres [rad], qd_centres [rad/s]: the five set centres (default: the seed's partitions).
+    """
+
+    def __init__(
+        self,
+        obs_layout: Mapping[str, slice],
+        action_low: ArrayLike,
+        action_high: ArrayLike,
+        control_dt: float,
+        kp: float | Sequence[float] = 1500.0,
+        kv: float | Sequence[float] = 77.5,
+        epsilon: float = 10.0,
+        gamma_f: float | Sequence[float] = (5000.0, 5000.0),
+        gamma_g: float | Sequence[float] = (0.2, 0.02, 0.02),
+        f0: float | Sequence[float] = 0.0,
+        ginv0: Sequence[float] | None = None,
+        a_design: float = 100.0,
+        f_bound: float = 500.0,
+        ginv_eig_min: float = 1e-3,
+        ginv_eig_max: float = 100.0,
+        freeze_on_saturation: bool = True,
+        warm_start: bool = False,
+        q_centres: Sequence[float] | None = None,
+        qd_centres: Sequence[float] | None = None,
+    ) -> None:
+        if not isinstance(obs_layout, Mapping):
+            raise TypeError(f"obs_layout must be a mapping name -> slice, got {type(obs_layout).__name__}")
+        missing = [k for k in _FIELDS if k not in obs_layout]
+        if missing:
+            raise ValueError(f"obs_layout lacks {missing}; needs {list(_FIELDS)}, has {list(obs_layout)}")
+        for k in _FIELDS:
+            s = obs_layout[k]
+            if not isinstance(s, slice) or s.stop is None or s.start is None or s.stop - s.start != 2:
+                raise ValueError(f"obs_layout[{k!r}]={s!r} must be a slice of 2 entries (a 2-DOF arm)")
+        self.obs_layout = dict(obs_layout)
+        self._idx = [obs_layout[k].start for k in _FIELDS]
+        self._min_dim = max(obs_layout[k].stop for k in _FIELDS)
+        self.action_low = _vector("action_low", action_low, 2, positive=False)
+        self.action_high = _vector("action_high", action_high, 2, positive=False)
+        if not np.all(self.action_low < self.action_high):
+            raise ValueError(
+                f"action_low={self.action_low.tolist()} must be < action_high={self.action_high.tolist()}"
+            )
+        if not (isinstance(control_dt, int | float) and math.isfinite(control_dt) and control_dt > 0):
+            raise ValueError(f"control_dt={control_dt!r} must be a finite period > 0 [s]")
+        self.control_dt = float(control_dt)
+        self.kp, self.kv = _vector("kp", kp, 2), _vector("kv", kv, 2)
+        if not (isinstance(epsilon, int | float) and 0 < epsilon < float(self.kv.min())):
+            raise ValueError(f"epsilon={epsilon!r} must satisfy 0 < epsilon < min(kv)={self.kv.min()} [1/s]")
+        self.epsilon = float(epsilon)
+        self.gamma_f = _vector("gamma_f", gamma_f, 2, allow_zero=True)
+        self.gamma_g = _vector("gamma_g", gamma_g, 3, allow_zero=True)
+        for name, v in (("a_design", a_design), ("f_bound", f_bound), ("ginv_eig_min", ginv_eig_min)):
+            if not (isinstance(v, int | float) and math.isfinite(v) and v > 0):
+                raise ValueError(f"{name}={v!r} must be a finite number > 0")
+        if not (isinstance(ginv_eig_max, int | float) and ginv_eig_min < ginv_eig_max < math.inf):
+            raise ValueError(f"ginv_eig_max={ginv_eig_max!r} must be finite, > ginv_eig_min={ginv_eig_min}")
+        self.f_bound, self.eig_min, self.eig_max = float(f_bound), float(ginv_eig_min), float(ginv_eig_max)
+        self.f0 = _vector("f0", f0, 2, positive=False)
+        if np.any(np.abs(self.f0) > self.f_bound):
+            raise ValueError(f"f0={self.f0.tolist()} must lie within ±f_bound={self.f_bound}")
+        u_max = np.minimum(np.abs(self.action_low), np.abs(self.action_high))
+        self.ginv0 = _vector("ginv0", u_max / a_design if ginv0 is None else ginv0, 2)
+        if np.any(self.ginv0 < self.eig_min) or np.any(self.ginv0 > self.eig_max):
+            raise ValueError(f"ginv0={self.ginv0.tolist()} must lie in [ginv_eig_min, ginv_eig_max]")
+        self.freeze_on_saturation = bool(freeze_on_saturation)
+        self.warm_start = bool(warm_start)
+        self.q_centres = _centres("q_centres", np.radians(Q_CENTRES_DEG) if q_centres is None else q_centres)
+        self.qd_centres = _centres(
+            "qd_centres", np.radians(QD_CENTRES_DEG_S) if qd_centres is None else qd_centres
+        )
+        self._cq, self._cqd = self.q_centres.tolist(), self.qd_centres.tolist()
+        self.Q = np.diag(np.concatenate([2 * self.epsilon * self.kp, 2 * (self.kv - self.epsilon)]))
+        self.theta_f = np.zeros((2, 5, 5))  # [joint, set of q1, set of q2]   [rad/s²]
+        self.theta_g = np.zeros((3, 5, 5))  # [g11/g12/g22, set of q2, set of q̇2] [kg·m²]
+        self.n_updates = 0
+        self._flat_f, self._flat_g = self.theta_f.reshape(-1), self.theta_g.reshape(-1)  # views
+        corners = ((0, 0), (0, 1), (1, 0), (1, 1))  # rule order of the weights in predict
+
+        def rules(n_systems: int, k: int, m: int) -> NDArray[np.intp]:
+            return np.array([s * 25 + (k + i) * 5 + (m + j) for s in range(n_systems) for i, j in corners])
+
+        self._rules_f = [[rules(2, k, m) for m in range(4)] for k in range(4)]
+        self._rules_g = [[rules(3, k, m) for m in range(4)] for k in range(4)]
+        self._gains = (*self.kp.tolist(), *self.kv.tolist())
+        self._bounds = (*self.action_low.tolist(), *self.action_high.tolist())
+        dt = self.control_dt
+        self._steps = (
+            dt * self.gamma_f[0], dt * self.gamma_f[1],
+            dt * self.gamma_g[0], 0.5 * dt * self.gamma_g[1], dt * self.gamma_g[2],
+        )
+        self._init_theta()
+
+    @classmethod
+    def from_env(cls, env: Any, **overrides: Any) -> AdaptiveFuzzyCTC:
+        """Build from ``env.unwrapped``: ``obs_layout``, the action bounds and ``control_dt`` only."""
+        base = env.unwrapped
+        kw: dict[str, Any] = {
+            "obs_layout": base.obs_layout,
+            "action_low": np.asarray(base.action_space.low, float),
+            "action_high": np.asarray(base.action_space.high, float),
+            "control_dt": float(base.control_dt),
+        }
+        kw.update(overrides)
+        return cls(**kw)
+
+    # --- parameters -----------------------------------------------------------------------------
+    def _init_theta(self) -> None:
+        self.theta_f[:] = self.f0[:, None, None]
+        self.theta_g[:] = 0.0
+        self.theta_g[0] = self.ginv0[0]
+        self.theta_g[2] = self.ginv0[1]
+        self.n_updates = 0
+        self._last = (self.f0[0], self.f0[1], self.ginv0[0], 0.0, self.ginv0[1])
+
+    @property
+    def last_f_hat(self) -> Array:
+        """F̂ [rad/s²] used by the last ``predict`` (before that call's update)."""
+        return np.array(self._last[:2])
+
+    @property
+    def last_ginv_hat(self) -> Array:
+        """Ĝ⁻¹ [kg·m²] used by the last ``predict`` (before that call's update)."""
+        _, _, g11, g12, g22 = self._last
+        return np.array(((g11, g12), (g12, g22)))
+
+    def reset(self) -> None:
+        """New episode: restore the initial θ unless ``warm_start`` (then keep what was learnt)."""
+        if not self.warm_start:
+            self._init_theta()
+
+    def fuzzy_systems(self) -> dict[str, SugenoSystem]:
+        """The five systems as :class:`agents.fuzzy.SugenoSystem` objects with the current θ
+        (copies): ``f1``, ``f2`` on (q1, q2) [rad/s²]; ``g11``, ``g12``, ``g22`` on (q2, q̇2) [kg·m²]."""
+        q1, q2 = uniform_triangular("q1", self.q_centres), uniform_triangular("q2", self.q_centres)
+        rb_f = GridRuleBase([q1, q2])
+        rb_g = GridRuleBase([q2, uniform_triangular("qd2", self.qd_centres)])
+        out = {f"f{i + 1}": SugenoSystem(rb_f, self.theta_f[i]) for i in range(2)}
+        out.update({name: SugenoSystem(rb_g, self.theta_g[k]) for k, name in enumerate(G_NAMES)})
+        return out
+
+    def estimates(self, q: ArrayLike, qd: ArrayLike) -> tuple[Array, Array]:
+        """F̂ [rad/s²] ``(..., 2)`` and Ĝ⁻¹ [kg·m²] ``(..., 2, 2)`` at ``q`` [rad], ``qd`` [rad/s]
+        ``(..., 2)`` with the current θ (vectorised; for plots against the true F and G⁻¹ = M)."""
+        q, qd = np.asarray(q, dtype=np.float64), np.asarray(qd, dtype=np.float64)
+        if q.shape[-1:] != (2,) or qd.shape != q.shape:
+            raise ValueError(f"q and qd must have the same shape (..., 2), got {q.shape} and {qd.shape}")
+        mu1, mu2 = memberships(q[..., 0], self.q_centres), memberships(q[..., 1], self.q_centres)
+        nu2 = memberships(qd[..., 1], self.qd_centres)
+        f_hat = np.einsum("...i,kij,...j->...k", mu1, self.theta_f, mu2)
+        g = np.einsum("...i,kij,...j->...k", mu2, self.theta_g, nu2)
+        ginv = np.stack([g[..., 0], g[..., 1], g[..., 1], g[..., 2]], axis=-1).reshape((*g.shape[:-1], 2, 2))
+        return f_hat, ginv
+
+    # --- control --------------------------------------------------------------------------------
+    def predict(
+        self, observation: ArrayLike, state: Any = None, episode_start: Any = None, deterministic: bool = True
+    ) -> tuple[NDArray[np.float32], None]:
+        """Torque [N·m] ``(2,)`` for one observation; adapts θ by one control period."""
+        obs = observation if type(observation) is np.ndarray else np.asarray(observation)
+        if obs.ndim != 1 or obs.shape[0] < self._min_dim:
+            raise ValueError(
+                f"observation shape {obs.shape} not allowed: AdaptiveFuzzyCTC is stateful and drives one "
+                f"plant, so it takes one observation of shape (obs_dim,) with obs_dim >= {self._min_dim}"
+            )
+        v = obs.tolist()
+        iq, iqd, iqr, iqdr, iqddr = self._idx
+        q1, q2, qd2 = v[iq], v[iq + 1], v[iqd + 1]
+        e1, e2 = v[iqr] - q1, v[iqr + 1] - q2
+        de1, de2 = v[iqdr] - v[iqd], v[iqdr + 1] - qd2
+        if not math.isfinite(e1 + e2 + de1 + de2 + v[iqddr] + v[iqddr + 1]):
+            raise ValueError(f"observation contains non-finite values: {v}")
+        # active rules: F̂ on (q1, q2), Ĝ⁻¹ on (q2, q̇2); weights of the four firing rules
+        k1, a1 = _segment(q1, self._cq)
+        k2, a2 = _segment(q2, self._cq)
+        kd, ad = _segment(qd2, self._cqd)
+        wf = ((1 - a1) * (1 - a2), (1 - a1) * a2, a1 * (1 - a2), a1 * a2)
+        wg = ((1 - a2) * (1 - ad), (1 - a2) * ad, a2 * (1 - ad), a2 * ad)
+        idx_f, idx_g = self._rules_f[k1][k2], self._rules_g[k2][kd]
+        tf, tg = self._flat_f[idx_f].tolist(), self._flat_g[idx_g].tolist()  # (joint|entry) × rule
+        f1 = wf[0] * tf[0] + wf[1] * tf[1] + wf[2] * tf[2] + wf[3] * tf[3]
+        f2 = wf[0] * tf[4] + wf[1] * tf[5] + wf[2] * tf[6] + wf[3] * tf[7]
+        g11 = wg[0] * tg[0] + wg[1] * tg[1] + wg[2] * tg[2] + wg[3] * tg[3]
+        g12 = wg[0] * tg[4] + wg[1] * tg[5] + wg[2] * tg[6] + wg[3] * tg[7]
+        g22 = wg[0] * tg[8] + wg[1] * tg[9] + wg[2] * tg[10] + wg[3] * tg[11]
+        kp1, kp2, kv1, kv2 = self._gains
+        w1 = v[iqddr] + kv1 * de1 + kp1 * e1 - f1
+        w2 = v[iqddr + 1] + kv2 * de2 + kp2 * e2 - f2
+        tau1, tau2 = g11 * w1 + g12 * w2, g12 * w1 + g22 * w2
+        lo1, lo2, hi1, hi2 = self._bounds
+        u1 = lo1 if tau1 < lo1 else hi1 if tau1 > hi1 else tau1
+        u2 = lo2 if tau2 < lo2 else hi2 if tau2 > hi2 else tau2
+        self._last = (f1, f2, g11, g12, g22)
+        if not (self.freeze_on_saturation and (u1 != tau1 or u2 != tau2)):
+            eps = self.epsilon
+            self._update(idx_f, idx_g, wf, wg, tf, tg, eps * e1 + de1, eps * e2 + de2, w1, w2)
+        return np.array((u1, u2), dtype=np.float32), None
+
+    def _update(
+        self, idx_f: NDArray[np.intp], idx_g: NDArray[np.intp], wf: tuple[float, ...], wg: tuple[float, ...],
+        tf: list[float], tg: list[float], s1: float, s2: float, w1: float, w2: float,
+    ) -> None:
+        """One Euler step of (3.23) and the G⁻¹ law on the four active rules, then the projection.
+
+        ``s`` = ε q̃ + q̃̇ [rad/s], ``w`` the commanded acceleration [rad/s²]."""
+        cf1, cf2, cg11, cg12, cg22 = self._steps
+        df1, df2 = cf1 * s1, cf2 * s2
+        d11, d12, d22 = cg11 * s1 * w1, cg12 * (s1 * w2 + s2 * w1), cg22 * s2 * w2
+        fb, lo, hi = self.f_bound, self.eig_min, self.eig_max
+        for r in range(4):
+            x = wf[r]
+            a = tf[r] - df1 * x
+            b = tf[r + 4] - df2 * x
+            tf[r] = -fb if a < -fb else fb if a > fb else a
+            tf[r + 4] = -fb if b < -fb else fb if b > fb else b
+            x = wg[r]
+            a, b, d = tg[r] + d11 * x, tg[r + 4] + d12 * x, tg[r + 8] + d22 * x
+            half_tr, rad = 0.5 * (a + d), math.hypot(0.5 * (a - d), b)
+            lam_lo, lam_hi = half_tr - rad, half_tr + rad
+            if lam_lo < lo or lam_hi > hi:  # eigenvalue clipping (Frobenius projection)
+                c_lo = lo if lam_lo < lo else hi if lam_lo > hi else lam_lo
+                c_hi = lo if lam_hi < lo else hi if lam_hi > hi else lam_hi
+                phi = 0.5 * math.atan2(2.0 * b, a - d)  # direction of the larger eigenvalue
+                c, s = math.cos(phi), math.sin(phi)
+                a, b, d = c_hi * c * c + c_lo * s * s, (c_hi - c_lo) * c * s, c_hi * s * s + c_lo * c * c
+            tg[r], tg[r + 4], tg[r + 8] = a, b, d
+        self._flat_f[idx_f] = tf
+        self._flat_g[idx_g] = tg
+        self.n_updates += 1
