@@ -227,7 +227,13 @@ class RobotTaskEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         self._plant_spec: RobotSpec | None = None
         self._sensor = JointSensor(self.sensor_config, n, self.control_dt)
         self._error_scale = setting.error_scale
+        self._inv_scale2 = 1.0 / setting.error_scale**2
         self._effort_weight = 0.01
+        self._inv_u2 = 1.0 / (self.n_dof * limits**2)  # mean over joints of (u/u_max)²
+        self._u_sat = limits * (1.0 - 1e-6)
+        self._u_high_list = limits.tolist()
+        self._action_shape = (n,)
+        self._has_disturbance = bool(self.torque_disturbance.any())
         self.t = 0.0
         self._q = np.zeros(n)
         self._qd = np.zeros(n)
@@ -263,6 +269,14 @@ class RobotTaskEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
             self._damping = np.array([a.velocity_damping for a in acts])
             self._friction = FrictionModel(tuple(j.friction for j in spec.joints))
             self._vel_limit = 10.0 * np.array([j.velocity_limit for j in spec.joints])
+            # Python-float copies for the per-substep loop
+            self._damping_list = (self._damping + self._friction.b).tolist()  # back-EMF + viscous
+            self._gain_list = self._gain.tolist()
+            self._fc_list = self._friction.fc.tolist()
+            self._dfs_list = self._friction.dfs.tolist()
+            self._ivs2_list = self._friction.inv_vs2.tolist()
+            self._ie_list = self._friction.inv_eps.tolist()
+            self._vel_limit_list = self._vel_limit.tolist()
 
     @property
     def plant_spec(self) -> RobotSpec:
@@ -299,77 +313,122 @@ class RobotTaskEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
             err = err + rng.uniform(-self.random_initial_error, self.random_initial_error, self.n_dof)
         self._q = q_start + err
         self._qd = np.zeros(self.n_dof)
+        self._qd_list = self._qd.tolist()
         self.sim.reset_state(self._q, self._qd)
+        # The reference on the control grid, tabulated in chunks: per-step cost becomes a row
+        # lookup, and t = k·Δt exactly (no accumulated rounding).
+        self._tabulate_reference(0)
+        self._k = 0
         self.t = 0.0
         self._sensor.reset(self._q, rng)
         self._last_good_obs = self._observe(self._q, self._qd)
         info = {"t": 0.0, "q_ref": q_ref0, "error": q_ref0 - self._q, "link_scale": scale}
         return self._last_good_obs.copy(), info
 
+    _TABLE_ROWS = 50_000  # rows per reference chunk (≤ 50 s at 1 ms; bounded memory)
+
+    def _tabulate_reference(self, k0: int) -> None:
+        rows = min(self.max_episode_steps + 1, self._TABLE_ROWS) + self.lookahead + 1
+        grid = (k0 + np.arange(rows)) * self.control_dt
+        qg, qdg, qddg = self.reference(grid)
+        self._ref_k0 = k0
+        self._ref_q = np.ascontiguousarray(qg)
+        self._ref_table = np.ascontiguousarray(np.concatenate([qg, qdg, qddg], axis=1))
+
+    def _reference_row(self, k: int) -> tuple[Array, Array | None]:
+        """(q_d, q̇_d, q̈_d) packed as one (3n,) row at step k, and the look-ahead positions."""
+        i = k - self._ref_k0
+        if i + self.lookahead >= len(self._ref_table):
+            self._tabulate_reference(k)
+            i = 0
+        ahead = self._ref_q[i + 1 : i + 1 + self.lookahead].ravel() if self.lookahead else None
+        return self._ref_table[i], ahead
+
     def _observe(self, q: Array, qd: Array) -> NDArray[np.float32]:
         q_m, qd_m = self._sensor.measure(q, qd, self.np_random)
-        q_ref, qd_ref, qdd_ref = self.reference(self.t)
-        self._ref = q_ref
+        row, ahead = self._reference_row(self._k)
         n = self.n_dof
+        self._ref = row[:n]
         obs = self._obs
         obs[0:n] = q_m
         obs[n : 2 * n] = qd_m
-        obs[2 * n : 3 * n] = q_ref
-        obs[3 * n : 4 * n] = qd_ref
-        obs[4 * n : 5 * n] = qdd_ref
-        if self.lookahead:
-            ahead, _, _ = self.reference(self.t + self._lookahead_dt)
-            obs[5 * n :] = ahead.ravel()
+        obs[2 * n : 5 * n] = row
+        if ahead is not None:
+            obs[5 * n :] = ahead
         return obs
 
     def step(self, action: Any) -> tuple[NDArray[np.float32], float, bool, bool, dict[str, Any]]:
         u = np.asarray(action, dtype=float)
-        if u.shape != (self.n_dof,):
+        if u.shape != self._action_shape:
             u = u.reshape(-1) if u.size == self.n_dof and u.ndim <= 2 else u
-            if u.shape != (self.n_dof,):
+            if u.shape != self._action_shape:
                 raise ValueError(f"action must have shape ({self.n_dof},), got {np.shape(action)}")
-        if not np.isfinite(u).all():
-            raise ValueError(f"action must be finite, got {u.tolist()} (allowed: {self._u_low} .. {self._u_high})")
-        applied = np.minimum(np.maximum(u, self._u_low), self._u_high)
-        # at the limit counts as saturated, whether the env or the policy did the clipping
-        saturated = np.abs(applied) >= self._u_high * (1.0 - 1e-6)
-        disturbance = 0.0
-        if self.torque_disturbance.any():
-            disturbance = self.np_random.normal(0.0, 1.0, self.n_dof) * self.torque_disturbance
-        qd = self._qd
-        drive = self._gain * applied
+        ul = u.tolist()
+        if not math.isfinite(math.fsum(ul)) and not all(math.isfinite(x) for x in ul):
+            raise ValueError(f"action must be finite, got {ul} (allowed: {self._u_low} .. {self._u_high})")
+        # The substep loop runs on Python floats: for 2–7 joints that is several times cheaper
+        # than numpy's per-call overhead, and it is the env's hot path.
+        hi = self._u_high_list
+        applied = [x if -h <= x <= h else (h if x > h else -h) for x, h in zip(ul, hi)]
+        drive = [g * x for g, x in zip(self._gain_list, applied)]
+        if self._has_disturbance:
+            noise = self.np_random.normal(0.0, 1.0, self.n_dof) * self.torque_disturbance
+            drive = [d + w for d, w in zip(drive, noise.tolist())]
+        qd = self._qd_list
+        joint_torque = self._plant_torque
         sim = self.sim
         for _ in range(self.n_substeps):
-            tau = drive - self._damping * qd - self._friction(qd) + disturbance
-            sim.step(tau)
-            q, qd = sim.joint_state()
-        self.t += self.control_dt
+            sim.step(joint_torque(drive, qd))
+            states = sim.raw_joint_states()
+            qd = [st[1] for st in states]
+        ql = [st[0] for st in states]
+        self._k += 1
+        self.t = self._k * self.control_dt
         failure = None
-        if not (np.isfinite(q).all() and np.isfinite(qd).all()):
+        if not math.isfinite(math.fsum(ql) + math.fsum(qd)):
             failure = "non-finite joint state"
-        elif (np.abs(qd) > self._vel_limit).any():
-            failure = f"joint velocity {qd.tolist()} rad/s beyond 10x the limit"
+        elif any(abs(v) > lim for v, lim in zip(qd, self._vel_limit_list)):
+            failure = f"joint velocity {qd} rad/s beyond 10x the limit"
+        applied_arr = np.array(applied)
+        saturated = np.abs(applied_arr) >= self._u_sat  # at the limit, whoever clipped
         if failure is not None:
-            info = {"t": self.t, "failure": failure, "applied_input": applied, "saturated": saturated}
+            info = {"t": self.t, "failure": failure, "applied_input": applied_arr, "saturated": saturated}
             return self._last_good_obs.copy(), -1e3, True, False, info
-        self._q, self._qd = q, qd
-        obs = self._observe(q, qd)
+        q, qd_arr = np.array(ql), np.array(qd)
+        self._q, self._qd, self._qd_list = q, qd_arr, qd
+        obs = self._observe(q, qd_arr)
         self._last_good_obs = obs
         err = self._ref - q
-        r_track = -float(np.sum((err / self._error_scale) ** 2))
-        r_effort = -self._effort_weight * float(np.mean((applied / self._u_high) ** 2))
+        r_track = -float(err @ err) * self._inv_scale2
+        r_effort = -self._effort_weight * float((applied_arr * applied_arr) @ self._inv_u2)
         info = {
             "t": self.t,
             "q": q,
             "q_ref": self._ref,
             "error": err,
             "action": u,
-            "applied_input": applied,
+            "applied_input": applied_arr,
             "saturated": saturated,
-            "joint_torque": drive - self._damping * qd,
+            "joint_torque": np.array(drive) - self._damping * qd_arr,
             "reward_terms": {"tracking": r_track, "effort": r_effort},
         }
         return obs.copy(), r_track + r_effort, False, False, info
+
+    def _plant_torque(self, drive: list[float], qd: list[float]) -> list[float]:
+        """Joint torques [N·m]: actuator drive minus back-EMF/viscous damping and dry friction
+        (Coulomb, Stribeck), the spec's friction law on Python floats (see FrictionModel)."""
+        f = self._friction
+        if f.has_stribeck:
+            return [
+                d - c * v - (fc + dfs * math.exp(-v * v * ivs2)) * math.tanh(v * ie)
+                for d, c, v, fc, dfs, ivs2, ie in zip(
+                    drive, self._damping_list, qd, self._fc_list, self._dfs_list, self._ivs2_list, self._ie_list
+                )
+            ]
+        return [
+            d - c * v - fc * math.tanh(v * ie)
+            for d, c, v, fc, ie in zip(drive, self._damping_list, qd, self._fc_list, self._ie_list)
+        ]
 
     def render(self) -> NDArray[np.uint8] | None:
         if self.render_mode != "rgb_array":

@@ -116,7 +116,11 @@ def rollout(policy: Policy, env: gym.Env, seed: int, max_steps: int | None = Non
 
 def episode_metrics(traj: Trajectory, t0: float = 0.0, settle_tol: float = 0.01) -> dict[str, float]:
     """The joint-space metric set of one episode, flat ``{name_j<i>: value}`` (joints from 1)."""
-    row: dict[str, float] = {"steps": len(traj.t), "return": float(traj.rewards.sum()), "failed": traj.failure is not None}
+    row: dict[str, float] = {
+        "steps": len(traj.t),
+        "return": float(traj.rewards.sum()),
+        "failed": traj.failure is not None,
+    }
     row.update(metrics.timing_stats(traj.compute_s) if len(traj.compute_s) else {})
     if len(traj.t) < 2:
         return row

@@ -94,11 +94,14 @@ class Simulation:
     def joint_state(self) -> tuple[Array, Array]:
         """Joint positions [rad] and velocities [rad/s]."""
         states = p.getJointStates(self.body, self._joints, physicsClientId=self._cid)
-        q = np.fromiter((s[0] for s in states), float, self.n_dof)
-        qd = np.fromiter((s[1] for s in states), float, self.n_dof)
+        q, qd = np.array([s[:2] for s in states], dtype=float).T
         return q, qd
 
-    def step(self, torque: Array) -> None:
+    def raw_joint_states(self) -> Any:
+        """PyBullet's joint state tuples (position, velocity, reaction, applied torque) per joint."""
+        return p.getJointStates(self.body, self._joints, physicsClientId=self._cid)
+
+    def step(self, torque: Array | list[float]) -> None:
         """Apply joint torques [N·m] for one physics step and advance."""
         cid = self._cid
         p.setJointMotorControlArray(self.body, self._joints, p.TORQUE_CONTROL, forces=torque, physicsClientId=cid)
@@ -163,7 +166,7 @@ class Simulation:
     def __del__(self) -> None:  # last resort; envs call close()
         try:
             self.close()
-        except Exception:  # noqa: BLE001 - interpreter shutdown
+        except Exception:
             pass
 
     def __enter__(self) -> Simulation:

@@ -14,12 +14,12 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-import pandas as pd  # noqa: E402
+import pandas as pd
+from policies import available_policies
+from repro.common import markdown_table, write_text_atomic
 
-import fuzzy_envs  # noqa: E402, F401
-from fuzzy_envs.evaluation import Condition, compare, summarize, write_csv_atomic  # noqa: E402
-from policies import available_policies  # noqa: E402
-from repro.common import markdown_table, write_text_atomic  # noqa: E402
+import fuzzy_envs  # noqa: F401
+from fuzzy_envs.evaluation import Condition, compare, summarize, write_csv_atomic
 
 KEY_METRICS = ["rms_j1", "rms_j2", "max_error_j1", "max_error_j2", "l2_deg", "peak_input_j1", "peak_input_j2",
                "saturated_fraction_j1", "compute_mean_us", "failed"]

@@ -11,11 +11,11 @@ from typing import Any
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-import gymnasium as gym  # noqa: E402
+import gymnasium as gym
+from policies import policy_factory
 
-import fuzzy_envs  # noqa: E402
-from fuzzy_envs.evaluation import Condition, compare  # noqa: E402
-from policies import policy_factory  # noqa: E402
+import fuzzy_envs
+from fuzzy_envs.evaluation import Condition, compare
 
 
 def parse_kwargs(items: list[str]) -> dict[str, Any]:

@@ -15,7 +15,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from repro.common import PAPERS, write_json_atomic  # noqa: E402
+from repro.common import PAPERS, write_json_atomic
 
 
 def main(argv: list[str] | None = None) -> int:

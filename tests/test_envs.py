@@ -107,7 +107,7 @@ def test_same_seed_same_episode_in_fresh_processes(env_id: str) -> None:
 
 def test_different_seeds_differ_for_random_variants() -> None:
     env = gym.make("Planar2Track-v0", trajectory="random")
-    a, _ = env.reset(seed=1)
+    env.reset(seed=1)
     env.step(np.zeros(2))
     b = env.unwrapped.reference(1.0)[0]
     env.reset(seed=2)
@@ -168,7 +168,7 @@ def test_physics_failure_terminates_with_info() -> None:
     env = gym.make("Planar2Track-v0", torque_disturbance=1e4)
     env.reset(seed=0)
     for _ in range(200):
-        obs, r, term, trunc, info = env.step(np.array([10.0, -10.0], np.float32))
+        obs, _, term, _, info = env.step(np.array([10.0, -10.0], np.float32))
         if term:
             break
     assert term and "failure" in info and np.isfinite(obs).all()

@@ -20,7 +20,7 @@ def test_derivatives_match_finite_differences(robot: str, name: str) -> None:
     # avoid the kinks of piecewise references (blend ends, t = 0 steps)
     ts = np.array([0.37, 1.3, 2.9, 4.1, 5.5, 7.7, 9.1])
     ts = ts[ts < choice.duration - 0.05]
-    q, qd, qdd = ref(ts)
+    _, qd, qdd = ref(ts)
     qp, qdp, _ = ref(ts + h)
     qm, qdm, _ = ref(ts - h)
     np.testing.assert_allclose(qd, (qp - qm) / (2 * h), atol=1e-6, rtol=1e-5)

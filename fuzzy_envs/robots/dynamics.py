@@ -67,8 +67,12 @@ class FrictionModel:
         self.has_stribeck = bool(np.any(self.dfs != 0.0))
 
     def __call__(self, qd: Array) -> Array:
+        return self.b * qd + self.dry(qd)
+
+    def dry(self, qd: Array) -> Array:
+        """The Coulomb (+ Stribeck) part only [N·m]; the viscous part is b·q̇."""
         level = self.fc + self.dfs * np.exp(-(qd * qd) * self.inv_vs2) if self.has_stribeck else self.fc
-        return self.b * qd + level * np.tanh(qd * self.inv_eps)
+        return level * np.tanh(qd * self.inv_eps)
 
 
 class RigidBodyModel:
