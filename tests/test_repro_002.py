@@ -32,7 +32,7 @@ def test_result_is_strict_json_with_units(quick_run: tuple[Path, dict[str, Any]]
     assert res["quick"] is True and res["quick_note"]
     for key in ("seed002_norm", "rms", "max_error", "settling_time"):
         assert key in res["units"]
-    assert len(res["rows"]) == 2 * len(paper002.TRAJECTORIES)
+    assert len(res["rows"]) == 2 * len(paper002.TRAJECTORIES)  # PD and Fuzzy (no diagnostic in quick)
     assert len(res["ratios"]) == len(paper002.TRAJECTORIES)
 
 
@@ -87,6 +87,9 @@ def test_settling_is_measured_from_the_initial_error(quick_run: tuple[Path, dict
         for j in (1, 2):
             ts = r[f"settling_time_j{j}"]
             assert ts is not None and 0.1 < ts < 4.0  # a 10° start takes time to decay, but decays
+            # a tighter band is reached later
+            assert r[f"settling_time_0.25deg_j{j}"] >= ts >= r[f"settling_time_1deg_j{j}"]
+            assert 0 < r[f"peak_input_j{j}"] <= 10.0 + 1e-6  # the ±10 V hardware limit
 
 
 @pytest.mark.parametrize(("out", "quick", "bad"), [(123, True, "out"), (Path("x"), "yes", "quick")])
