@@ -36,12 +36,7 @@ SERVOS = ("pd", "kinematic")
 
 
 def _number(name: str, value: Any, low: float = 0.0) -> float:
-    if not (
-        isinstance(value, int | float)
-        and not isinstance(value, bool)
-        and math.isfinite(value)
-        and value > low
-    ):
+    if not (isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value) and value > low):
         raise ValueError(f"{name} must be a finite number > {low}, got {value!r}")
     return float(value)
 
@@ -129,9 +124,7 @@ class KinematicArmEnv(gym.Env):
         if servo not in SERVOS:
             raise ValueError(f"unknown servo {servo!r}; allowed: {SERVOS}")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(
-                f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}"
-            )
+            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
         if goal_conditioned and not isinstance(self, GoalKinematicArmEnv):
             raise ValueError("goal_conditioned=True: build GoalKinematicArmEnv (gym.make does this)")
         if goal_conditioned and task != "reach":
@@ -144,9 +137,7 @@ class KinematicArmEnv(gym.Env):
         self.physics_dt = _number("physics_dt", physics_dt)
         ratio = self.control_dt / self.physics_dt
         if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6:
-            raise ValueError(
-                f"control_dt ({control_dt} s) must be a whole multiple of physics_dt ({physics_dt} s)"
-            )
+            raise ValueError(f"control_dt ({control_dt} s) must be a whole multiple of physics_dt ({physics_dt} s)")
         self.n_substeps = round(ratio)
         self.max_increment = _number("max_increment", max_increment)
         self.servo_bandwidth = _number("servo_bandwidth", servo_bandwidth)
@@ -187,20 +178,11 @@ class KinematicArmEnv(gym.Env):
                 seeds = np.vstack((q0, [0.0, 1.0] + [0.5] * (n - 2), [0.0, -1.0] + [-0.5] * (n - 2)))
                 q0, res = position_ik(self.dh_table, start, seeds)
                 if res > 1e-6:
-                    raise ValueError(
-                        f"path start {start.tolist()} is not reachable by {robot} (residual {res:.2e} m)"
-                    )
+                    raise ValueError(f"path start {start.tolist()} is not reachable by {robot} (residual {res:.2e} m)")
             self.target = start
             episode = self.path.duration + HOLD_TIME if duration is None else _number("duration", duration)
-        if (
-            q0.shape != (n,)
-            or not np.all(np.isfinite(q0))
-            or np.any(q0 < self._q_lo)
-            or np.any(q0 > self._q_hi)
-        ):
-            raise ValueError(
-                f"start_q must be {n} finite angles inside the joint limits [rad], got {start_q!r}"
-            )
+        if q0.shape != (n,) or not np.all(np.isfinite(q0)) or np.any(q0 < self._q_lo) or np.any(q0 > self._q_hi):
+            raise ValueError(f"start_q must be {n} finite angles inside the joint limits [rad], got {start_q!r}")
         self.q_start = q0
         self.duration = episode
         self.max_episode_steps = max(1, round(episode / self.control_dt))
@@ -208,9 +190,7 @@ class KinematicArmEnv(gym.Env):
         # --- spaces ---------------------------------------------------------------------------------
         dq = np.full(n, self.max_increment, dtype=np.float32)
         self.action_space = spaces.Box(-dq, dq, dtype=np.float32)
-        names = [("q", n), ("qd", n), ("ee_pos", m)] + (
-            [] if goal_conditioned else [("ee_ref", m), ("ee_ref_vel", m)]
-        )
+        names = [("q", n), ("qd", n), ("ee_pos", m)] + ([] if goal_conditioned else [("ee_ref", m), ("ee_ref_vel", m)])
         self.obs_layout: dict[str, slice] = {}
         start_idx = 0
         for name, size in names:
@@ -219,9 +199,7 @@ class KinematicArmEnv(gym.Env):
         flat = spaces.Box(-np.inf, np.inf, (start_idx,), dtype=np.float32)
         if goal_conditioned:
             goal = spaces.Box(-np.inf, np.inf, (m,), dtype=np.float32)
-            self.observation_space = spaces.Dict(
-                {"observation": flat, "achieved_goal": goal, "desired_goal": goal}
-            )
+            self.observation_space = spaces.Dict({"observation": flat, "achieved_goal": goal, "desired_goal": goal})
         else:
             self.observation_space = flat
 
@@ -286,9 +264,7 @@ class KinematicArmEnv(gym.Env):
         elif self._random_target:
             x0 = self.dh_table.forward_kinematics(self.q_start)
             for _ in range(100):
-                x = self.dh_table.forward_kinematics(
-                    self.np_random.uniform(0.9 * self._q_lo, 0.9 * self._q_hi)
-                )
+                x = self.dh_table.forward_kinematics(self.np_random.uniform(0.9 * self._q_lo, 0.9 * self._q_hi))
                 if np.linalg.norm(x - x0) >= 0.05:
                     break
             self.target = x
@@ -311,9 +287,7 @@ class KinematicArmEnv(gym.Env):
         if u.shape != (self.n_dof,):
             raise ValueError(f"action must have shape ({self.n_dof},) [rad], got {np.shape(action)}")
         if not np.all(np.isfinite(u)):
-            raise ValueError(
-                f"action must be finite joint increments in ±{self.max_increment} rad, got {u.tolist()}"
-            )
+            raise ValueError(f"action must be finite joint increments in ±{self.max_increment} rad, got {u.tolist()}")
         bounded = np.clip(u, -self.max_increment, self.max_increment)
         q_cmd = np.clip(self._q + bounded, self._q_lo, self._q_hi)
         applied = q_cmd - self._q
@@ -333,7 +307,10 @@ class KinematicArmEnv(gym.Env):
             "cartesian_error": dist, "is_success": dist < 1e-3, "action": u, "applied_action": applied,
             "saturated": saturated, "servo_torque": tau_peak, "reward_terms": terms, "action_cost": cost,
         }  # fmt: skip
-        return obs, terms["distance"] + terms["action"], False, False, info
+        reward = terms["distance"] + terms["action"]
+        if self.goal_conditioned:  # bit-identical to compute_reward on the float32 goals (HER relabelling)
+            reward = float(self.compute_reward(obs["achieved_goal"], obs["desired_goal"], info))  # type: ignore[attr-defined]
+        return obs, reward, False, False, info
 
     def _drive(self, applied: Array) -> Array:
         """Move the joints by ``applied`` [rad] over one control step; returns peak |τ| per joint [N·m]."""
@@ -364,9 +341,7 @@ class KinematicArmEnv(gym.Env):
         self._q, self._qd = q, qd
         return peak
 
-    def _observe_failed(
-        self, applied: Array, saturated: Array
-    ) -> tuple[Any, float, bool, bool, dict[str, Any]]:
+    def _observe_failed(self, applied: Array, saturated: Array) -> tuple[Any, float, bool, bool, dict[str, Any]]:
         self._q, self._qd = self.q_start.copy(), np.zeros(self.n_dof)
         info = {
             "t": self.t,
@@ -406,9 +381,7 @@ class GoalKinematicArmEnv(KinematicArmEnv):
         elif isinstance(info, Mapping):
             cost = float(info.get("action_cost", 0.0))
         else:
-            cost = np.array(
-                [float(i.get("action_cost", 0.0)) for i in np.asarray(info, dtype=object).reshape(-1)]
-            )
+            cost = np.array([float(i.get("action_cost", 0.0)) for i in np.asarray(info, dtype=object).reshape(-1)])
             cost = cost.reshape(np.shape(dist)) if cost.size == np.size(dist) else cost
         return -dist - self.action_cost * cost
 
