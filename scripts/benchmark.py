@@ -26,11 +26,11 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import numpy as np
 import pandas as pd
+from policies import available_policies
+from repro.common import PAPERS, markdown_table, write_json_atomic, write_text_atomic
 
 import fuzzy_envs
 from fuzzy_envs.evaluation import Trajectory, evaluate, write_csv_atomic
-from policies import available_policies
-from repro.common import PAPERS, markdown_table, write_json_atomic, write_text_atomic
 
 TRACKING_METRICS = ["rms_j1", "rms_j2", "max_error_j1", "max_error_j2", "l2_deg", "peak_input_j1",
                     "peak_input_j2", "saturated_fraction_j1", "saturated_fraction_j2", "compute_mean_us"]
@@ -185,7 +185,7 @@ def reproduction_sections(out: Path, quick: bool) -> list[str]:
             results = module.run(target, quick=quick)
             write_json_atomic(target / "results.json", results)
             report = (target / "report.md").read_text() if (target / "report.md").exists() else "(no report.md)"
-        except Exception as exc:  # noqa: BLE001 - one paper failing must not hide the others
+        except Exception as exc:
             report = f"**reproduction failed**: {type(exc).__name__}: {exc}"
         lines += [f"### Seed {paper} ({time.perf_counter() - t0:.0f} s, quick={quick})", "", report, ""]
     return lines
