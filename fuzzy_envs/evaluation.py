@@ -67,11 +67,17 @@ def _as_policy(policy: PolicyLike, env: gym.Env) -> Policy:
 
 
 def rollout(policy: Policy, env: gym.Env, seed: int, max_steps: int | None = None) -> Trajectory:
-    """Run one episode from ``env.reset(seed=seed)`` to termination/truncation."""
+    """Run one episode from ``env.reset(seed=seed)`` to termination/truncation.
+
+    Joint-tracking envs report q, q_ref, error (joint space); Cartesian envs report ee_pos and
+    ee_ref (kept in ``extra``) and their ``error`` is Cartesian — each signal keeps its own width.
+    """
     obs, info = env.reset(seed=seed)
     if hasattr(policy, "reset"):
         policy.reset()
-    t, q, q_ref, err, act, applied, sat, comp, rew = ([] for _ in range(9))
+    rec: dict[str, list[Any]] = {k: [] for k in (*_SIGNALS, *_EXTRA_SIGNALS)}
+    comp: list[float] = []
+    rew: list[float] = []
     state, episode_start, failure = None, np.array([True]), None
     steps = 0
     clock = time.perf_counter
@@ -85,37 +91,44 @@ def rollout(policy: Policy, env: gym.Env, seed: int, max_steps: int | None = Non
         if "failure" in info:
             failure = info["failure"]
             break
-        t.append(info["t"])
-        q.append(info["q"])
-        q_ref.append(info["q_ref"])
-        err.append(info["error"])
-        act.append(np.asarray(info["action"], float))
-        applied.append(info["applied_input"])
-        sat.append(info["saturated"])
+        if "applied_input" not in info and "applied_action" in info:
+            info = {**info, "applied_input": info["applied_action"]}
+        for key, values in rec.items():
+            if key in info:
+                values.append(info[key])
         rew.append(reward)
         if terminated or truncated or (max_steps is not None and steps >= max_steps):
             break
-    n = env.action_space.shape[0]
 
-    def stack(xs: list[Any]) -> Array:
-        return np.asarray(xs, float).reshape(-1, n) if xs else np.zeros((0, n))
+    def stack(key: str, dtype: type = float) -> Array:
+        xs = rec[key]
+        return np.asarray(xs, dtype).reshape(len(xs), -1) if xs else np.zeros((0, 0), dtype)
 
     return Trajectory(
-        t=np.asarray(t, float),
-        q=stack(q),
-        q_ref=stack(q_ref),
-        error=stack(err),
-        action=stack(act),
-        applied=stack(applied),
-        saturated=np.asarray(sat, bool).reshape(-1, n) if sat else np.zeros((0, n), bool),
+        t=np.asarray(rec["t"], float),
+        q=stack("q"),
+        q_ref=stack("q_ref"),
+        error=stack("error"),
+        action=stack("action"),
+        applied=stack("applied_input"),
+        saturated=stack("saturated", bool),
         compute_s=np.asarray(comp, float),
         rewards=np.asarray(rew, float),
         failure=failure,
+        extra={k: stack(k) for k in _EXTRA_SIGNALS if rec[k]},
     )
 
 
-def episode_metrics(traj: Trajectory, t0: float = 0.0, settle_tol: float = 0.01) -> dict[str, float]:
-    """The joint-space metric set of one episode, flat ``{name_j<i>: value}`` (joints from 1)."""
+_SIGNALS = ("t", "q", "q_ref", "error", "action", "applied_input", "saturated")
+_EXTRA_SIGNALS = ("ee_pos", "ee_ref")
+
+
+def episode_metrics(
+    traj: Trajectory, t0: float = 0.0, settle_tol: float = 0.01, motion_end: float | None = None
+) -> dict[str, float]:
+    """The metric set of one episode, flat ``{name_j<i>: value}`` (joints from 1); Cartesian episodes
+    (with ``ee_pos``/``ee_ref``) get seed 000's e_max, e_avg, e_ss and time_to_tol [m, s] instead of
+    the joint-error metrics, with the reference stopping at ``motion_end`` [s]."""
     row: dict[str, float] = {
         "steps": len(traj.t),
         "return": float(traj.rewards.sum()),
@@ -124,22 +137,32 @@ def episode_metrics(traj: Trajectory, t0: float = 0.0, settle_tol: float = 0.01)
     row.update(metrics.timing_stats(traj.compute_s) if len(traj.compute_s) else {})
     if len(traj.t) < 2:
         return row
-    t, e = traj.t, traj.error
-    t0 = min(t0, float(t[-1]) * 0.5)
-    per_joint = {
-        "rms": metrics.rms_error(t, e, t0),
-        "max_error": metrics.max_abs_error(t, e, t0),
-        "seed002_norm": metrics.seed002_norm(t, e, t0),
-        "l2": metrics.l2_norm(t, e, 0.0),
-        "settling_time": metrics.settling_time(t, e, settle_tol),
-        "overshoot_pct": metrics.overshoot(traj.q, traj.q[0], traj.q_ref[-1]),
+    t = traj.t
+    effort = {
         "effort": metrics.control_effort(t, traj.applied),
         "peak_input": metrics.peak_input(traj.applied),
         "saturated_fraction": metrics.saturated_fraction(traj.saturated),
     }
-    l2_total, l2_joint = metrics.seed004_l2(t, e, t0)
-    per_joint["l2_deg"] = l2_joint
-    row["l2_deg"] = l2_total
+    if "ee_pos" in traj.extra:
+        err = metrics.cartesian_error_norm(traj.extra["ee_pos"], traj.extra["ee_ref"])
+        t_stop = float(t[-1]) - 0.4 if motion_end is None else motion_end
+        row.update(metrics.cartesian_metrics(t, err, t_stop=t_stop))
+        per_joint = effort
+    else:
+        e = traj.error
+        t0 = min(t0, float(t[-1]) * 0.5)
+        per_joint = {
+            "rms": metrics.rms_error(t, e, t0),
+            "max_error": metrics.max_abs_error(t, e, t0),
+            "seed002_norm": metrics.seed002_norm(t, e, t0),
+            "l2": metrics.l2_norm(t, e, 0.0),
+            "settling_time": metrics.settling_time(t, e, settle_tol),
+            "overshoot_pct": metrics.overshoot(traj.q, traj.q[0], traj.q_ref[-1]),
+            **effort,
+        }
+        l2_total, l2_joint = metrics.seed004_l2(t, e, t0)
+        per_joint["l2_deg"] = l2_joint
+        row["l2_deg"] = l2_total
     for name, values in per_joint.items():
         for j, v in enumerate(np.atleast_1d(values)):
             row[f"{name}_j{j + 1}"] = float(v)
@@ -167,6 +190,7 @@ def evaluate(
         pol = _as_policy(policy, env)
         base = env.unwrapped
         t0 = float(getattr(base, "metric_t0", 0.0))
+        motion_end = getattr(base, "motion_end_time", None)
         rows = []
         for seed in seeds:
             traj = rollout(pol, env, int(seed))
@@ -177,7 +201,7 @@ def evaluate(
                 "env_id": env.spec.id if env.spec is not None else type(base).__name__,
                 "seed": int(seed),
             }
-            row.update(episode_metrics(traj, t0=t0))
+            row.update(episode_metrics(traj, t0=t0, motion_end=motion_end))
             rows.append(row)
     finally:
         if owned:
