@@ -45,9 +45,16 @@ the parameters are not updated that period (the law assumes the commanded torque
 
 **No model parameter used.** Initial θ: F̂ ≡ ``f0`` = 0 and Ĝ⁻¹ ≡ diag(u_max,i / ``a_design``),
 a crude inertia guess from the action bounds and a design acceleration a_design = 100 rad/s²
-(direct_drive2: diag(1.5, 0.15) kg·m²). Gains default to K_p = 1500 s⁻², K_v = 77.5 s⁻¹ (critically
-damped, ω_n ≈ 39 rad/s, the same as the project's CTC preset for this arm, for a like-for-like
-comparison) and ε = 10 s⁻¹. The seed gives none of these values.
+(direct_drive2: diag(1.5, 0.15) kg·m²; the seed model's M has M11 ∈ [2.18, 2.52], M22 = 0.102).
+Gains default to K_p = 1500 s⁻², K_v = 77.5 s⁻¹ (critically damped, ω_n ≈ 39 rad/s, the same as the
+project's CTC preset for this arm, for a like-for-like comparison) and ε = 10 s⁻¹. The seed gives
+none of these values. γ_f = 5000 s⁻²: for a constant F error the linearised loop per joint is
+λ³ + K_v λ² + (K_p + γ)λ + γε with γ = γ_f Σξ² ≤ γ_f; γ_f = 5000 gives roots −8.45 and
+−34.5 ± 68.7j (ζ = 0.45, ω_n = 77 rad/s), 20000 gives ζ = 0.24 (``numpy.roots``), so 5000 is the
+largest round value keeping ζ ≥ 0.45. γ_g = (0.2, 0.02, 0.02) kg·m²·s² — γ_g,ii / Ĝ⁻¹_ii,0 ≈ 0.13 s²
+for both joints — lets the inertia estimates move slowly next to F̂ (they are the riskier ones:
+they scale the whole torque). On ``DirectDrive2Track-v0`` (paper plant, 10 s, seed 0) this gives
+L2[q̃] = 0.293°; γ = 0 (no adaptation) gives 1.03° (``scripts/reproduce.py --paper 004``).
 
 **State.** The policy is stateful (its θ) and drives one plant: a batch of observations raises
 ``ValueError``. ``reset()`` restores the initial θ unless ``warm_start=True``.
@@ -128,8 +135,8 @@ class AdaptiveFuzzyCTC:
         control_dt: control period [s], the Euler step of the update laws.
         kp [s⁻²], kv [s⁻¹]: PD gains of (3.4), > 0 per joint.
         epsilon: ε of P (3.21) [s⁻¹], 0 < ε < min kv.
-        gamma_f: γ_f,i of (3.23) per joint [s⁻²·rad⁻¹·s... SI], ≥ 0 (0 freezes F̂).
-        gamma_g: γ_g for (g11, g12, g22) [SI], ≥ 0 (0 freezes Ĝ⁻¹).
+        gamma_f: γ_f,i of (3.23) per joint [s⁻²], ≥ 0 (0 freezes F̂).
+        gamma_g: γ_g for (g11, g12, g22) [kg·m²·s²], ≥ 0 (0 freezes Ĝ⁻¹).
         f0: initial F̂ singletons per joint [rad/s²] (default 0).
         ginv0: initial diagonal of Ĝ⁻¹ [kg·m²]; default u_max / a_design.
         a_design: design acceleration [rad/s²] for the default ``ginv0`` (> 0).

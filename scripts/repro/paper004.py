@@ -12,7 +12,8 @@ K_v = 77.5 s⁻¹) and ``agents.AdaptiveFuzzyCTC.from_env`` (no model parameter;
 Conditions: nominal; payload 0.5 kg and 2 kg at the tool (unknown to CTC's model; 2 kg needs more
 than joint 2's 15 N·m on this trajectory, so both saturate); CTC given a 20 % link-mass error
 (``with_link_scaling([1.2, 1.2])``; AFC is unchanged there, it uses no model); AFC with its
-adaptation switched off (γ = 0) as an ablation; a 60 s AFC run for the boundedness of θ (full mode).
+adaptation switched off (γ = 0) as an ablation; in full mode a 60 s AFC run for the boundedness of θ
+and a γ_f sensitivity sweep.
 Fig. 4.4: F̂ and Ĝ⁻¹ along the nominal AFC run against F = −M⁻¹(Cq̇ + g + f) and G⁻¹ = M (the
 seed's G = M⁻¹) of the seed's model, evaluated at the measured (q, q̇).
 """
@@ -45,6 +46,8 @@ TORQUE_LIMITS = (150.0, 15.0)  # N·m, seed section 4.1
 GOAL_AFC_L2_DEG = 0.5
 MASS_ERROR_SCALE = 1.2
 LONG_DURATION_S = 60.0
+#: γ_f values [s⁻²] of the sensitivity rows (full mode; the default is 5000).
+SWEEP_GAMMA_F = (500.0, 20000.0, 50000.0)
 #: Conditions left out of the quick mode (it must take < 60 s).
 QUICK_SKIP = ("payload 2 kg",)
 #: (condition name, env kwargs, CTC model link scaling)
@@ -210,6 +213,9 @@ def run(out: Path, quick: bool = False) -> dict[str, Any]:
     if not quick:
         m, _, long_rec = _episode("AFC", AdaptiveFuzzyCTC.from_env(env), {"duration": LONG_DURATION_S})
         rows.append(_row(f"nominal, {LONG_DURATION_S:.0f} s", "AFC", m))
+        for g in SWEEP_GAMMA_F:  # sensitivity to the one gain that matters most (full mode only)
+            m, _, _ = _episode("AFC", AdaptiveFuzzyCTC.from_env(env, gamma_f=g), {})
+            rows.append(_row(f"nominal, gamma_f = {g:g}", "AFC", m))
 
     # --- Fig. 4.4: estimates vs the seed model's F and G⁻¹ along the nominal AFC run ----------------
     rec = recs["nominal"]
