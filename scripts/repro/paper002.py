@@ -255,6 +255,26 @@ def _table(rows: list[dict[str, Any]], cols: list[str]) -> str:
     return markdown_table([{c: _fmt(r.get(c)) for c in cols} for r in rows])
 
 
+def _findings(rows: list[dict[str, Any]], ratios: list[dict[str, Any]]) -> str:
+    """One paragraph computed from the tables: ratio range, slower-settling cases, payload effect."""
+    ours = [r[f"norm_ratio_j{j}"] for r in ratios for j in (1, 2)]
+    text = f"Our Fuzzy/PD norm ratio over all settings and joints: {min(ours):.3f}–{max(ours):.3f}."
+    by = {(r["trajectory"], r["payload_kg"], r["controller"]): r for r in rows}
+    slower = [
+        f"{r['trajectory']} payload {r['payload_kg']:g} kg joint {j}: Fuzzy {fz[key]} s vs PD {pd_[key]} s"
+        for r in ratios for j in (1, 2)
+        if (key := f"settling_time_j{j}")
+        and not _faster((fz := by[(r["trajectory"], r["payload_kg"], "Fuzzy")])[key],
+                        (pd_ := by[(r["trajectory"], r["payload_kg"], "PD")])[key])
+    ]  # fmt: skip
+    text += " Fuzzy not faster to settle: " + ("; ".join(slower) if slower else "none") + "."
+    pairs = [(by[(t, 0.0, c)], by[(t, p, c)]) for (t, p, c) in by if p > 0 and (t, 0.0, c) in by]
+    if pairs:
+        change = max(abs(b[f"seed002_norm_j{j}"] / a[f"seed002_norm_j{j}"] - 1) for a, b in pairs for j in (1, 2))
+        text += f" The 0.205 kg payload changes any norm by at most {100 * change:.2f} %."
+    return text + "\n\n"
+
+
 def _report(res: dict[str, Any], duration: float | None) -> str:
     rows, ratios, rules = res["rows"], res["ratios"], res["rules_form_check"]
     seed_rows = [r for r in rows if r["controller"] in ("PD", "Fuzzy")]
@@ -267,14 +287,10 @@ def _report(res: dict[str, Any], duration: float | None) -> str:
     ratio_cols += ["norm_lower_both", "settles_faster_both"]
     ratio_cols += [f"settles_faster_both_{t:g}deg" for t in SETTLE_TOLS_EXTRA_DEG]
     diag_cols = keys[:3] + [f"fuzzy_vs_pd_fuzzy_gains_{m}_ratio_j{j}" for m in ("norm", "peak_input") for j in (1, 2)]
-    n_norm, n_settle = (
-        sum(r["norm_lower_both"] for r in ratios),
-        sum(r["settles_faster_both"] for r in ratios),
-    )
+    n_norm, n_settle = sum(r["norm_lower_both"] for r in ratios), sum(r["settles_faster_both"] for r in ratios)
     if res["quick"]:
         mode = (f"**QUICK mode: episodes of {duration:g} s, payload 0 only — these are NOT the paper's "
-                "settings "
-                "(10 s / 20 s, both payloads); metrics still from t = 2 s.**\n\n")  # fmt: skip
+                "settings (10 s / 20 s, both payloads); metrics still from t = 2 s.**\n\n")  # fmt: skip
     else:
         mode = "Full paper setting: 10 s (parabolic, cubic) and 20 s (sinusoid) episodes, both payloads.\n\n"
     t5 = [r for r in ratios if r["table"] == 5]
@@ -283,8 +299,7 @@ def _report(res: dict[str, Any], duration: float | None) -> str:
         (a1, b1), (a2, b2) = t5[0]["paper_norm_ratio_bounds_j1"], t5[0]["paper_norm_ratio_bounds_j2"]
         t5_text = (
             f"Table 5's last digits are unreadable in the OCR (cells –); its three readable digits bound the "
-            f"paper's norm ratio to ({a1:.3f}, {b1:.3f}) for joint 1 and ({a2:.3f}, {b2:.3f}) for "
-            "joint 2.\n\n"
+            f"paper's norm ratio to ({a1:.3f}, {b1:.3f}) for joint 1 and ({a2:.3f}, {b2:.3f}) for joint 2.\n\n"
         )
     lo, hi = res["claims"]["paper_norm_ratio_range"]
     diag_text = "\n(Diagnostic PD_fuzzy_gains: full run only.)\n"
@@ -307,19 +322,16 @@ def _report(res: dict[str, Any], duration: float | None) -> str:
         _table(seed_rows, main_cols), "\n", t5_text,
         "## Fuzzy / PD ratios and the seed's claims\n\n",
         f"Paper's norm ratio over the readable tables: {lo:.3f}–{hi:.3f}. `norm_lower_both`: fuzzy √Σe² "
-        "below "
-        f"PD's on both joints. `settles_faster_both`: the fuzzy PD's initial-error transient settles (within "
+        f"below PD's on both joints. `settles_faster_both`: the fuzzy PD's initial-error transient settles (within "
         f"{SETTLE_TOL_DEG}°; also at the other tolerances) earlier than PD's on both joints.\n\n",
         _table(ratios, ratio_cols),
         f"\nNorm claim holds on {n_norm} of {len(ratios)} settings; faster settling (±{SETTLE_TOL_DEG}°) on "
-        f"{n_settle} of {len(ratios)}.\n\n",
+        f"{n_settle} of {len(ratios)}. ", _findings(rows, ratios),
         "## Settling from the initial error (s) and peak input (V)\n\n",
         "`settling_time`: last time the initial-error transient (error minus the error of the same "
-        "controller "
-        f"started without initial error) leaves ±{SETTLE_TOL_DEG}° (suffix: other tolerance). "
+        f"controller started without initial error) leaves ±{SETTLE_TOL_DEG}° (suffix: other tolerance). "
         "`settling_time_raw`: the same on the raw error — dominated by the tracking lag while the reference "
-        "moves "
-        "(it settles only after the reference stops; – = never within the episode).\n\n",
+        "moves (it settles only after the reference stops; – = never within the episode).\n\n",
         _table(rows, settle_cols),
         diag_text,
         f"\n## Rule form (Table 2) vs closed form (eq. (11)) on `{rules['setting']}`\n\n",
