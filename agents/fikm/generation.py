@@ -35,6 +35,8 @@ from typing import Literal
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy import sparse
+from scipy.sparse import linalg as sparse_linalg
 
 from fuzzy_envs.robots.dh import DHTable
 
@@ -62,6 +64,8 @@ class GenerationConfig:
         j_step: J sweep increment as a fraction of J_max (eq. 9, seed: 1/1000).
         dtheta_step: dθ sweep increment as a fraction of dr_max/J_max (eq. 9's garbled "0.04").
         learning: ``"batch"`` (vectorised eq. 16, default) or ``"sequential"`` (per vector, slow).
+        symmetric_splits: split the mirror image of R_max together with it (the table is symmetric
+            under J → −J and dr → −dr), which keeps the rule base antisymmetric like Table II.
         max_passes: safety cap on passes over the table.
         max_sets: safety cap on the number of sets per input.
     """
@@ -73,6 +77,7 @@ class GenerationConfig:
     j_step: float = 1e-3
     dtheta_step: float = 0.04
     learning: Literal["batch", "sequential"] = "batch"
+    symmetric_splits: bool = True
     max_passes: int = 20000
     max_sets: int = 400
 
@@ -188,7 +193,7 @@ class _Fitter:
 
     def _relocate(self) -> None:
         self.rule_idx, self.mu, self.region = _design(self.dr_c, self.j_c, self.dr, self.jac)
-        self.mu_sum = np.bincount(self.rule_idx.ravel(), self.mu.ravel(), minlength=self.w.size)
+        self.mu_sq = np.bincount(self.rule_idx.ravel(), (self.mu**2).ravel(), minlength=self.w.size)
 
     def output(self) -> Array:
         return np.einsum("kp,kp->p", self.mu, self.w.ravel()[self.rule_idx])
@@ -199,7 +204,7 @@ class _Fitter:
         if self.cfg.learning == "batch":
             err = self.output() - self.target
             grad = np.bincount(self.rule_idx.ravel(), (self.mu * err).ravel(), minlength=self.w.size)
-            step = np.divide(grad, self.mu_sum, out=np.zeros_like(grad), where=self.mu_sum > 0)
+            step = np.divide(grad, self.mu_sq, out=np.zeros_like(grad), where=self.mu_sq > 0)
             self.w -= c_w * step.reshape(self.w.shape)
             return
         w = self.w.ravel().tolist()
@@ -228,7 +233,12 @@ class _Fitter:
                     options.append((self._trial_error(axis, lo, cut), -axis, axis, lo, cut))
             if options:
                 _, _, axis, lo, cut = min(options)
+                centers = self.dr_c if axis == 0 else self.j_c
+                mirrored = self.cfg.symmetric_splits and np.allclose(centers, -centers[::-1], atol=1e-12)
                 self._insert(axis, lo, cut)
+                centers = self.dr_c if axis == 0 else self.j_c
+                if mirrored and not np.any(np.isclose(centers, -cut, rtol=0, atol=1e-12)):
+                    self._insert(axis, int(np.searchsorted(centers, -cut)) - 1, -cut)
                 return True
         return False
 
@@ -238,12 +248,11 @@ class _Fitter:
         j_c = np.insert(self.j_c, lo + 1, cut) if axis == 1 else self.j_c
         idx, mu, _ = _design(dr_c, j_c, self.dr, self.jac)
         n = dr_c.size * j_c.size
-        ata = np.zeros(n * n)
-        for a in range(4):
-            for b in range(4):
-                ata += np.bincount(idx[a] * n + idx[b], mu[a] * mu[b], minlength=n * n)
-        atb = np.bincount(idx.ravel(), (mu * self.target).ravel(), minlength=n)
-        w = np.linalg.lstsq(ata.reshape(n, n), atb, rcond=None)[0]
+        rows = np.broadcast_to(np.arange(mu.shape[1]), mu.shape)
+        design = sparse.csr_matrix((mu.ravel(), (rows.ravel(), idx.ravel())), shape=(mu.shape[1], n))
+        normal = (design.T @ design).tocsc()
+        ridge = 1e-10 * normal.diagonal().max()  # rules without data stay defined
+        w = sparse_linalg.spsolve(normal + ridge * sparse.identity(n, format="csc"), design.T @ self.target)
         return float(np.abs(np.einsum("kp,kp->p", mu, w[idx]) - self.target).mean())
 
     def _insert(self, axis: int, lo: int, cut: float) -> None:

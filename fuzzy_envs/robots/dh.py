@@ -20,6 +20,8 @@ The position Jacobian is the geometric one, ``J_v,j = z_{j−1} × (p_n − p_{j
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -60,6 +62,7 @@ class DHTable:
     q_max: tuple[float, ...] = ()
     name: str = "arm"
     _cache: dict = field(default_factory=dict, init=False, repr=False, compare=False, hash=False)
+    _lists: tuple = field(default=(), init=False, repr=False, compare=False, hash=False)
 
     def __post_init__(self) -> None:
         a = _as_tuple("a", self.a)
@@ -80,6 +83,7 @@ class DHTable:
         c["a"], c["d"] = np.array(self.a), np.array(self.d)
         c["ca"], c["sa"] = np.cos(self.alpha), np.sin(self.alpha)
         c["off"] = np.array(self.theta_offset)
+        set_(self, "_lists", (self.theta_offset, self.a, self.d, tuple(c["ca"]), tuple(c["sa"])))
 
     # ------------------------------------------------------------------ properties
     @property
@@ -162,8 +166,46 @@ class DHTable:
         """Position Jacobian ``(..., task_dim, n)`` [m/rad] (seed eq. 1): 2×n for planar arms, else 3×n."""
         return self.geometric_jacobian(q)[..., : self.task_dim, :]
 
+    def position_and_jacobian_lists(self, q: Sequence[float]) -> tuple[list[float], list[list[float]]]:
+        """Position [m] and position Jacobian [m/rad] of one configuration as Python lists.
+
+        The real-time path of the resolved-rate controllers (seed §V-B counts its operations): for a
+        single 3–7 joint configuration, scalar arithmetic beats numpy's per-call overhead several times.
+        Columns use x_i = c x + s y, z_i = −sα(−s x + c y) + cα z, p_i = p + d z + a x_i (frames i−1 → i).
+        ``q`` is not validated here; callers check finiteness.
+        """
+        cos, sin = math.cos, math.sin
+        xx, xy, xz, yx, yy, yz, zx, zy, zz = 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
+        px = py = pz = 0.0
+        axes, origins = [], []
+        for qi, off, a, d, ca, sa in zip(q, *self._lists, strict=True):
+            axes.append((zx, zy, zz))
+            origins.append((px, py, pz))
+            c, s = cos(qi + off), sin(qi + off)
+            px, py, pz = px + d * zx, py + d * zy, pz + d * zz
+            ux, uy, uz = -s * xx + c * yx, -s * xy + c * yy, -s * xz + c * yz  # rotated y before Rx(α)
+            xx, xy, xz = c * xx + s * yx, c * xy + s * yy, c * xz + s * yz
+            yx, yy, yz, zx, zy, zz = (
+                ca * ux + sa * zx, ca * uy + sa * zy, ca * uz + sa * zz,
+                -sa * ux + ca * zx, -sa * uy + ca * zy, -sa * uz + ca * zz,
+            )  # fmt: skip
+            px, py, pz = px + a * xx, py + a * xy, pz + a * xz
+        jx, jy, jz = [], [], []
+        for (ax, ay, az), (ox, oy, oz) in zip(axes, origins, strict=True):
+            rx, ry, rz = px - ox, py - oy, pz - oz
+            jx.append(ay * rz - az * ry)
+            jy.append(az * rx - ax * rz)
+            jz.append(ax * ry - ay * rx)
+        if self.task_dim == 2:
+            return [px, py], [jx, jy]
+        return [px, py, pz], [jx, jy, jz]
+
     def position_and_jacobian(self, q: ArrayLike) -> tuple[Array, Array]:
-        """End-effector position and position Jacobian from one pass over the chain (the fast path)."""
+        """End-effector position ``(..., task_dim)`` [m] and position Jacobian ``(..., task_dim, n)``."""
+        q = self._check_q(q)
+        if q.ndim == 1:
+            p, jac = self.position_and_jacobian_lists(q.tolist())
+            return np.array(p), np.array(jac)
         frames = self.link_transforms(q)
         z = frames[..., :-1, :3, 2]
         p = frames[..., -1, :3, 3]

@@ -1,0 +1,213 @@
+"""Fuzzy Inverse Kinematic Mapping (FIKM) resolved-rate controller (seed 000).
+
+Given the joint angles q [rad] and the Cartesian position error dx = x_ref − x [m] of one control
+cycle, FIKM returns joint-angle increments dq [rad] without inverting the Jacobian:
+
+* row and column scaling (eqs. 23–25): r_i = Σ_j |J_ij|, c_j = Σ_i |J_ij| and
+  dθ_j = (1/c_j) Σ_i (|J_ij| / r_i)·|J_ij| dθ_ij, with dθ_ij = FM_ij(dr_i, J_ij) ≈ dr_i / J_ij the
+  generated fuzzy model (the **direct** scheme);
+* the **indirect** scheme (eqs. 28–30, default): |J_ij|² dθ_ij = J_ij dr_i exactly, hence
+  dθ_j = (1/c_j) Σ_i J_ij dr_i / r_i (terms with r_i = 0 dropped, dθ_j = 0 where c_j = 0) — a row- and
+  column-normalised Jacobian transpose that never degenerates, even at singularities;
+* the stateful wrapper adds the adaptive fuzzy gain, oscillation detection and the two low-pass
+  filters of §II-F (:mod:`agents.fikm.gain`).
+
+The raw error is first clipped per component to the universe of discourse [−dr_max, dr_max]
+(eq. 10, 0.1 m per cycle).  In the direct scheme an amplified input beyond dr_max is handled as the
+seed's §III describes (scale the consequents, valid because dθ_ij is linear in dr_i).
+
+**Policy contract** (``predict``/``reset``/``from_env``; SPEC §5): the env is a kinematic reach or path
+env at 50 Hz whose action is the joint-angle increment dq [rad] and whose ``env.unwrapped`` provides
+
+* ``obs_layout``: a mapping name → ``slice`` into the flat observation with at least ``'q'``
+  (joint angles [rad], n), ``'ee_pos'`` (end-effector position [m], task_dim) and ``'ee_ref'``
+  (target/reference position [m], task_dim);
+* ``dh_table``: the :class:`~fuzzy_envs.robots.dh.DHTable` of the arm.
+
+``predict(obs)`` computes dx = obs[ee_ref] − obs[ee_pos], runs the stateful controller at q = obs[q]
+and returns ``(dq, None)``, clipped to the action space when ``from_env`` saw one.  ``episode_start``
+true resets the gain state, as does ``reset()``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any, Literal
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from agents.fikm.gain import AdaptiveGain, GainConfig
+from agents.fikm.generation import GenerationConfig
+from agents.fikm.rulebase import FIKMRuleBase, generate_rule_base
+from fuzzy_envs.robots.dh import DHTable
+
+Array = NDArray[np.float64]
+
+__all__ = ["FuzzyInverseKinematics"]
+
+_OBS_KEYS = ("q", "ee_pos", "ee_ref")
+
+
+class FuzzyInverseKinematics:
+    """FIKM resolved-rate inverse kinematics of a DH arm (seed 000), usable as a :class:`Policy`.
+
+    Args:
+        dh: the arm; every twist must be 0 or ±90° (the seed's eq. 8 and §V-B assume it).
+        method: ``"indirect"`` (eqs. 28–30, default, as in the seed's results) or ``"direct"``.
+        adaptive_gain: apply §II-F (gain, oscillation detection, filters) in the stateful calls.
+        dr_max: universe of discourse of dr_i [m] (eq. 10).
+        gain_config: Table I / Fig. 5–6 parameters.
+        generation: rule-generation parameters (used for the direct scheme, tables and plots).
+        rule_base: a pre-generated or loaded rule base (checked against ``dh``); generated lazily
+            from ``dh`` otherwise.
+        obs_layout: name → slice of the observation (see the module docstring) for ``predict``.
+        action_low, action_high: bounds [rad] to clip ``predict``'s dq to (``None``: no clipping).
+    """
+
+    def __init__(
+        self,
+        dh: DHTable,
+        *,
+        method: Literal["indirect", "direct"] = "indirect",
+        adaptive_gain: bool = True,
+        dr_max: float = 0.1,
+        gain_config: GainConfig = GainConfig(),
+        generation: GenerationConfig | None = None,
+        rule_base: FIKMRuleBase | None = None,
+        obs_layout: Mapping[str, slice] | None = None,
+        action_low: ArrayLike | None = None,
+        action_high: ArrayLike | None = None,
+    ) -> None:
+        if not dh.twists_are_right_angles():
+            raise ValueError(
+                f"DH twists alpha = {[round(math.degrees(a), 3) for a in dh.alpha]} deg; FIKM's "
+                "generation (seed eq. 8) needs every twist in {0, +90, -90} deg"
+            )
+        if method not in ("indirect", "direct"):
+            raise ValueError(f"method = {method!r}; allowed: 'indirect', 'direct'")
+        if not (math.isfinite(dr_max) and dr_max > 0):
+            raise ValueError(f"dr_max = {dr_max!r}; must be a finite length > 0 [m]")
+        if rule_base is not None and not rule_base.matches(dh):
+            raise ValueError(f"rule_base was generated for other DH parameters than {dh.name!r}")
+        self.dh, self.method, self.adaptive_gain, self.dr_max = dh, method, adaptive_gain, float(dr_max)
+        self.generation = generation or GenerationConfig(dr_max=dr_max)
+        self._rule_base = rule_base
+        self.m, self.n = dh.task_dim, dh.n_joints
+        self.gain = AdaptiveGain(self.m, self.n, gain_config)
+        self.obs_layout = dict(obs_layout) if obs_layout is not None else None
+        self.action_low = None if action_low is None else np.asarray(action_low, dtype=float)
+        self.action_high = None if action_high is None else np.asarray(action_high, dtype=float)
+
+    # ------------------------------------------------------------------ model
+    @property
+    def rule_base(self) -> FIKMRuleBase:
+        """The generated rule base (generated from the DH parameters on first use)."""
+        if self._rule_base is None:
+            self._rule_base = generate_rule_base(self.dh, self.generation)
+        return self._rule_base
+
+    # ------------------------------------------------------------------ pure step
+    def _check(self, q: ArrayLike, dx: ArrayLike) -> tuple[list[float], list[float]]:
+        ql = np.asarray(q, dtype=float).ravel().tolist()
+        dl = np.asarray(dx, dtype=float).ravel().tolist()
+        if len(ql) != self.n or not all(map(math.isfinite, ql)):
+            raise ValueError(f"q = {ql}; expected {self.n} finite joint angles [rad]")
+        if len(dl) != self.m or not all(map(math.isfinite, dl)):
+            raise ValueError(f"dx = {dl}; expected {self.m} finite Cartesian errors [m] (NaN target?)")
+        return ql, dl
+
+    def step(self, q: ArrayLike, dx: ArrayLike) -> Array:
+        """Joint increments dq [rad] for the Cartesian error dx [m] at q [rad]; no state, no gain.
+
+        dx is clipped per component to ±dr_max, then mapped by eqs. 28–30 (indirect) or by the fuzzy
+        models and eq. 25 (direct).  The Jacobian is computed here (from the DH table).
+        """
+        ql, dl = self._check(q, dx)
+        lim = self.dr_max
+        dl = [min(lim, max(-lim, v)) for v in dl]
+        return self._resolve(ql, dl)
+
+    def _resolve(self, ql: list[float], dl: list[float]) -> Array:
+        _, jac = self.dh.position_and_jacobian_lists(ql)
+        if self.method == "direct":
+            return self._direct(np.array(jac), np.array(dl))
+        absj = [[abs(v) for v in row] for row in jac]
+        # eq. 29: the scaled error dr_i / r_i of each row (rows with r_i = 0 carry no information)
+        scaled = [d / sum(a) if sum(a) > 0.0 else 0.0 for d, a in zip(dl, absj, strict=True)]
+        cols = [sum(col) for col in zip(*absj, strict=True)]  # c_j, eq. 24
+        num = [sum(s * jc for s, jc in zip(scaled, col, strict=True)) for col in zip(*jac, strict=True)]
+        return np.array([u / c if c > 0.0 else 0.0 for u, c in zip(num, cols, strict=True)])  # eq. 30
+
+    def _direct(self, jac: Array, dr: Array) -> Array:
+        """Eq. 25 with the generated fuzzy models (the seed's direct scheme)."""
+        scale = max(1.0, float(np.max(np.abs(dr))) / self.dr_max)  # §III: extend the dr universe
+        dtheta = scale * self.rule_base.evaluate(dr / scale, jac)
+        absj = np.abs(jac)
+        r, c = absj.sum(axis=1), absj.sum(axis=0)
+        terms = np.divide(absj**2 * dtheta, r[:, None], out=np.zeros_like(jac), where=r[:, None] > 0)
+        return np.divide(terms.sum(axis=0), c, out=np.zeros(self.n), where=c > 0)
+
+    # ------------------------------------------------------------------ stateful controller
+    def control(self, q: ArrayLike, dx: ArrayLike) -> Array:
+        """One cycle of the full FIKM of the seed: gain, filters, mapping, oscillation bookkeeping."""
+        ql, dl = self._check(q, dx)
+        lim = self.dr_max
+        dr = np.clip(np.array(dl), -lim, lim)
+        if self.adaptive_gain:
+            dr = self.gain.filter(dr)
+        dq = self._resolve(ql, dr.tolist())
+        if self.adaptive_gain:
+            self.gain.observe(dq)
+        return dq
+
+    def reset(self) -> None:
+        """Reset the adaptive-gain and filter state (start of an episode)."""
+        self.gain.reset()
+
+    def predict(
+        self,
+        observation: ArrayLike,
+        state: Any = None,
+        episode_start: Any = None,
+        deterministic: bool = True,
+    ) -> tuple[Array, None]:
+        """SB3-style ``predict``: joint increments dq [rad] for one flat observation (module docstring)."""
+        if self.obs_layout is None:
+            raise ValueError(
+                "predict needs obs_layout (name → slice with 'q', 'ee_pos', 'ee_ref'); "
+                "build the policy with FuzzyInverseKinematics.from_env(env)"
+            )
+        if episode_start is not None and bool(np.any(episode_start)):
+            self.reset()
+        obs = np.asarray(observation, dtype=float)
+        batched = obs.ndim == 2
+        if batched and obs.shape[0] != 1:
+            raise ValueError(f"observation has shape {obs.shape}; FIKM is stateful, pass one env's obs")
+        flat = obs.reshape(-1)
+        lay = self.obs_layout
+        dq = self.control(flat[lay["q"]], flat[lay["ee_ref"]] - flat[lay["ee_pos"]])
+        if self.action_low is not None or self.action_high is not None:
+            dq = np.clip(dq, self.action_low, self.action_high)
+        return (dq[None, :] if batched else dq), None
+
+    @classmethod
+    def from_env(cls, env: Any, **overrides: Any) -> FuzzyInverseKinematics:
+        """Build from an env whose ``unwrapped`` has ``obs_layout`` and ``dh_table`` (module docstring)."""
+        u = getattr(env, "unwrapped", env)
+        layout, dh = getattr(u, "obs_layout", None), getattr(u, "dh_table", None)
+        if not isinstance(layout, Mapping) or not isinstance(dh, DHTable):
+            raise ValueError(
+                "env.unwrapped must provide obs_layout (mapping name → slice) and dh_table "
+                f"(DHTable); got obs_layout={type(layout).__name__}, dh_table={type(dh).__name__}"
+            )
+        missing = [k for k in _OBS_KEYS if k not in layout]
+        if missing:
+            raise ValueError(f"env obs_layout lacks {missing}; has {sorted(layout)}; needs {list(_OBS_KEYS)}")
+        space = getattr(env, "action_space", None)
+        kwargs: dict[str, Any] = {"obs_layout": layout}
+        if space is not None and hasattr(space, "low"):
+            kwargs.update(action_low=space.low, action_high=space.high)
+        kwargs.update(overrides)
+        return cls(dh, **kwargs)
