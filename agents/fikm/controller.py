@@ -48,6 +48,7 @@ Array = NDArray[np.float64]
 __all__ = ["FuzzyInverseKinematics"]
 
 _OBS_KEYS = ("q", "ee_pos", "ee_ref")
+_DEFAULT_GAIN = GainConfig()
 
 
 class FuzzyInverseKinematics:
@@ -73,7 +74,7 @@ class FuzzyInverseKinematics:
         method: Literal["indirect", "direct"] = "indirect",
         adaptive_gain: bool = True,
         dr_max: float = 0.1,
-        gain_config: GainConfig = GainConfig(),
+        gain_config: GainConfig = _DEFAULT_GAIN,
         generation: GenerationConfig | None = None,
         rule_base: FIKMRuleBase | None = None,
         obs_layout: Mapping[str, slice] | None = None,

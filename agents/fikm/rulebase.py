@@ -41,6 +41,7 @@ __all__ = ["FORMAT", "FORMAT_VERSION", "FIKMRuleBase", "generate_rule_base"]
 FORMAT = "fikm-rule-base"
 FORMAT_VERSION = 1
 _CACHE: dict[tuple[float, GenerationConfig], ElementModel] = {}
+_DEFAULT_CONFIG = GenerationConfig()
 
 
 def _dh_array(dh: DHTable) -> Array:
@@ -188,7 +189,7 @@ class FIKMRuleBase:
         return rb
 
 
-def generate_rule_base(dh: DHTable, config: GenerationConfig = GenerationConfig()) -> FIKMRuleBase:
+def generate_rule_base(dh: DHTable, config: GenerationConfig = _DEFAULT_CONFIG) -> FIKMRuleBase:
     """Generate the FIKM rule base of ``dh`` from its DH parameters alone (seed Fig. 2).
 
     Element models are cached per (J_max, config) within the process, so arms sharing link lengths
