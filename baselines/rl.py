@@ -232,10 +232,10 @@ def train(spec: TrainSpec) -> Path:
     probe = probe_env(spec)
     torch.set_num_threads(max(1, spec.torch_threads))
 
-    env_id = spec.env_id
+    env_spec = gym.spec(spec.env_id)  # a subprocess may not have imported fuzzy_envs (the zoo does the same)
 
     def make_env(**kwargs: Any) -> gym.Env:
-        return gym.make(env_id, **kwargs)
+        return gym.make(env_spec, **kwargs)
 
     vec_cls = (
         SubprocVecEnv

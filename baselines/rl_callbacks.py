@@ -81,6 +81,9 @@ class TrackingMetricsCallback(BaseCallback):
                 self._sq[i] = self._max[i] = self._sat[i] = self._count[i] = 0.0
         return True
 
+    def _on_training_end(self) -> None:
+        self.logger.dump(self.num_timesteps)  # short runs end before the algorithm's log interval
+
 
 def atomic_dir(final: Path, fill: Callable[[Path], None]) -> Path:
     """Create directory ``final`` atomically: ``fill`` writes into a temporary sibling, which is

@@ -5,20 +5,21 @@
 # Action repeat is the env's own control period, passed as an env kwarg (zoo: --env-kwargs),
 # because the zoo's YAML has no env_kwargs key: control_dt 10 ms = 20 physics steps of 0.5 ms on
 # planar2 (10 actuator-level steps of its 1 ms paper rate), 4 on direct_drive2 (2.5 ms), 10 on scara (1 ms).
-# Small networks and train_freq 8 / gradient_steps 4 (0.5 gradient steps per env step) keep a
-# run inside ~15 min on the 2-core machine this project was built on.
+# Small networks and train_freq 8 / gradient_steps 4 (0.5 gradient steps per env step); the
+# shipped Planar2Track-v0 models use 30k steps and gradient_steps 2 (0.25 per env step) to stay
+# inside ~15 min on the shared 2-core machine they were trained on (~30-60 env steps/s under load).
 
 Planar2Track-v0:
-  n_timesteps: 60000
+  n_timesteps: 30000
   policy: 'MlpPolicy'
   learning_rate: !!float 1e-3
   buffer_size: 100000
   batch_size: 256
-  learning_starts: 2000
+  learning_starts: 1000
   gamma: 0.98
   tau: 0.02
   train_freq: 8
-  gradient_steps: 4
+  gradient_steps: 2
   ent_coef: 'auto'
   policy_kwargs: "dict(net_arch=[64, 64])"
   normalize: "dict(norm_obs=True, norm_reward=False)"

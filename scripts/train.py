@@ -22,6 +22,7 @@ from __future__ import annotations
 import argparse
 import ast
 import shlex
+import signal
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -173,6 +174,10 @@ def _residual(name: str, fraction: float, spec_cls: Any) -> Any:
     return spec_cls(base=klass.from_env, name=name, fraction=fraction)
 
 
+def _interrupt(signum: int, frame: Any) -> None:
+    raise KeyboardInterrupt(f"signal {signum}")
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     args = parse_args(argv)
@@ -184,6 +189,10 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     from baselines.rl import train
 
+    # SIGTERM (and SIGINT, even when a background shell ignores it) stop training like Ctrl-C:
+    # the current model is saved and the last checkpoint stays intact.
+    signal.signal(signal.SIGTERM, _interrupt)
+    signal.signal(signal.SIGINT, _interrupt)
     try:
         out = train(spec)
     except (ValueError, TypeError) as exc:
