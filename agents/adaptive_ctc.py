@@ -33,7 +33,9 @@ commanded acceleration; replacing the unknown M⁻¹ by a positive diagonal abso
 
 (the sign flips because G⁻¹, not G, is estimated; the symmetric entry takes the mean of both
 gradients). This is a deviation from the printed (3.24) and is not covered by the seed's proof; the
-projection below is what keeps the parameters bounded. Laws are integrated by forward Euler at the
+projection below is what keeps the parameters bounded. ``estimate="G"`` runs the seed's theory
+literally instead: the systems approximate G = M⁻¹, the 2×2 estimate is inverted for (3.4), and
+θ̇_g,ij = −γ_ij s_i τ_j ξ (3.24) (symmetric entry: mean of both gradients). Laws are integrated by forward Euler at the
 control period ``control_dt`` (2.5 ms on the CICESE arm).
 
 **Projection** (not in the seed). After each step F̂'s singletons are clipped to ±``f_bound``, and
@@ -62,7 +64,6 @@ L2[q̃] = 0.293°; γ = 0 (no adaptation) gives 1.03° (``scripts/reproduce.py -
 
 from __future__ import annotations
 
-import bisect
 import math
 from collections.abc import Mapping, Sequence
 from typing import Any
@@ -70,6 +71,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from agents.adaptive_ctc_sets import centres_5, memberships, segment, vector
 from agents.fuzzy import GridRuleBase, SugenoSystem, uniform_triangular
 
 Array = NDArray[np.float64]
@@ -83,49 +85,6 @@ _FIELDS = ("q", "qd", "q_ref", "qd_ref", "qdd_ref")
 G_NAMES = ("g11", "g12", "g22")
 
 
-def memberships(x: ArrayLike, centres: ArrayLike) -> Array:
-    """Memberships of the shouldered triangular partition with ``centres`` (sorted) at ``x``.
-
-    Shape ``x.shape + (n_sets,)``; rows sum to 1; beyond the end centres the end set is 1.
-    """
-    c = np.asarray(centres, dtype=np.float64)
-    xa = np.clip(np.asarray(x, dtype=np.float64), c[0], c[-1])
-    k = np.clip(np.searchsorted(c, xa, side="right") - 1, 0, c.size - 2)
-    frac = (xa - c[k]) / (c[k + 1] - c[k])
-    mu = np.zeros((*xa.shape, c.size))
-    np.put_along_axis(mu, k[..., None], (1.0 - frac)[..., None], axis=-1)
-    np.put_along_axis(mu, (k + 1)[..., None], frac[..., None], axis=-1)
-    return mu
-
-
-def _vector(name: str, value: Any, n: int, positive: bool = True, allow_zero: bool = False) -> Array:
-    arr = np.asarray(value, dtype=np.float64)
-    if arr.ndim == 0:
-        arr = np.full(n, float(arr))
-    if arr.shape != (n,) or not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name}={np.asarray(value).tolist()} must be a finite scalar or {n} values")
-    if positive and not (np.all(arr >= 0) if allow_zero else np.all(arr > 0)):
-        raise ValueError(f"{name}={arr.tolist()} must be {'>= 0' if allow_zero else '> 0'}")
-    return arr
-
-
-def _centres(name: str, value: Any) -> Array:
-    c = np.asarray(value, dtype=np.float64)
-    if c.shape != (5,) or not np.all(np.isfinite(c)) or not np.all(np.diff(c) > 0):
-        raise ValueError(f"{name}={np.asarray(value).tolist()} must be 5 strictly increasing finite centres")
-    return c
-
-
-def _segment(x: float, c: list[float]) -> tuple[int, float]:
-    """Active pair (k, k+1) and the membership of set k+1, for one clipped scalar input."""
-    if x <= c[0]:
-        return 0, 0.0
-    if x >= c[-1]:
-        return len(c) - 2, 1.0
-    k = min(bisect.bisect_right(c, x) - 1, len(c) - 2)
-    return k, (x - c[k]) / (c[k + 1] - c[k])
-
-
 class AdaptiveFuzzyCTC:
     """Seed-004 indirect adaptive fuzzy computed-torque controller for a 2-DOF arm (Policy).
 
@@ -136,7 +95,8 @@ class AdaptiveFuzzyCTC:
         kp [s⁻²], kv [s⁻¹]: PD gains of (3.4), > 0 per joint.
         epsilon: ε of P (3.21) [s⁻¹], 0 < ε < min kv.
         gamma_f: γ_f,i of (3.23) per joint [s⁻²], ≥ 0 (0 freezes F̂).
-        gamma_g: γ_g for (g11, g12, g22) [kg·m²·s²], ≥ 0 (0 freezes Ĝ⁻¹).
+        gamma_g: γ_g for (g11, g12, g22), ≥ 0 (0 freezes Ĝ⁻¹); default (0.2, 0.02, 0.02) kg·m²·s²
+            for ``estimate="G_inv"``; for ``"G"`` the same initial relative rate, γ/ĝ⁻¹₀³ (entry-wise).
         f0: initial F̂ singletons per joint [rad/s²] (default 0).
         ginv0: initial diagonal of Ĝ⁻¹ [kg·m²]; default u_max / a_design.
         a_design: design acceleration [rad/s²] for the default ``ginv0`` (> 0).
@@ -145,6 +105,9 @@ class AdaptiveFuzzyCTC:
         freeze_on_saturation: skip the update in periods whose torque was clipped.
         warm_start: ``reset()`` keeps the adapted θ (True) or restores the initial θ (False).
         q_centres [rad], qd_centres [rad/s]: the five set centres (default: the seed's partitions).
+        estimate: ``"G_inv"`` (default; the systems approximate G⁻¹ = M, section 4.2) or ``"G"``
+            (the seed's theory literally: they approximate G = M⁻¹, τ = (Ĝ)⁻¹w and
+            θ̇_g,ij = −γ_ij s_i τ_j ξ, eq. 3.24). The eigenvalue bounds apply to the fuzzy matrix.
     """
 
     def __init__(
@@ -157,7 +120,7 @@ class AdaptiveFuzzyCTC:
         kv: float | Sequence[float] = 77.5,
         epsilon: float = 10.0,
         gamma_f: float | Sequence[float] = (5000.0, 5000.0),
-        gamma_g: float | Sequence[float] = (0.2, 0.02, 0.02),
+        gamma_g: float | Sequence[float] | None = None,
         f0: float | Sequence[float] = 0.0,
         ginv0: Sequence[float] | None = None,
         a_design: float = 100.0,
@@ -168,6 +131,7 @@ class AdaptiveFuzzyCTC:
         warm_start: bool = False,
         q_centres: Sequence[float] | None = None,
         qd_centres: Sequence[float] | None = None,
+        estimate: str = "G_inv",
     ) -> None:
         if not isinstance(obs_layout, Mapping):
             raise TypeError(f"obs_layout must be a mapping name -> slice, got {type(obs_layout).__name__}")
@@ -181,8 +145,8 @@ class AdaptiveFuzzyCTC:
         self.obs_layout = dict(obs_layout)
         self._idx = [obs_layout[k].start for k in _FIELDS]
         self._min_dim = max(obs_layout[k].stop for k in _FIELDS)
-        self.action_low = _vector("action_low", action_low, 2, positive=False)
-        self.action_high = _vector("action_high", action_high, 2, positive=False)
+        self.action_low = vector("action_low", action_low, 2, positive=False)
+        self.action_high = vector("action_high", action_high, 2, positive=False)
         if not np.all(self.action_low < self.action_high):
             raise ValueError(
                 f"action_low={self.action_low.tolist()} must be < action_high={self.action_high.tolist()}"
@@ -190,35 +154,48 @@ class AdaptiveFuzzyCTC:
         if not (isinstance(control_dt, int | float) and math.isfinite(control_dt) and control_dt > 0):
             raise ValueError(f"control_dt={control_dt!r} must be a finite period > 0 [s]")
         self.control_dt = float(control_dt)
-        self.kp, self.kv = _vector("kp", kp, 2), _vector("kv", kv, 2)
+        self.kp, self.kv = vector("kp", kp, 2), vector("kv", kv, 2)
         if not (isinstance(epsilon, int | float) and 0 < epsilon < float(self.kv.min())):
             raise ValueError(f"epsilon={epsilon!r} must satisfy 0 < epsilon < min(kv)={self.kv.min()} [1/s]")
         self.epsilon = float(epsilon)
-        self.gamma_f = _vector("gamma_f", gamma_f, 2, allow_zero=True)
-        self.gamma_g = _vector("gamma_g", gamma_g, 3, allow_zero=True)
+        self.gamma_f = vector("gamma_f", gamma_f, 2, allow_zero=True)
         for name, v in (("a_design", a_design), ("f_bound", f_bound), ("ginv_eig_min", ginv_eig_min)):
             if not (isinstance(v, int | float) and math.isfinite(v) and v > 0):
                 raise ValueError(f"{name}={v!r} must be a finite number > 0")
         if not (isinstance(ginv_eig_max, int | float) and ginv_eig_min < ginv_eig_max < math.inf):
             raise ValueError(f"ginv_eig_max={ginv_eig_max!r} must be finite, > ginv_eig_min={ginv_eig_min}")
         self.f_bound, self.eig_min, self.eig_max = float(f_bound), float(ginv_eig_min), float(ginv_eig_max)
-        self.f0 = _vector("f0", f0, 2, positive=False)
+        self.f0 = vector("f0", f0, 2, positive=False)
         if np.any(np.abs(self.f0) > self.f_bound):
             raise ValueError(f"f0={self.f0.tolist()} must lie within ±f_bound={self.f_bound}")
         u_max = np.minimum(np.abs(self.action_low), np.abs(self.action_high))
-        self.ginv0 = _vector("ginv0", u_max / a_design if ginv0 is None else ginv0, 2)
-        if np.any(self.ginv0 < self.eig_min) or np.any(self.ginv0 > self.eig_max):
-            raise ValueError(f"ginv0={self.ginv0.tolist()} must lie in [ginv_eig_min, ginv_eig_max]")
+        self.ginv0 = vector("ginv0", u_max / a_design if ginv0 is None else ginv0, 2)
+        if estimate not in ("G_inv", "G"):
+            raise ValueError(f"estimate={estimate!r} not supported; allowed: 'G_inv', 'G'")
+        self.estimate = estimate
+        self._inverse = estimate == "G"
+        self._g0 = 1.0 / self.ginv0 if self._inverse else self.ginv0  # diagonal of the fuzzy matrix
+        if np.any(self._g0 < self.eig_min) or np.any(self._g0 > self.eig_max):
+            raise ValueError(
+                f"ginv0={self.ginv0.tolist()} gives an initial fuzzy matrix diag {self._g0.tolist()} outside "
+                f"[ginv_eig_min, ginv_eig_max] = [{self.eig_min}, {self.eig_max}]"
+            )
+        if gamma_g is None:
+            gamma_g = np.array([0.2, 0.02, 0.02])
+            if self._inverse:
+                m11, m22 = self.ginv0
+                gamma_g = gamma_g / np.array([m11**3, (m11 * m22) ** 1.5, m22**3])
+        self.gamma_g = vector("gamma_g", gamma_g, 3, allow_zero=True)
         self.freeze_on_saturation = bool(freeze_on_saturation)
         self.warm_start = bool(warm_start)
-        self.q_centres = _centres("q_centres", np.radians(Q_CENTRES_DEG) if q_centres is None else q_centres)
-        self.qd_centres = _centres(
+        self.q_centres = centres_5("q_centres", np.radians(Q_CENTRES_DEG) if q_centres is None else q_centres)
+        self.qd_centres = centres_5(
             "qd_centres", np.radians(QD_CENTRES_DEG_S) if qd_centres is None else qd_centres
         )
         self._cq, self._cqd = self.q_centres.tolist(), self.qd_centres.tolist()
         self.Q = np.diag(np.concatenate([2 * self.epsilon * self.kp, 2 * (self.kv - self.epsilon)]))
         self.theta_f = np.zeros((2, 5, 5))  # [joint, set of q1, set of q2]   [rad/s²]
-        self.theta_g = np.zeros((3, 5, 5))  # [g11/g12/g22, set of q2, set of q̇2] [kg·m²]
+        self.theta_g = np.zeros((3, 5, 5))  # [g11/g12/g22, set of q2, set of q̇2] [kg·m²] ("G": inverse)
         self.n_updates = 0
         self._flat_f, self._flat_g = self.theta_f.reshape(-1), self.theta_g.reshape(-1)  # views
         corners = ((0, 0), (0, 1), (1, 0), (1, 1))  # rule order of the weights in predict
@@ -231,9 +208,10 @@ class AdaptiveFuzzyCTC:
         self._gains = (*self.kp.tolist(), *self.kv.tolist())
         self._bounds = (*self.action_low.tolist(), *self.action_high.tolist())
         dt = self.control_dt
+        sg = -dt if self._inverse else dt  # sign of the G law: − for G (3.24), + for G⁻¹
         self._steps = (
             dt * self.gamma_f[0], dt * self.gamma_f[1],
-            dt * self.gamma_g[0], 0.5 * dt * self.gamma_g[1], dt * self.gamma_g[2],
+            sg * self.gamma_g[0], 0.5 * sg * self.gamma_g[1], sg * self.gamma_g[2],
         )
         self._init_theta()
 
@@ -254,8 +232,8 @@ class AdaptiveFuzzyCTC:
     def _init_theta(self) -> None:
         self.theta_f[:] = self.f0[:, None, None]
         self.theta_g[:] = 0.0
-        self.theta_g[0] = self.ginv0[0]
-        self.theta_g[2] = self.ginv0[1]
+        self.theta_g[0] = self._g0[0]
+        self.theta_g[2] = self._g0[1]
         self.n_updates = 0
         self._last = (self.f0[0], self.f0[1], self.ginv0[0], 0.0, self.ginv0[1])
 
@@ -295,8 +273,8 @@ class AdaptiveFuzzyCTC:
         nu2 = memberships(qd[..., 1], self.qd_centres)
         f_hat = np.einsum("...i,kij,...j->...k", mu1, self.theta_f, mu2)
         g = np.einsum("...i,kij,...j->...k", mu2, self.theta_g, nu2)
-        ginv = np.stack([g[..., 0], g[..., 1], g[..., 1], g[..., 2]], axis=-1).reshape((*g.shape[:-1], 2, 2))
-        return f_hat, ginv
+        mat = np.stack([g[..., 0], g[..., 1], g[..., 1], g[..., 2]], axis=-1).reshape((*g.shape[:-1], 2, 2))
+        return f_hat, np.linalg.inv(mat) if self._inverse else mat
 
     # --- control --------------------------------------------------------------------------------
     def predict(
@@ -317,9 +295,9 @@ class AdaptiveFuzzyCTC:
         if not math.isfinite(e1 + e2 + de1 + de2 + v[iqddr] + v[iqddr + 1]):
             raise ValueError(f"observation contains non-finite values: {v}")
         # active rules: F̂ on (q1, q2), Ĝ⁻¹ on (q2, q̇2); weights of the four firing rules
-        k1, a1 = _segment(q1, self._cq)
-        k2, a2 = _segment(q2, self._cq)
-        kd, ad = _segment(qd2, self._cqd)
+        k1, a1 = segment(q1, self._cq)
+        k2, a2 = segment(q2, self._cq)
+        kd, ad = segment(qd2, self._cqd)
         wf = ((1 - a1) * (1 - a2), (1 - a1) * a2, a1 * (1 - a2), a1 * a2)
         wg = ((1 - a2) * (1 - ad), (1 - a2) * ad, a2 * (1 - ad), a2 * ad)
         idx_f, idx_g = self._rules_f[k1][k2], self._rules_g[k2][kd]
@@ -332,23 +310,30 @@ class AdaptiveFuzzyCTC:
         kp1, kp2, kv1, kv2 = self._gains
         w1 = v[iqddr] + kv1 * de1 + kp1 * e1 - f1
         w2 = v[iqddr + 1] + kv2 * de2 + kp2 * e2 - f2
-        tau1, tau2 = g11 * w1 + g12 * w2, g12 * w1 + g22 * w2
+        if self._inverse:  # the systems hold Ĝ ≈ M⁻¹: invert the 2×2 (positive definite by projection)
+            det = g11 * g22 - g12 * g12
+            m11, m12, m22 = g22 / det, -g12 / det, g11 / det
+        else:
+            m11, m12, m22 = g11, g12, g22
+        tau1, tau2 = m11 * w1 + m12 * w2, m12 * w1 + m22 * w2
         lo1, lo2, hi1, hi2 = self._bounds
         u1 = lo1 if tau1 < lo1 else hi1 if tau1 > hi1 else tau1
         u2 = lo2 if tau2 < lo2 else hi2 if tau2 > hi2 else tau2
-        self._last = (f1, f2, g11, g12, g22)
+        self._last = (f1, f2, m11, m12, m22)
         if not (self.freeze_on_saturation and (u1 != tau1 or u2 != tau2)):
             eps = self.epsilon
-            self._update(idx_f, idx_g, wf, wg, tf, tg, eps * e1 + de1, eps * e2 + de2, w1, w2)
+            r1, r2 = (tau1, tau2) if self._inverse else (w1, w2)  # regressor of the G law
+            self._update(idx_f, idx_g, wf, wg, tf, tg, eps * e1 + de1, eps * e2 + de2, r1, r2)
         return np.array((u1, u2), dtype=np.float32), None
 
     def _update(
         self, idx_f: NDArray[np.intp], idx_g: NDArray[np.intp], wf: tuple[float, ...], wg: tuple[float, ...],
         tf: list[float], tg: list[float], s1: float, s2: float, w1: float, w2: float,
     ) -> None:
-        """One Euler step of (3.23) and the G⁻¹ law on the four active rules, then the projection.
+        """One Euler step of (3.23) and the G law on the four active rules, then the projection.
 
-        ``s`` = ε q̃ + q̃̇ [rad/s], ``w`` the commanded acceleration [rad/s²]."""
+        ``s`` = ε q̃ + q̃̇ [rad/s]; ``w`` the regressor of the G law: the commanded acceleration
+        [rad/s²] (``estimate="G_inv"``) or the torque [N·m] (``"G"``, eq. 3.24)."""
         cf1, cf2, cg11, cg12, cg22 = self._steps
         df1, df2 = cf1 * s1, cf2 * s2
         d11, d12, d22 = cg11 * s1 * w1, cg12 * (s1 * w2 + s2 * w1), cg22 * s2 * w2

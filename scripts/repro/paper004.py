@@ -12,8 +12,9 @@ K_v = 77.5 s⁻¹) and ``agents.AdaptiveFuzzyCTC.from_env`` (no model parameter;
 Conditions: nominal; payload 0.5 kg and 2 kg at the tool (unknown to CTC's model; 2 kg needs more
 than joint 2's 15 N·m on this trajectory, so both saturate); CTC given a 20 % link-mass error
 (``with_link_scaling([1.2, 1.2])``; AFC is unchanged there, it uses no model); AFC with its
-adaptation switched off (γ = 0) as an ablation; in full mode a 60 s AFC run for the boundedness of θ
-and a γ_f sensitivity sweep.
+adaptation switched off (γ = 0) as an ablation; AFC with ``estimate="G"`` (the seed's theory
+literally: fuzzy Ĝ ≈ M⁻¹ inverted for the control, law (3.24) with τ_j); in full mode a 60 s AFC
+run for the boundedness of θ and a γ_f sensitivity sweep.
 Fig. 4.4: F̂ and Ĝ⁻¹ along the nominal AFC run against F = −M⁻¹(Cq̇ + g + f) and G⁻¹ = M (the
 seed's G = M⁻¹) of the seed's model, evaluated at the measured (q, q̇).
 """
@@ -208,6 +209,8 @@ def run(out: Path, quick: bool = False) -> dict[str, Any]:
             afc_nominal = m
             m0, _, _ = _episode("AFC", AdaptiveFuzzyCTC.from_env(env, gamma_f=0.0, gamma_g=0.0), kw)
             rows.append(_row(cond, "AFC, adaptation off", m0))
+            m0, _, _ = _episode("AFC", AdaptiveFuzzyCTC.from_env(env, estimate="G"), kw)
+            rows.append(_row(cond, "AFC, seed law (3.24): G = M⁻¹ estimated", m0))
     assert afc_nominal is not None
     long_rec: Recorder | None = None
     if not quick:

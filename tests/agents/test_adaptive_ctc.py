@@ -107,6 +107,28 @@ def test_update_laws_by_hand_on_the_four_active_rules() -> None:
     assert np.count_nonzero(afc.theta_f - f0) == 2 * 4 and afc.n_updates == 1
 
 
+def test_seed_literal_mode_estimates_g_and_uses_law_3_24() -> None:
+    afc = _afc(estimate="G", gamma_f=0.0, gamma_g=(0.5, 0.2, 0.1))
+    np.testing.assert_allclose(afc.theta_g[0], 1 / 1.5)  # Ĝ ≈ M⁻¹ starts at the inverse guess
+    np.testing.assert_allclose(afc.theta_g[2], 1 / 0.15)
+    g0 = afc.theta_g.copy()
+    q, qd = np.array([D(15.0), D(-45.0)]), np.array([0.0, D(100.0)])
+    e, de, qdd = np.array([0.002, -0.001]), np.array([0.01, 0.02]), np.array([3.0, -1.0])
+    tau, _ = afc.predict(_obs(q, qd, q + e, qd + de, qdd))
+    w = qdd + 77.5 * de + 1500.0 * e
+    np.testing.assert_allclose(tau, np.diag([1.5, 0.15]) @ w, rtol=1e-5)  # τ = Ĝ⁻¹ w
+    s, t = 10.0 * e + de, np.diag([1.5, 0.15]) @ w
+    xi_g = np.outer(memberships(q[1], afc.q_centres), memberships(qd[1], afc.qd_centres))
+    np.testing.assert_allclose(afc.theta_g[0] - g0[0], -DT * 0.5 * s[0] * t[0] * xi_g, atol=1e-12)  # (3.24)
+    np.testing.assert_allclose(afc.theta_g[2] - g0[2], -DT * 0.1 * s[1] * t[1] * xi_g, atol=1e-12)
+    _, ginv = afc.estimates(q[None], qd[None])
+    fs, x = afc.fuzzy_systems(), np.array([q[1], qd[1]])
+    mat = np.array([[fs["g11"](x), fs["g12"](x)], [fs["g12"](x), fs["g22"](x)]])
+    np.testing.assert_allclose(ginv[0], np.linalg.inv(mat), rtol=1e-12)
+    with pytest.raises(ValueError, match="estimate"):
+        _afc(estimate="M")
+
+
 def test_projection_keeps_ginv_positive_definite_and_theta_bounded() -> None:
     afc = _afc(gamma_f=1e6, gamma_g=(50.0, 50.0, 50.0), f_bound=100.0, ginv_eig_min=0.01, ginv_eig_max=5.0,
                freeze_on_saturation=False)
