@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -89,7 +90,11 @@ def execute(tasks: list[Task], executor: str, workers: int) -> list[tuple[pd.Dat
             raise SystemExit("--executor ray needs the optional extra: pip install -e '.[ray]'") from exc
         started = not ray.is_initialized()
         if started:
-            ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False)
+            # a local instance on loopback only; workers import this script's folder
+            scripts = str(Path(__file__).resolve().parent)
+            path = os.pathsep.join(p for p in (scripts, os.environ.get("PYTHONPATH", "")) if p)
+            ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False,
+                     _node_ip_address="127.0.0.1", runtime_env={"env_vars": {"PYTHONPATH": path}})
         try:
             remote = ray.remote(run_task)
             return ray.get([remote.remote(t) for t in tasks])
