@@ -1,0 +1,52 @@
+"""Every policy the scripts know, on every env it applies to: the Policy contract holds."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
+
+from policies import available_policies
+
+import fuzzy_envs
+from fuzzy_envs.policy import Policy
+
+TRACKING = ["Planar2Track-v0", "DirectDrive2Track-v0", "ScaraTrack-v0"]
+CASES = [
+    (name, env_id)
+    for name, (_, envs) in available_policies().items()
+    for env_id in (TRACKING if envs is None else envs)
+    if env_id in fuzzy_envs.ENV_IDS
+]
+
+
+@pytest.mark.parametrize(("name", "env_id"), CASES)
+def test_policy_contract(name: str, env_id: str) -> None:
+    factory = available_policies()[name][0]
+    env = gym.make(env_id)
+    policy = factory(env)
+    assert isinstance(policy, Policy)
+    obs, _ = env.reset(seed=0)
+    actions = []
+    for _ in range(20):
+        action, state = policy.predict(obs, deterministic=True)
+        assert state is None
+        action = np.asarray(action)
+        assert action.shape == env.action_space.shape
+        assert np.all(np.isfinite(action))
+        assert env.action_space.contains(action.astype(env.action_space.dtype))
+        actions.append(action.copy())
+        obs, *_ = env.step(action)
+    # reset() + the same episode gives the same actions (deterministic, state cleared)
+    policy.reset()
+    obs, _ = env.reset(seed=0)
+    for expected in actions:
+        action, _ = policy.predict(obs, deterministic=True)
+        np.testing.assert_allclose(action, expected, rtol=1e-6, atol=1e-9)
+        obs, *_ = env.step(action)
+    env.close()
