@@ -1,0 +1,339 @@
+"""Seed 000 reproduction: fuzzy inverse kinematic mapping (FIKM) vs pseudo-inverse vs damped least squares.
+
+Settings (seed §IV, SPEC §2; envs of :mod:`fuzzy_envs.kinematic_env`, 50 Hz, action = Δq per step):
+
+* large steps (Figs. 9–10): ``Planar2Reach-v0`` (1.5, 0) → (0, 1.5) m and ``Planar4Reach-v0`` (1.5, 0) →
+  (0, 1.0) m, 1 s; figures: error after 1 s and the time after which the error stays below 1 mm / 0.1 mm;
+* paths (Figs. 11–16, eqs. 32–41): 2R curved, 4R curved, 7-DOF complex, curved and straight line, each run
+  t_f + 0.4 s; figures e_max, e_avg over 0 ≤ t ≤ t_f and e_ss at t_f + 0.4 s (:func:`cartesian_metrics`);
+* Table III: the 7-DOF line at 9.35, 18.71, 46.77 cm/s;
+* cost: controller compute time per step measured in the same rollouts (µs, mean and p99).
+
+Two plants: ``servo="kinematic"`` (q ← q + Δq exactly, the seed's kinematic simulation — the like-for-like
+comparison) and, in the full run, ``servo="pd"`` (the PyBullet arm driven by the env's stiff joint servo).
+The paths' shapes are this project's reconstruction (:mod:`fuzzy_envs.tasks.cartesian`): the seed gives
+only their lengths and durations, so path-by-path numbers are comparable in magnitude, not point by point.
+
+Policies: ``agents.FuzzyInverseKinematics`` and ``baselines.ik.PseudoInverseIK`` /
+``DampedLeastSquaresIK`` when importable; otherwise the script's own minimal pinv/DLS (marked
+"(script)") and no FIKM row — the report says which were used.
+"""
+
+from __future__ import annotations
+
+import importlib
+import time
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import pandas as pd
+
+import fuzzy_envs  # noqa: F401  (registers the env ids)
+from fuzzy_envs import metrics
+from fuzzy_envs.evaluation import write_csv_atomic
+from fuzzy_envs.plotting import save_figure
+from repro.common import markdown_table, write_text_atomic
+
+CM = 100.0
+#: (case, env id, env kwargs, paper figures [cm]); the 7-DOF e_ss are garbled in the OCR ("0.0&m", "0.0%cm")
+#: → None (the text: all runs within 1 mm 0.4 s after the path stops); the 4R e_max reads "34%m" — 3.4 cm is
+#: our reading, consistent with Fig. 12's error peak near 0.035 m.
+PATH_CASES: list[tuple[str, str, dict[str, Any], dict[str, float | None]]] = [
+    ("2R curved (eq. 32-33)", "Planar2PathTrack-v0", {}, {"e_max": 2.27, "e_avg": 0.61, "e_ss": 0.00}),
+    ("4R curved (eq. 34-35)", "Planar4PathTrack-v0", {}, {"e_max": 3.4, "e_avg": 1.06, "e_ss": 0.00}),
+    ("7-DOF complex (eq. 36-37)", "Arm7PathTrack-v0", {"path": "complex"},
+     {"e_max": 1.98, "e_avg": 0.70, "e_ss": None}),
+    ("7-DOF curved (eq. 38-39)", "Arm7PathTrack-v0", {"path": "curved"},
+     {"e_max": 0.71, "e_avg": 0.45, "e_ss": None}),
+    ("7-DOF line (eq. 40-41)", "Arm7PathTrack-v0", {"path": "line"},
+     {"e_max": 1.10, "e_avg": 0.59, "e_ss": None}),
+]  # fmt: skip
+#: Table III: speed [cm/s] → paper (e_max, e_avg) [cm]
+TABLE3 = {9.35: (1.10, 0.59), 18.71: (1.57, 0.82), 46.77: (3.07, 1.05)}
+#: Figs. 9–10: env id → (tolerance the seed reaches in 1 s [m], text)
+LARGE_STEPS = {"Planar2Reach-v0": (1e-3, "within 1 mm in 1 s"), "Planar4Reach-v0": (1e-4, "within 0.1 mm in 1 s")}
+#: Table IV of the seed (multiplications/divisions per step incl. Jacobian): pinv vs FIKM
+PAPER_OPS = {"7-DOF": {"pinv": 498, "FIKM": 246}, "8-DOF": {"pinv": 561, "FIKM": 289}}
+
+
+# ------------------------------------------------------------------------------------ policies
+class _ScriptIK:
+    """Fallback pinv (``damping=0``) / DLS step Δq = Jᵀ(JJᵀ + λ²I)⁻¹(x_ref − x) (Wampler 1986)."""
+
+    def __init__(self, table: Any, layout: dict[str, slice], damping: float) -> None:
+        self.table, self.layout, self.damping = table, layout, damping
+
+    @classmethod
+    def from_env(cls, env: gym.Env, damping: float = 0.0) -> _ScriptIK:
+        return cls(env.unwrapped.dh_table, env.unwrapped.obs_layout, damping)
+
+    def reset(self) -> None:
+        return None
+
+    def predict(
+        self, observation: np.ndarray, state: Any = None, episode_start: Any = None, deterministic: bool = True
+    ):
+        lay = self.layout
+        q = np.asarray(observation[lay["q"]], float)
+        dr = np.asarray(observation[lay["ee_ref"]], float) - np.asarray(observation[lay["ee_pos"]], float)
+        jac = self.table.jacobian(q)
+        if self.damping == 0.0:
+            dq = np.linalg.pinv(jac) @ dr
+        else:
+            dq = jac.T @ np.linalg.solve(jac @ jac.T + self.damping**2 * np.eye(len(dr)), dr)
+        return dq.astype(np.float32), None
+
+
+def policy_factories() -> tuple[dict[str, Any], list[str]]:
+    """Name → ``factory(env)``, and notes on what was importable."""
+    notes, out = [], {}
+    try:
+        fikm = importlib.import_module("agents.fikm")
+        out["FIKM"] = fikm.FuzzyInverseKinematics.from_env
+    except (ImportError, AttributeError) as exc:
+        notes.append(f"FIKM not importable ({exc!r}): not run")
+    try:
+        ik = importlib.import_module("baselines.ik")
+        out["pinv"] = ik.PseudoInverseIK.from_env
+        out["DLS"] = ik.DampedLeastSquaresIK.from_env
+    except (ImportError, AttributeError) as exc:
+        notes.append(f"baselines.ik not importable ({exc!r}): script pinv/DLS (λ = 0.05 m) used")
+        out["pinv (script)"] = lambda env: _ScriptIK.from_env(env, 0.0)
+        out["DLS (script)"] = lambda env: _ScriptIK.from_env(env, 0.05)
+    return out, notes
+
+
+# ------------------------------------------------------------------------------------ rollouts
+_POLICIES: dict[tuple[Any, ...], Any] = {}
+
+
+def cartesian_rollout(factory: Any, env_id: str, **kwargs: Any) -> dict[str, np.ndarray]:
+    """One episode (seed 0; the tasks are deterministic): time [s], Cartesian error norm [m], end-effector
+    and reference positions [m], joint angles [rad], controller compute time [s] and saturation flags."""
+    env = gym.make(env_id, **kwargs)
+    try:
+        key = (id(factory), env_id, kwargs.get("max_increment"))
+        if key not in _POLICIES:  # FIKM's rule generation runs once per arm, not once per rollout
+            _POLICIES[key] = factory(env)
+        policy = _POLICIES[key]
+        obs, info = env.reset(seed=0)
+        policy.reset()
+        rec: dict[str, list] = {k: [] for k in ("t", "err", "x", "x_ref", "q", "compute_s", "saturated")}
+
+        def add(inf: dict[str, Any], q: np.ndarray) -> None:
+            rec["t"].append(inf["t"])
+            rec["err"].append(inf["cartesian_error"])
+            rec["x"].append(inf["ee_pos"])
+            rec["x_ref"].append(inf["ee_ref"])
+            rec["q"].append(q)
+
+        add(info, np.asarray(obs[env.unwrapped.obs_layout["q"]], float))
+        while True:
+            t0 = time.perf_counter()
+            action, _ = policy.predict(obs, deterministic=True)
+            rec["compute_s"].append(time.perf_counter() - t0)
+            obs, _, term, trunc, info = env.step(action)
+            if "failure" in info:
+                raise RuntimeError(f"{env_id}: {info['failure']}")
+            add(info, info["q"])
+            rec["saturated"].append(bool(np.any(info["saturated"])))
+            if term or trunc:
+                break
+        res = {k: np.asarray(v) for k, v in rec.items()}
+        path = env.unwrapped.path
+        res["t_f"] = np.asarray(path.duration if path is not None else 0.0)
+        return res
+    finally:
+        env.close()
+
+
+def _r(x: float | None, nd: int = 3) -> float | None:
+    return None if x is None or not np.isfinite(x) else round(float(x), nd)
+
+
+def _step_row(method: str, env_id: str, servo: str, rec: dict[str, np.ndarray]) -> dict[str, Any]:
+    tol, text = LARGE_STEPS[env_id]
+    t, err = rec["t"], rec["err"]
+    above = np.flatnonzero(err > tol)
+    t_tol = float(t[above[-1] + 1]) if above.size and above[-1] < len(t) - 1 else (0.0 if not above.size else None)
+    return {
+        "env": env_id, "servo": servo, "method": method, "initial_error_m": _r(err[0], 4),
+        "error_at_1s_mm": _r(1e3 * err[-1], 5),
+        "time_to_1mm_s": _r(metrics.cartesian_metrics(t, err, 0.0)["time_to_tol"]),
+        "time_to_paper_tol_s": _r(t_tol), "paper_tol_mm": 1e3 * tol, "paper": text,
+        "reached_paper_tol": bool(err[-1] < tol),
+        **{k: _r(v, 1) for k, v in metrics.timing_stats(rec["compute_s"]).items()},
+    }  # fmt: skip
+
+
+def _path_row(case: str, method: str, servo: str, rec: dict[str, np.ndarray], paper: dict[str, Any]) -> dict[str, Any]:
+    m = metrics.cartesian_metrics(rec["t"], rec["err"], float(rec["t_f"]), hold=0.4)
+    row = {"case": case, "servo": servo, "method": method}
+    for k in ("e_max", "e_avg", "e_ss"):
+        row[f"{k}_cm"] = _r(CM * m[k], 5)
+        row[f"paper_{k}_cm"] = paper[k]
+    row["saturated_steps"] = int(np.sum(rec["saturated"]))
+    row.update({k: _r(v, 1) for k, v in metrics.timing_stats(rec["compute_s"]).items()})
+    return row
+
+
+def interleaved_timing(factories: dict[str, Any], repeats: int) -> list[dict[str, Any]]:
+    """Per-step ``predict`` time [µs] of every method on the same observation (the start of each arm's
+    first path, a regular configuration), calls interleaved method by method so machine load hits all
+    alike; median and p10 over ``repeats`` calls."""
+    rows = []
+    for env_id in ("Planar2PathTrack-v0", "Planar4PathTrack-v0", "Arm7PathTrack-v0"):
+        env = gym.make(env_id, servo="kinematic")
+        obs, _ = env.reset(seed=0)
+        obs, *_ = env.step(np.zeros(env.action_space.shape, np.float32))
+        pols = {name: _POLICIES.get((id(f), env_id, None)) or f(env) for name, f in factories.items()}
+        times: dict[str, list[float]] = {name: [] for name in pols}
+        for _ in range(repeats):
+            for name, pol in pols.items():
+                t0 = time.perf_counter()
+                pol.predict(obs, deterministic=True)
+                times[name].append(time.perf_counter() - t0)
+        for name, ts in times.items():
+            us = 1e6 * np.asarray(ts)
+            rows.append({"env": env_id, "method": name, "median_us": _r(np.median(us), 1),
+                         "p10_us": _r(np.percentile(us, 10), 1)})  # fmt: skip
+        env.close()
+    return rows
+
+
+# ------------------------------------------------------------------------------------ plots
+def _plot_xy(curves: dict[str, dict[str, np.ndarray]], path: Path, title: str) -> Path:
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(5, 5))
+    first = next(iter(curves.values()))
+    ax.plot(first["x_ref"][:, 0], first["x_ref"][:, 1], "k:", label="desired")
+    for name, rec in curves.items():
+        ax.plot(rec["x"][:, 0], rec["x"][:, 1], label=name)
+    ax.set_xlabel("x [m]"), ax.set_ylabel("y [m]"), ax.set_aspect("equal"), ax.set_title(title), ax.legend()
+    return save_figure(fig, path)
+
+
+def _plot_err(curves: dict[str, dict[str, np.ndarray]], path: Path, title: str) -> Path:
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    for name, rec in curves.items():
+        ax.plot(rec["t"], CM * rec["err"], label=name)
+    ax.set_xlabel("time [s]"), ax.set_ylabel("Cartesian error [cm]"), ax.set_title(title), ax.legend()
+    ax.set_yscale("log")
+    return save_figure(fig, path)
+
+
+# ------------------------------------------------------------------------------------ run
+def run(out: Path, quick: bool = False) -> dict[str, Any]:
+    """Run every setting, write ``report.md``, CSVs and plots into ``out``, return all figures.
+
+    ``quick``: the kinematic plant only, no plots of the paths (≈ 20 s); the full run adds the PyBullet
+    servo plant and all figures."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    factories, notes = policy_factories()
+    servos = ("kinematic",) if quick else ("kinematic", "pd")
+    steps, paths, table3, plots = [], [], [], []
+    for servo in servos:
+        for env_id in LARGE_STEPS:
+            curves = {name: cartesian_rollout(f, env_id, servo=servo) for name, f in factories.items()}
+            steps += [_step_row(name, env_id, servo, rec) for name, rec in curves.items()]
+            if servo == "kinematic" or not quick:
+                tag = env_id.split("-")[0]
+                plots.append(_plot_xy(curves, out / f"step_{tag}_{servo}_xy.png", f"{env_id} ({servo})").name)
+                plots.append(_plot_err(curves, out / f"step_{tag}_{servo}_err.png", f"{env_id} ({servo})").name)
+        for case, env_id, kwargs, paper in PATH_CASES:
+            curves = {name: cartesian_rollout(f, env_id, servo=servo, **kwargs) for name, f in factories.items()}
+            paths += [_path_row(case, name, servo, rec, paper) for name, rec in curves.items()]
+            if not quick:
+                tag = case.split(" (")[0].replace(" ", "_")
+                if env_id != "Arm7PathTrack-v0":
+                    plots.append(_plot_xy(curves, out / f"path_{tag}_{servo}_xy.png", f"{case} ({servo})").name)
+                plots.append(_plot_err(curves, out / f"path_{tag}_{servo}_err.png", f"{case} ({servo})").name)
+        for v_cm, (p_max, p_avg) in TABLE3.items():
+            for name, f in factories.items():
+                rec = cartesian_rollout(f, "Arm7PathTrack-v0", servo=servo, path="line", path_speed=v_cm / CM)
+                row = _path_row(f"line {v_cm} cm/s", name, servo, rec, {"e_max": p_max, "e_avg": p_avg, "e_ss": None})
+                table3.append({"speed_cm_s": v_cm, **row})
+    cost = (
+        pd.DataFrame(paths + steps)
+        .groupby(["servo", "method"])[["compute_mean_us", "compute_p99_us"]]
+        .median()
+        .reset_index()
+        .to_dict("records")
+    )
+    timing = interleaved_timing(factories, 200 if quick else 2000)
+    claims = _claims(steps, paths, table3)
+    for name, rows in (("large_steps", steps), ("paths", paths), ("table3", table3)):
+        write_csv_atomic(pd.DataFrame(rows), out / f"{name}.csv")
+    res = {
+        "paper": "000",
+        "quick": quick,
+        "quick_note": "quick: kinematic plant only, no path plots" if quick else "",
+        "methods": list(factories),
+        "notes": notes,
+        "units": {"error_at_1s_mm": "mm", "e_max_cm": "cm", "e_avg_cm": "cm", "e_ss_cm": "cm",
+                  "time_to_1mm_s": "s", "compute_mean_us": "µs", "median_us": "µs", "speed_cm_s": "cm/s"},
+        "large_steps": steps,
+        "paths": paths,
+        "table3": table3,
+        "cost": cost,
+        "timing_interleaved": timing,
+        "claims": claims,
+        "paper_table4_mult_div": PAPER_OPS,
+        "plots": plots,
+    }  # fmt: skip
+    write_text_atomic(out / "report.md", _report(res))
+    return res
+
+
+def _claims(steps: list[dict], paths: list[dict], table3: list[dict]) -> list[dict[str, Any]]:
+    """The seed's claims (SPEC §6), checked per plant and method on the measured figures."""
+    out = []
+    for (servo, method), _ in pd.DataFrame(steps).groupby(["servo", "method"]):
+        s = [r for r in steps if r["servo"] == servo and r["method"] == method]
+        p = [r for r in paths if r["servo"] == servo and r["method"] == method]
+        t3 = sorted((r for r in table3 if r["servo"] == servo and r["method"] == method), key=lambda r: r["speed_cm_s"])
+        avg = [r["e_avg_cm"] for r in t3]
+        out += [
+            {"servo": servo, "method": method, "claim": f"{r['env']}: {r['paper']}", "paper": True,
+             "ours": r["reached_paper_tol"], "measured": f"{r['error_at_1s_mm']} mm at 1 s"} for r in s
+        ] + [
+            {"servo": servo, "method": method, "claim": "path e_avg 0.45-1.06 cm (<= ~1 cm) on every path",
+             "paper": True, "ours": all(r["e_avg_cm"] <= 1.06 for r in p),
+             "measured": f"max e_avg {max(r['e_avg_cm'] for r in p)} cm"},
+            {"servo": servo, "method": method, "claim": "e_ss < 1 mm 0.4 s after every path stops", "paper": True,
+             "ours": all(r["e_ss_cm"] < 0.1 for r in p), "measured": f"max e_ss {max(r['e_ss_cm'] for r in p)} cm"},
+            {"servo": servo, "method": method, "claim": "Table III: e_avg grows with speed (0.59 -> 0.82 -> 1.05 cm)",
+             "paper": True, "ours": bool(np.all(np.diff(avg) > 0)), "measured": f"e_avg {avg} cm"},
+        ]  # fmt: skip
+    return out
+
+
+def _report(res: dict[str, Any]) -> str:
+    lines = [
+        "# Seed 000 — fuzzy inverse kinematic mapping: reproduction\n",
+        f"Methods: {', '.join(res['methods'])}. {' '.join(res['notes'])}\n",
+        "Plants: `kinematic` = q ← q + Δq (the seed's simulation); `pd` = PyBullet arm under the env's joint servo.",
+        "Path shapes are reconstructions with the seed's lengths and durations (see fuzzy_envs/tasks/cartesian.py).\n",
+        "## Large steps (Figs. 9–10)\n",
+        markdown_table([{k: r[k] for k in ("env", "servo", "method", "error_at_1s_mm", "time_to_1mm_s",
+                                             "time_to_paper_tol_s", "paper")} for r in res["large_steps"]]),
+        "\n## Paths (eqs. 32–41), errors in cm; paper beside ours\n",
+        markdown_table([{k: v for k, v in r.items() if not k.startswith("compute")} for r in res["paths"]]),
+        "\n## Table III: 7-DOF straight line, speed vs error [cm]\n",
+        markdown_table([{k: r[k] for k in ("speed_cm_s", "servo", "method", "e_max_cm", "paper_e_max_cm",
+                                             "e_avg_cm", "paper_e_avg_cm", "e_ss_cm")} for r in res["table3"]]),
+        "\n## Controller cost per step (median over runs, µs; measured in the same rollouts)\n",
+        markdown_table(res["cost"]),
+        "\nInterleaved timing on one observation per arm (µs per predict):\n",
+        markdown_table(res["timing_interleaved"]),
+        f"\nSeed Table IV (mult./div. per step): {res['paper_table4_mult_div']}\n",
+        "\n## Claims (paper vs ours)\n",
+        markdown_table(res["claims"]),
+    ]  # fmt: skip
+    return "\n".join(lines)
