@@ -90,13 +90,16 @@ class PD(_JointController):
         self.kp, self.kd = _gains("kp", kp, n), _gains("kd", kd, n)
 
     @classmethod
-    def from_env(cls, env: Any, **overrides: Any) -> PD:
+    def _preset_kwargs(cls, env: Any) -> dict[str, Any]:
         kp, kd = PD_PRESETS.get(_robot(env), ((1.0,) * 2, (0.1,) * 2))
         base = env.unwrapped
-        kwargs = {"kp": kp, "kd": kd, "obs_layout": base.obs_layout,
-                  "action_low": base.action_space.low, "action_high": base.action_space.high}
-        kwargs.update(overrides)
-        return cls(**kwargs)
+        return {"kp": kp, "kd": kd, "obs_layout": base.obs_layout,
+                "action_low": base.action_space.low, "action_high": base.action_space.high}
+
+    @classmethod
+    def from_env(cls, env: Any, **overrides: Any) -> PD:
+        """The robot's PD preset (:data:`PD_PRESETS`); keyword overrides replace any argument."""
+        return cls(**{**cls._preset_kwargs(env), **overrides})
 
     def predict(
         self, observation: Any, state: Any = None, episode_start: Any = None, deterministic: bool = True
@@ -114,13 +117,8 @@ class PDGravity(PD):
         self.model = model
 
     @classmethod
-    def from_env(cls, env: Any, **overrides: Any) -> PDGravity:
-        kp, kd = PD_PRESETS.get(_robot(env), ((1.0,) * 2, (0.1,) * 2))
-        base = env.unwrapped
-        kwargs = {"model": base.nominal_model(), "kp": kp, "kd": kd, "obs_layout": base.obs_layout,
-                  "action_low": base.action_space.low, "action_high": base.action_space.high}
-        kwargs.update(overrides)
-        return cls(**kwargs)
+    def _preset_kwargs(cls, env: Any) -> dict[str, Any]:
+        return {"model": env.unwrapped.nominal_model(), **super()._preset_kwargs(env)}
 
     def predict(
         self, observation: Any, state: Any = None, episode_start: Any = None, deterministic: bool = True
