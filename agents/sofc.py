@@ -1,0 +1,463 @@
+"""Self-organizing fuzzy controller (SOFC) of seed 003, after Procyk & Mamdani (1979), and its
+fixed-rule ("conventional") counterpart.
+
+Per joint i, every control period T (1 ms on ``ScaraTrack-v0``):
+
+1. **Basic fuzzy controller.** Normalised inputs e_n = sat₆(GE·e), ė_n = sat₆(GC·ė) with
+   e = q_d − q [rad], ė = q̇_d − q̇ [rad/s] (the error change per sample divided by T, read from the
+   measured velocity so it carries no differencing noise) and sat₆ clipping to [−6, 6]. Seven
+   linguistic values NB NM NS ZO PS PM PB with *exactly* the grades of the seed's Table 4.1 at the
+   13 integer levels (linear in between: the seed's "equidistant triangular function"). 49 rules
+   "IF e is A_k AND ė is B_l THEN y = r_kl" with consequent levels r_kl ∈ [−6, 6], product
+   t-norm and weighted average y = Σ w_kl r_kl, w_kl = μ_k(e_n) μ_l(ė_n) / (Σμ(e_n) Σμ(ė_n)).
+   Output u = GU·y [N·m], clipped to the actuator range. Initial table: the standard diagonal
+   PD table r_kl = sat₆(c_k + c_l) with set centres c = (−6, −4, …, 6) (the seed prints no rule
+   table), so y ≈ e_n + ė_n inside the range: small-signal gains K_p = GU·GE, K_d = GU·GC.
+2. **Performance (correction) table** — the seed's five rules "IF e is NB/NS/ZO/PS/PB THEN the
+   correction is NB/NS/ZO/PS/PB" with set values that are read off directly ("outputs already
+   set values", no inference): triangles at −6, −3, 0, 3, 6 on e_n with corrections
+   (−1, −½, 0, ½, 1)·(30 % of the full-scale output 6), i.e. p = 0.3·e_n levels, PB → 1.8.
+3. **Rule modification** with delay-in-penalty d (Procyk & Mamdani 1979, eq. 7): the rules that
+   produced the output d samples earlier are held responsible, r_kl ← sat₆(r_kl + γ w_kl(t−d) p(t)).
+   Rules that did not fire at t−d (w = 0) are untouched.
+4. **Scaling-factor modification** ("normalise so the inputs use −6..6", seed section 4): every
+   ``scaling_interval`` samples (and at the end of a trial when learning is kept) the peak
+   |GE·e| (|GC·ė|) seen since the last update is mapped to ``scaling_target``:
+   GE ← GE·clip(target/peak, 1/κ, κ) with step limit κ, and GE stays in
+   [GE₀·bounds[0], GE₀·bounds[1]]; likewise GC. GU is not changed, so the learned consequents
+   keep their meaning in N·m. Both modifications run together, as the seed proposes.
+
+Choices the seed leaves open (documented here, all constructor arguments): delay-in-penalty
+d = 10 samples (10 ms, about the settle time of the velocity loop at these gains); learning gain
+γ = 0.05; scaling update every 100 samples (0.1 s) with target 5, step κ = 1.25 and bounds
+[1, 4]·G₀ (the scaling only sharpens the resolution near ZO; it never lowers the initial gain, so
+a large step cannot make the controller softer than the fixed-rule one); output scaling GU = the
+actuator bound / 6, so PB is full torque. ``from_env`` takes K_p, K_d equal to the PD baseline's
+preset (scara: 1500, 400 N·m/rad; 120, 30 N·m·s/rad), making SOFC, :class:`FixedRuleFuzzy` and PD
+comparable at small errors. ``keep_learning=True`` keeps the table (and scaling) across
+``reset()`` for learning over repeated trials; ``False`` restores the initial ones every reset.
+
+References: T. J. Procyk, E. H. Mamdani, "A linguistic self-organizing process controller",
+Automatica 15 (1979) 15–30; seed 003, sections 3–4, Table 4.1.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from agents.sofc_io import plot_rule_table, read_rule_table, write_rule_table
+
+Array = NDArray[np.float64]
+
+__all__ = [
+    "CORRECTION_FRACTION",
+    "LABELS",
+    "LEVELS",
+    "TABLE_4_1",
+    "FixedRuleFuzzy",
+    "SelfOrganizingFuzzy",
+    "initial_rule_table",
+    "performance_correction",
+    "table41_memberships",
+]
+
+LABELS: tuple[str, ...] = ("NB", "NM", "NS", "ZO", "PS", "PM", "PB")
+LEVELS = np.arange(-6.0, 7.0)
+#: Seed 003, Table 4.1: grade of each linguistic value (columns NB..PB) at the levels −6..6 (rows).
+TABLE_4_1 = np.array(
+    [
+        [1.0, 0.3, 0, 0, 0, 0, 0],
+        [0.7, 0.7, 0, 0, 0, 0, 0],
+        [0.3, 1.0, 0.3, 0, 0, 0, 0],
+        [0, 0.7, 0.7, 0, 0, 0, 0],
+        [0, 0.3, 1.0, 0.3, 0, 0, 0],
+        [0, 0, 0.7, 0.7, 0, 0, 0],
+        [0, 0, 0.3, 1.0, 0.3, 0, 0],
+        [0, 0, 0, 0.7, 0.7, 0, 0],
+        [0, 0, 0, 0.3, 1.0, 0.3, 0],
+        [0, 0, 0, 0, 0.7, 0.7, 0],
+        [0, 0, 0, 0, 0.3, 1.0, 0.3],
+        [0, 0, 0, 0, 0, 0.7, 0.7],
+        [0, 0, 0, 0, 0, 0.3, 1.0],
+    ]
+)
+_TABLE_SLOPE = np.diff(TABLE_4_1, axis=0)
+_ROW_SUM = TABLE_4_1[:-1].sum(axis=1).tolist()
+_SLOPE_SUM = _TABLE_SLOPE.sum(axis=1).tolist()
+CENTRES = np.array([-6.0, -4.0, -2.0, 0.0, 2.0, 4.0, 6.0])
+#: The seed's performance rules: error sets NB NS ZO PS PB (triangle peaks on e_n) → correction sign.
+PERFORMANCE_PEAKS = np.array([-6.0, -3.0, 0.0, 3.0, 6.0])
+PERFORMANCE_VALUES = np.array([-1.0, -0.5, 0.0, 0.5, 1.0])
+#: "the value of 30 % of the output generated by the fuzzy controller" (seed section 3 A).
+CORRECTION_FRACTION = 0.3
+_PEAKS, _VALUES = PERFORMANCE_PEAKS.tolist(), PERFORMANCE_VALUES.tolist()
+_FIELDS = ("q", "qd", "q_ref", "qd_ref")
+#: K_p [N·m/rad], K_d [N·m·s/rad] per robot — the same values as baselines.joint_control.PD_PRESETS
+#: (agents may not import baselines; tests check the equality).
+GAIN_PRESETS: dict[str, tuple[tuple[float, ...], tuple[float, ...]]] = {
+    "scara": ((1500.0, 400.0), (120.0, 30.0)),
+    "direct_drive2": ((400.0, 40.0), (40.0, 4.0)),
+    "planar2": ((40.0, 30.0), (0.01, 0.005)),
+}
+
+
+def table41_memberships(x: ArrayLike) -> Array:
+    """Grades of NB..PB at normalised inputs ``x`` (clipped to [−6, 6]): Table 4.1 at the integer
+    levels, linear in between; shape ``x.shape + (7,)``."""
+    z = np.clip(np.asarray(x, dtype=np.float64), -6.0, 6.0) + 6.0
+    i = np.minimum(z.astype(np.intp), 11)
+    return TABLE_4_1[i] + (z - i)[..., None] * _TABLE_SLOPE[i]
+
+
+def initial_rule_table() -> Array:
+    """The 7 × 7 diagonal PD table r_kl = sat₆(c_k + c_l) (rows: error set, columns: error change)."""
+    return np.clip(CENTRES[:, None] + CENTRES[None, :], -6.0, 6.0)
+
+
+def _interp5(x: float) -> float:
+    """Piecewise-linear interpolation of PERFORMANCE_VALUES over PERFORMANCE_PEAKS (scalar, clamped)."""
+    if x <= -6.0:
+        return -1.0
+    if x >= 6.0:
+        return 1.0
+    i = min(int((x + 6.0) / 3.0), 3)
+    f = (x - _PEAKS[i]) / 3.0
+    return _VALUES[i] + f * (_VALUES[i + 1] - _VALUES[i])
+
+
+def performance_correction(e_n: ArrayLike, fraction: float = CORRECTION_FRACTION) -> Array:
+    """The performance table's correction [levels] for normalised errors ``e_n``: centre average of
+    the five rules (triangles at −6, −3, 0, 3, 6), scaled so PB = ``fraction``·6."""
+    e_n = np.asarray(e_n, dtype=np.float64)
+    return fraction * 6.0 * np.interp(e_n, PERFORMANCE_PEAKS, PERFORMANCE_VALUES)
+
+
+def _per_joint(name: str, value: Any, n: int, positive: bool = True) -> Array:
+    arr = np.asarray(value, dtype=np.float64)
+    if arr.ndim == 0:
+        arr = np.full(n, float(arr))
+    if arr.shape != (n,) or not np.all(np.isfinite(arr)) or (positive and np.any(arr <= 0)):
+        rule = " and > 0" if positive else ""
+        raise ValueError(f"{name}={np.asarray(value).tolist()!r} must be a scalar or {n} finite values{rule}")
+    return arr
+
+
+def _check_number(name: str, value: Any, low: float, high: float, integer: bool = False) -> None:
+    kind = int if integer else (int, float)
+    if isinstance(value, bool) or not isinstance(value, kind) or not low <= value <= high:
+        raise ValueError(f"{name}={value!r} must be {'an int' if integer else 'a number'} in [{low}, {high}]")
+
+
+class SelfOrganizingFuzzy:
+    """The seed-003 SOFC as a stateful :class:`fuzzy_envs.policy.Policy` (see the module docstring).
+
+    Args:
+        obs_layout: name → slice into the flat observation; needs ``q``, ``qd``, ``q_ref``,
+            ``qd_ref`` of equal length n.
+        ge: error scaling factors GE [1/rad] (level per rad), scalar or n values > 0.
+        gc: error-change scaling factors GC [s/rad] (level per rad/s), > 0.
+        gu: output scaling factors GU [N·m (or V) per level], > 0.
+        action_low, action_high: actuator range the output is clipped to.
+        learning_gain: γ ≥ 0 of the rule modification (0 = no rule modification).
+        delay: delay-in-penalty d [samples], 0..1000.
+        correction_fraction: PB correction as a fraction of the full-scale output (seed: 0.3).
+        adapt_scaling: enable the scaling-factor modification.
+        scaling_interval: samples between online scaling updates (``None``: only at trial ends).
+        scaling_target: level the observed peak input is mapped to, in (0, 6].
+        scaling_step: κ ≥ 1, the largest factor of one scaling update.
+        scaling_bounds: (low, high) multiples of the initial GE allowed, 0 < low ≤ 1 ≤ high.
+        rate_scaling_bounds: the same for GC.
+        keep_learning: keep the learned table and scaling across ``reset()`` (repeated trials).
+        convergence_gate: no correction while the error is already shrinking (e·ė < 0) and
+            larger than this many levels (|e_n| > gate), as in the zero region of Procyk &
+            Mamdani's performance table; ``None``: the seed's five rules on the error alone.
+        initial_table: (7, 7) or (n, 7, 7) initial consequent levels in [−6, 6] (default:
+            :func:`initial_rule_table`).
+    """
+
+    def __init__(
+        self,
+        obs_layout: Mapping[str, slice],
+        ge: float | Sequence[float],
+        gc: float | Sequence[float],
+        gu: float | Sequence[float],
+        action_low: float | Sequence[float],
+        action_high: float | Sequence[float],
+        learning_gain: float = 0.1,
+        delay: int = 10,
+        correction_fraction: float = CORRECTION_FRACTION,
+        adapt_scaling: bool = True,
+        scaling_interval: int | None = 100,
+        scaling_target: float = 5.0,
+        scaling_step: float = 1.25,
+        scaling_bounds: tuple[float, float] = (1.0, 8.0),
+        rate_scaling_bounds: tuple[float, float] = (0.5, 1.0),
+        keep_learning: bool = False,
+        convergence_gate: float | None = 1.0,
+        initial_table: ArrayLike | None = None,
+    ) -> None:
+        if not isinstance(obs_layout, Mapping):
+            raise TypeError(f"obs_layout must be a mapping name -> slice, got {type(obs_layout).__name__}")
+        missing = [k for k in _FIELDS if k not in obs_layout]
+        if missing:
+            raise ValueError(f"obs_layout lacks {missing}; needs {list(_FIELDS)}, has {list(obs_layout)}")
+        sizes = {k: len(range(*obs_layout[k].indices(10**9))) for k in _FIELDS}
+        n = sizes["q"]
+        if n == 0 or any(s != n for s in sizes.values()):
+            raise ValueError(f"obs_layout fields {sizes} must all have the same length > 0")
+        self.n_joints = n
+        self.obs_layout = dict(obs_layout)
+        idx = [np.arange(*obs_layout[k].indices(10**9)) for k in _FIELDS]
+        self._ref_idx = np.concatenate([idx[2], idx[3]])  # (q_ref, qd_ref)
+        self._meas_idx = np.concatenate([idx[0], idx[1]])  # (q, qd)
+        self._min_dim = int(max(i.max() for i in idx)) + 1
+        self.ge0, self.gc0 = _per_joint("ge", ge, n), _per_joint("gc", gc, n)
+        self.gu = _per_joint("gu", gu, n)
+        self.action_low = _per_joint("action_low", action_low, n, positive=False)
+        self.action_high = _per_joint("action_high", action_high, n, positive=False)
+        if not np.all(self.action_low < self.action_high):
+            low, high = self.action_low.tolist(), self.action_high.tolist()
+            raise ValueError(f"action_low={low} must be < action_high={high}")
+        _check_number("learning_gain", learning_gain, 0.0, 10.0)
+        _check_number("delay", delay, 0, 1000, integer=True)
+        _check_number("correction_fraction", correction_fraction, 0.0, 1.0)
+        _check_number("scaling_target", scaling_target, 1e-6, 6.0)
+        _check_number("scaling_step", scaling_step, 1.0, 10.0)
+        if scaling_interval is not None:
+            _check_number("scaling_interval", scaling_interval, 1, 10**7, integer=True)
+        bounds = []
+        for name, pair in (("scaling_bounds", scaling_bounds), ("rate_scaling_bounds", rate_scaling_bounds)):
+            try:
+                lo, hi = (float(b) for b in pair)
+            except (TypeError, ValueError):
+                raise ValueError(f"{name}={pair!r} must be a pair (low, high)") from None
+            if not 0 < lo <= 1 <= hi < math.inf:
+                raise ValueError(f"{name}={pair!r} must satisfy 0 < low <= 1 <= high < inf")
+            bounds.append((lo, hi))
+        if convergence_gate is not None:
+            _check_number("convergence_gate", convergence_gate, 0.0, 6.0)
+        for flag, value in (("adapt_scaling", adapt_scaling), ("keep_learning", keep_learning)):
+            if not isinstance(value, bool):
+                raise TypeError(f"{flag} must be bool, got {value!r}")
+        table = initial_rule_table() if initial_table is None else np.asarray(initial_table, dtype=np.float64)
+        if table.shape == (7, 7):
+            table = np.broadcast_to(table, (n, 7, 7))
+        if table.shape != (n, 7, 7) or not np.all(np.isfinite(table)) or np.any(np.abs(table) > 6):
+            raise ValueError(f"initial_table must be (7, 7) or ({n}, 7, 7) levels in [-6, 6], got {table.shape}")
+        self.initial_table = np.array(table)
+        self.learning_gain, self.delay = float(learning_gain), int(delay)
+        self.correction_fraction = float(correction_fraction)
+        self.adapt_scaling, self.scaling_interval = adapt_scaling, scaling_interval
+        self.scaling_target, self.scaling_step = float(scaling_target), float(scaling_step)
+        self.scaling_bounds, self.rate_scaling_bounds = bounds
+        self.keep_learning = keep_learning
+        self.convergence_gate = None if convergence_gate is None else float(convergence_gate)
+        self._gate = math.inf if convergence_gate is None else float(convergence_gate)
+        self._gamma_corr = self.learning_gain * self.correction_fraction * 6.0
+        self._pairs = list(zip(self._ref_idx.tolist(), self._meas_idx.tolist(), strict=True))
+        self._gu_list = self.gu.tolist()
+        self._limits = list(zip(self.action_low.tolist(), self.action_high.tolist(), strict=True))
+        self._hist_len = max(self.delay, 1)
+        self._pcol, self._tmp = np.zeros((n, 1, 1)), np.zeros((n, 7, 7))
+        self.trials = 0
+        self.reset_learning()
+
+    @property
+    def learning(self) -> bool:
+        """Whether rule or scaling modification is active."""
+        return self.learning_gain > 0 or self.adapt_scaling
+
+    # --- construction from an env ---------------------------------------------------------------
+    @classmethod
+    def from_env(cls, env: Any, **overrides: Any) -> SelfOrganizingFuzzy:
+        """Build from an env: GU = action bound / 6 and GE = K_p/GU, GC = K_d/GU with the robot's
+        :data:`GAIN_PRESETS` (equal to the PD baseline's). Robots without a preset get
+        K_p = J ω², K_d = 2 J ω with ω = 20 rad/s and J the nominal mass-matrix diagonal at q = 0,
+        divided by the actuator's input gain. ``overrides``: any constructor argument."""
+        base = env.unwrapped
+        low = np.asarray(base.action_space.low, dtype=np.float64).reshape(-1)
+        high = np.asarray(base.action_space.high, dtype=np.float64).reshape(-1)
+        gu = np.minimum(np.abs(low), np.abs(high)) / 6.0
+        robot = str(getattr(base, "robot_name", ""))
+        if robot in GAIN_PRESETS:
+            kp, kd = (np.asarray(g, dtype=np.float64) for g in GAIN_PRESETS[robot])
+        else:
+            n = low.shape[0]
+            inertia = np.diag(base.nominal_model().mass_matrix(np.zeros(n)))
+            gain = np.array([j.actuator.input_gain for j in base.base_spec.joints], dtype=np.float64)
+            kp, kd = inertia * 400.0 / gain, inertia * 40.0 / gain
+        kw: dict[str, Any] = {
+            "ge": kp / gu, "gc": kd / gu, "gu": gu, "action_low": low, "action_high": high,
+        }
+        kw.update(overrides)
+        return cls(base.obs_layout, **kw)
+
+    # --- state ----------------------------------------------------------------------------------
+    def reset_learning(self) -> None:
+        """Forget everything learned: initial rule table and scaling factors, trial count 0."""
+        self.rule_table = np.array(self.initial_table)
+        self.ge, self.gc = np.array(self.ge0), np.array(self.gc0)
+        self.trials = 0
+        self._start_trial()
+
+    def _start_trial(self) -> None:
+        self._gains_list = [*self.ge.tolist(), *self.gc.tolist()]
+        self._w_hist: list[Array | None] = [None] * self._hist_len
+        self._peak_list = [0.0] * (2 * self.n_joints)
+        self._steps = 0
+        self._since_scaling = 0
+
+    def reset(self) -> None:
+        """End the current trial. With ``keep_learning`` the learned table is kept (and the
+        scaling factors updated from the trial); otherwise the initial table and scaling return."""
+        if self._steps > 0:
+            if self.keep_learning:
+                if self.adapt_scaling and self._since_scaling > 0:
+                    self._update_scaling()
+                self.trials += 1
+            else:
+                self.rule_table = np.array(self.initial_table)
+                self.ge, self.gc = np.array(self.ge0), np.array(self.gc0)
+        self._start_trial()
+
+    def _update_scaling(self) -> None:
+        n, k = self.n_joints, self.scaling_step
+        peak = np.maximum(np.array(self._peak_list), 1e-12)
+        factor = np.clip(self.scaling_target / peak, 1.0 / k, k)
+        (lo, hi), (rlo, rhi) = self.scaling_bounds, self.rate_scaling_bounds
+        self.ge = np.clip(self.ge * factor[:n], self.ge0 * lo, self.ge0 * hi)
+        self.gc = np.clip(self.gc * factor[n:], self.gc0 * rlo, self.gc0 * rhi)
+        self._gains_list = [*self.ge.tolist(), *self.gc.tolist()]
+        self._peak_list = [0.0] * (2 * n)
+        self._since_scaling = 0
+
+    # --- the control law ------------------------------------------------------------------------
+    def predict(
+        self, observation: ArrayLike, state: Any = None, episode_start: Any = None, deterministic: bool = True
+    ) -> tuple[NDArray[np.float32], None]:
+        """Torques [N·m] for one observation ``(obs_dim,)`` (or ``(1, obs_dim)``); learns as it goes.
+
+        A true ``episode_start`` after steps of this trial calls :meth:`reset` first (SB3 style).
+        Python handles the 2n scalar inputs; the 49 rules per joint are evaluated with numpy.
+        """
+        obs = observation if type(observation) is np.ndarray else np.asarray(observation, dtype=np.float64)
+        batch = obs.ndim == 2
+        if batch:
+            if obs.shape[0] != 1:
+                raise ValueError(f"observation batch {obs.shape} not allowed (stateful SOFC): pass one (obs_dim,)")
+            obs = obs[0]
+        if obs.ndim != 1 or obs.shape[0] < self._min_dim:
+            raise ValueError(f"observation shape {np.shape(observation)} not allowed; expected ({self._min_dim},+)")
+        if episode_start is not None and self._steps > 0 and bool(np.any(episode_start)):
+            self.reset()
+        n, v, gains, peak = self.n_joints, obs.tolist(), self._gains_list, self._peak_list
+        hat = np.zeros((2 * n, 13))  # linear-interpolation weights on the 13 levels, normalised below
+        z = []
+        for k, (ir, im) in enumerate(self._pairs):
+            x = (v[ir] - v[im]) * gains[k]
+            if not math.isfinite(x):
+                raise ValueError(f"observation contains non-finite values: {v}")
+            ax = x if x >= 0 else -x
+            if ax > peak[k]:
+                peak[k] = ax
+            x = 6.0 if x > 6.0 else -6.0 if x < -6.0 else x
+            i = int(x + 6.0)
+            i = 11 if i > 11 else i
+            f = x + 6.0 - i
+            inv = 1.0 / (_ROW_SUM[i] + f * _SLOPE_SUM[i])  # Table 4.1 grades do not sum to 1
+            hat[k, i] = (1.0 - f) * inv
+            hat[k, i + 1] = f * inv
+            z.append(x)
+        mu = hat @ TABLE_4_1  # (2n, 7) normalised grades of e (rows :n) and ė (rows n:)
+        w = mu[:n, :, None] * mu[n:, None, :]  # (n, 7, 7) normalised firing strengths
+        table = self.rule_table
+        if self.learning_gain > 0:
+            slot = self._steps % self._hist_len
+            responsible = w if self.delay == 0 else self._w_hist[slot]
+            if responsible is not None:
+                p = [self._penalty(z[j], z[n + j]) for j in range(n)]
+                if any(p):
+                    pcol, tmp = self._pcol, self._tmp
+                    pcol[:, 0, 0] = p
+                    np.add(table, np.multiply(responsible, pcol, out=tmp), out=table)
+                    # w >= 0, so entries move in the sign of p: only that bound can be crossed
+                    if min(p) >= 0.0:
+                        np.minimum(table, 6.0, out=table)
+                    elif max(p) <= 0.0:
+                        np.maximum(table, -6.0, out=table)
+                    else:
+                        np.clip(table, -6.0, 6.0, out=table)
+            self._w_hist[slot] = w
+        if self.adapt_scaling:
+            self._since_scaling += 1
+            if self.scaling_interval is not None and self._since_scaling >= self.scaling_interval:
+                self._update_scaling()
+        self._steps += 1
+        y = (w.reshape(n, 1, 49) @ table.reshape(n, 49, 1)).ravel().tolist()
+        out = []
+        for j in range(n):
+            u = self._gu_list[j] * y[j]
+            lo, hi = self._limits[j]
+            out.append(lo if u < lo else hi if u > hi else u)
+        u_arr = np.array(out, dtype=np.float32)
+        return (u_arr[None] if batch else u_arr), None
+
+    def _penalty(self, e_n: float, ed_n: float) -> float:
+        """γ × the performance table's correction [levels] at the clipped normalised error ``e_n``;
+        0 while the error is already shrinking (e·ė < 0) and |e_n| exceeds ``convergence_gate``."""
+        if e_n * ed_n < 0.0 and (e_n > self._gate or -e_n > self._gate):
+            return 0.0
+        return self._gamma_corr * _interp5(e_n)
+
+    def output_levels(self, e_n: ArrayLike, ed_n: ArrayLike, joint: int = 0) -> Array:
+        """The controller output y [levels] of ``joint``'s current table at normalised inputs
+        (broadcast arrays, clipped to [−6, 6]) — the control surface, without learning."""
+        mu_e, mu_c = table41_memberships(e_n), table41_memberships(ed_n)
+        num = np.einsum("...k,kl,...l->...", mu_e, self.rule_table[joint], mu_c)
+        return num / (mu_e.sum(-1) * mu_c.sum(-1))
+
+    # --- persistence ----------------------------------------------------------------------------
+    def save_rule_table(self, path: str | Path) -> Path:
+        """Write the learned table and scaling factors (versioned JSON, atomic; see :mod:`agents.sofc_io`)."""
+        return write_rule_table(path, self.rule_table, self.ge, self.gc, self.gu, LABELS, self.trials)
+
+    def load_rule_table(self, path: str | Path, as_initial: bool = False) -> None:
+        """Load a table saved by :meth:`save_rule_table` (``ValueError`` on a mismatched/corrupt file).
+
+        The table and GE/GC become the current ones (``as_initial``: also the ones ``reset`` returns to).
+        GU must match the controller's: the consequents are in levels of GU.
+        """
+        data = read_rule_table(path, self.n_joints, LABELS)
+        if not np.allclose(data["gu"], self.gu, rtol=1e-9):
+            raise ValueError(f"{path}: gu={data['gu'].tolist()} differs from the controller's {self.gu.tolist()}")
+        self.rule_table, self.ge, self.gc, self.trials = data["rule_table"], data["ge"], data["gc"], data["trials"]
+        if as_initial:
+            self.initial_table = np.array(self.rule_table)
+            self.ge0, self.gc0 = np.array(self.ge), np.array(self.gc)
+        self._start_trial()
+
+    def plot_rule_table(self, path: str | Path | None = None, title: str = "") -> Any:
+        """Heat map of the current table(s); saved to ``path`` if given (matplotlib, no display)."""
+        return plot_rule_table(self.rule_table, LABELS, path, title)
+
+
+class FixedRuleFuzzy(SelfOrganizingFuzzy):
+    """The "conventional" fuzzy PD of seed 003: the SOFC's initial rules, memberships and scaling,
+    with no rule and no scaling-factor modification (γ = 0, scaling fixed)."""
+
+    def __init__(self, obs_layout: Mapping[str, slice], **kwargs: Any) -> None:
+        bad = sorted(set(kwargs) & {"learning_gain", "adapt_scaling", "keep_learning"})
+        if bad:
+            raise TypeError(f"FixedRuleFuzzy does not learn; argument(s) {bad} not allowed")
+        super().__init__(obs_layout, learning_gain=0.0, adapt_scaling=False, **kwargs)
+
+    @classmethod
+    def from_env(cls, env: Any, **overrides: Any) -> FixedRuleFuzzy:
+        """As :meth:`SelfOrganizingFuzzy.from_env` (same GE, GC, GU), without learning."""
+        return super().from_env(env, **overrides)  # type: ignore[return-value]

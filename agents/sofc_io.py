@@ -1,0 +1,157 @@
+"""Saving, loading and plotting the learned rule table of the seed-003 self-organizing controller.
+
+File format (JSON, UTF-8, one object): ``format`` = ``"fuzzy_envs.sofc_rule_table"``,
+``format_version`` = 1, ``n_joints``, ``labels`` (the 7 linguistic values), ``rule_table``
+(n_joints × 7 × 7 consequent levels on the normalised universe [−6, 6]; row = error set, column =
+error-change set), ``ge`` [1/rad], ``gc`` [s/rad], ``gu`` [N·m or V per level] (the scaling
+factors when saved), ``trials`` (completed trials) and ``sha256`` over the canonical JSON of those
+fields. A file of another format/version, another joint count, a wrong shape, values outside
+[−6, 6], non-finite numbers or a checksum mismatch raises ``ValueError``. Writes go to a temporary
+file in the target directory, are fsync'ed and renamed over the target (never half-written).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+Array = NDArray[np.float64]
+FORMAT_NAME = "fuzzy_envs.sofc_rule_table"
+FORMAT_VERSION = 1
+_CHECKED = ("n_joints", "labels", "rule_table", "ge", "gc", "gu", "trials")
+
+__all__ = ["FORMAT_NAME", "FORMAT_VERSION", "plot_rule_table", "read_rule_table", "write_rule_table"]
+
+
+def _digest(payload: dict[str, Any]) -> str:
+    canon = json.dumps({k: payload[k] for k in _CHECKED}, sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(canon.encode("utf-8")).hexdigest()
+
+
+def write_rule_table(
+    path: str | Path, rule_table: Array, ge: Array, gc: Array, gu: Array, labels: tuple[str, ...], trials: int
+) -> Path:
+    """Write the rule table and scaling factors to ``path`` atomically; returns the path."""
+    path = Path(path)
+    payload: dict[str, Any] = {
+        "format": FORMAT_NAME,
+        "format_version": FORMAT_VERSION,
+        "n_joints": int(rule_table.shape[0]),
+        "labels": list(labels),
+        "rule_table": np.asarray(rule_table, dtype=np.float64).tolist(),
+        "ge": np.asarray(ge, dtype=np.float64).tolist(),
+        "gc": np.asarray(gc, dtype=np.float64).tolist(),
+        "gu": np.asarray(gu, dtype=np.float64).tolist(),
+        "trials": int(trials),
+    }
+    payload["sha256"] = _digest(payload)
+    text = json.dumps(payload, indent=1)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
+
+
+def read_rule_table(path: str | Path, n_joints: int, labels: tuple[str, ...]) -> dict[str, Any]:
+    """Read and validate a file written by :func:`write_rule_table`.
+
+    Returns ``{"rule_table": (n, 7, 7), "ge", "gc", "gu": (n,), "trials": int}``; raises
+    ``ValueError`` naming what is wrong (``FileNotFoundError`` if the file is missing).
+    """
+    path = Path(path)
+    try:
+        payload = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise
+    except (UnicodeDecodeError, json.JSONDecodeError, OSError) as exc:
+        raise ValueError(f"{path}: not a readable SOFC rule-table JSON file ({exc})") from exc
+    if not isinstance(payload, dict):
+        raise ValueError(f"{path}: expected a JSON object, got {type(payload).__name__}")
+    if payload.get("format") != FORMAT_NAME:
+        raise ValueError(f"{path}: format {payload.get('format')!r} is not {FORMAT_NAME!r}")
+    if payload.get("format_version") != FORMAT_VERSION:
+        raise ValueError(
+            f"{path}: format_version {payload.get('format_version')!r} not supported; allowed: {FORMAT_VERSION}"
+        )
+    missing = [k for k in (*_CHECKED, "sha256") if k not in payload]
+    if missing:
+        raise ValueError(f"{path}: missing field(s) {missing}")
+    if payload["n_joints"] != n_joints:
+        raise ValueError(f"{path}: file has n_joints={payload['n_joints']!r}, the controller has {n_joints}")
+    if list(payload["labels"]) != list(labels):
+        raise ValueError(f"{path}: labels {payload['labels']!r} differ from {list(labels)}")
+    if payload["sha256"] != _digest(payload):
+        raise ValueError(f"{path}: checksum mismatch (file corrupted or edited)")
+    m = len(labels)
+    try:
+        table = np.asarray(payload["rule_table"], dtype=np.float64)
+        gains = {k: np.asarray(payload[k], dtype=np.float64) for k in ("ge", "gc", "gu")}
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{path}: rule_table/ge/gc/gu are not numeric arrays ({exc})") from exc
+    if table.shape != (n_joints, m, m):
+        raise ValueError(f"{path}: rule_table has shape {table.shape}, expected {(n_joints, m, m)}")
+    if not np.all(np.isfinite(table)) or np.any(np.abs(table) > 6.0):
+        raise ValueError(f"{path}: rule_table values must be finite and within [-6, 6]")
+    for k, g in gains.items():
+        if g.shape != (n_joints,) or not np.all(np.isfinite(g)) or np.any(g <= 0):
+            raise ValueError(f"{path}: {k}={payload[k]!r} must be {n_joints} finite values > 0")
+    trials = payload["trials"]
+    if not isinstance(trials, int) or trials < 0:
+        raise ValueError(f"{path}: trials={trials!r} must be an int >= 0")
+    return {"rule_table": table, **gains, "trials": trials}
+
+
+def plot_rule_table(
+    rule_table: Array, labels: tuple[str, ...], path: str | Path | None = None, title: str = ""
+) -> Any:
+    """Heat maps of the per-joint rule tables (consequent level, −6..6) with the values printed.
+
+    Uses a bare matplotlib ``Figure`` (no GUI backend needed). With ``path``: saved atomically and
+    the path is returned; otherwise the figure is returned.
+    """
+    from matplotlib.figure import Figure
+
+    table = np.asarray(rule_table, dtype=np.float64)
+    n = table.shape[0]
+    fig = Figure(figsize=(4.6 * n, 4.2))
+    axes = fig.subplots(1, n, squeeze=False)[0]
+    for j, ax in enumerate(axes):
+        im = ax.imshow(table[j], cmap="coolwarm", vmin=-6, vmax=6, origin="lower")
+        for (r, c), v in np.ndenumerate(table[j]):
+            ax.text(c, r, f"{v:.1f}", ha="center", va="center", fontsize=7)
+        ax.set_xticks(range(len(labels)), labels, fontsize=8)
+        ax.set_yticks(range(len(labels)), labels, fontsize=8)
+        ax.set_xlabel("error change (ė) set")
+        ax.set_ylabel("error (e) set")
+        ax.set_title(f"joint {j + 1}")
+        fig.colorbar(im, ax=ax, fraction=0.046)
+    if title:
+        fig.suptitle(title)
+    if path is None:
+        return fig
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=path.suffix)
+    os.close(fd)
+    try:
+        fig.savefig(tmp, dpi=110, bbox_inches="tight")
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
