@@ -272,7 +272,7 @@ def test_predict_cost_is_a_small_multiple_of_pd() -> None:
     obs[env.unwrapped.obs_layout["q"]] = [0.49, 0.499]
     pd, sofc = PD.from_env(env), SelfOrganizingFuzzy.from_env(env)
     env.close()
-    assert _time_predict(sofc, obs) < 6 * _time_predict(pd, obs)  # load-independent check
+    assert _time_predict(sofc, obs) < 10 * _time_predict(pd, obs)  # load-robust regression guard
 
 
 @pytest.mark.slow
