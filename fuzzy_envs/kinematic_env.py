@@ -3,6 +3,7 @@ on the DH arms ``planar2r_kin``, ``planar4r_kin``, ``arm7``, and their registrat
 
 from __future__ import annotations
 
+import functools
 import inspect
 import math
 from collections.abc import Mapping, Sequence
@@ -39,6 +40,20 @@ def _number(name: str, value: Any, low: float = 0.0) -> float:
     if not (isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value) and value > low):
         raise ValueError(f"{name} must be a finite number > {low}, got {value!r}")
     return float(value)
+
+
+@functools.lru_cache(maxsize=256)
+def _reachable(robot: str, x: tuple[float, ...]) -> bool:
+    """Cached :func:`is_reachable` (the 3-D check runs a batched IK, ≈ 0.2 s)."""
+    return is_reachable(DH_TABLES[robot](), x)
+
+
+@functools.lru_cache(maxsize=64)
+def _start_ik(robot: str, x: tuple[float, ...], seeds: tuple[tuple[float, ...], ...]) -> tuple[Array, float]:
+    """Cached :func:`position_ik` for a path's start configuration (deterministic)."""
+    q, res = position_ik(DH_TABLES[robot](), x, np.asarray(seeds))
+    q.setflags(write=False)
+    return q, res
 
 
 class KinematicArmEnv(gym.Env):
@@ -176,14 +191,14 @@ class KinematicArmEnv(gym.Env):
             start = self.path.start
             if start_q is None and np.linalg.norm(self.dh_table.forward_kinematics(q0) - start) > 1e-9:
                 seeds = np.vstack((q0, [0.0, 1.0] + [0.5] * (n - 2), [0.0, -1.0] + [-0.5] * (n - 2)))
-                q0, res = position_ik(self.dh_table, start, seeds)
+                q0, res = _start_ik(robot, tuple(start.tolist()), tuple(map(tuple, seeds.tolist())))
                 if res > 1e-6:
                     raise ValueError(f"path start {start.tolist()} is not reachable by {robot} (residual {res:.2e} m)")
             self.target = start
             episode = self.path.duration + HOLD_TIME if duration is None else _number("duration", duration)
         if q0.shape != (n,) or not np.all(np.isfinite(q0)) or np.any(q0 < self._q_lo) or np.any(q0 > self._q_hi):
             raise ValueError(f"start_q must be {n} finite angles inside the joint limits [rad], got {start_q!r}")
-        self.q_start = q0
+        self.q_start = np.array(q0, dtype=float)  # a private copy (the cached IK result is read-only)
         self.duration = episode
         self.max_episode_steps = max(1, round(episode / self.control_dt))
 
@@ -218,7 +233,7 @@ class KinematicArmEnv(gym.Env):
         x = np.asarray(target, dtype=float).reshape(-1)
         if x.size != self.task_dim or not np.all(np.isfinite(x)):
             raise ValueError(f"target must be {self.task_dim} finite coordinates [m], got {target!r}")
-        if not is_reachable(self.dh_table, x):
+        if not _reachable(self.robot_name, tuple(x.tolist())):
             raise ValueError(
                 f"target {x.tolist()} m is outside the workspace of {self.robot_name} "
                 f"(reach {self.dh_table.reach:.3f} m, joint limits respected)"
