@@ -86,3 +86,12 @@ def test_report_csv_and_plots_written(quick_run: tuple[Path, dict[str, Any]]) ->
 def test_bad_arguments_raise(out: Any, quick: Any, bad: str) -> None:
     with pytest.raises(TypeError, match=bad):
         paper004.run(out, quick=quick)
+
+
+def test_required_torques_explain_the_2kg_saturation(quick_run: tuple[Path, dict[str, Any]]) -> None:
+    """Inverse dynamics of the plant's own model along q_d: inside the limits nominally (SPEC: ≈ 76 and
+    7 N·m), beyond joint 2's 15 N·m with 2 kg."""
+    _, res = quick_run
+    req = res["required_peak_torque_Nm"]
+    assert req["nominal"] == pytest.approx([75.66, 6.90], abs=0.05)
+    assert req["payload 0.5 kg"][1] < 15.0 < req["payload 2 kg"][1]

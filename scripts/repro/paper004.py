@@ -49,6 +49,8 @@ MASS_ERROR_SCALE = 1.2
 LONG_DURATION_S = 60.0
 #: γ_f values [s⁻²] of the sensitivity rows (full mode; the default is 5000).
 SWEEP_GAMMA_F = (500.0, 20000.0, 50000.0)
+#: Episodes of the warm-start rows (θ kept across episodes; full mode).
+WARM_EPISODES = 3
 #: Conditions left out of the quick mode (it must take < 60 s).
 QUICK_SKIP = ("payload 2 kg",)
 #: (condition name, env kwargs, CTC model link scaling)
@@ -216,6 +218,9 @@ def run(out: Path, quick: bool = False) -> dict[str, Any]:
     if not quick:
         m, _, long_rec = _episode("AFC", AdaptiveFuzzyCTC.from_env(env), {"duration": LONG_DURATION_S})
         rows.append(_row(f"nominal, {LONG_DURATION_S:.0f} s", "AFC", m))
+        warm = evaluate(AdaptiveFuzzyCTC.from_env(env, warm_start=True), ENV_ID, [SEED] * WARM_EPISODES)
+        for i, m in enumerate(warm.to_dict("records")):
+            rows.append(_row(f"nominal, warm start, episode {i + 1}", "AFC", m))
         for g in SWEEP_GAMMA_F:  # sensitivity to the one gain that matters most (full mode only)
             m, _, _ = _episode("AFC", AdaptiveFuzzyCTC.from_env(env, gamma_f=g), {})
             rows.append(_row(f"nominal, gamma_f = {g:g}", "AFC", m))
@@ -248,6 +253,16 @@ def run(out: Path, quick: bool = False) -> dict[str, Any]:
     }
     timing = _timing(rec.obs, env)
     env.close()
+    required = {}  # peak |τ| the plant's own model (with the payload) needs along q_d [N·m]
+    for cond, kw, _ in CONDITIONS:
+        if cond.startswith("payload") or cond == "nominal":
+            e = gym.make(ENV_ID, **kw)
+            u = e.unwrapped
+            t = np.arange(0.0, u.duration + 1e-9, u.control_dt)
+            qr, qdr, qddr = u.reference(t)
+            tau = u.nominal_model(include_payload=True).inverse_dynamics(qr, qdr, qddr)
+            required[cond] = np.abs(tau).max(axis=0).tolist()
+            e.close()
 
     files = ["results.csv", "report.md", "tracking_nominal.png", "tracking_payload.png",
              "estimates_fig44.png", "parameters.png"]
@@ -295,6 +310,7 @@ def run(out: Path, quick: bool = False) -> dict[str, Any]:
         "claims": claims,
         "estimates_fig44": estimates,
         "boundedness": bounded,
+        "required_peak_torque_Nm": required,
         "afc_predict_timing_us": timing,
         "files": files,
     }
@@ -330,6 +346,9 @@ def _report(out: Path, res: dict[str, Any]) -> None:
         est,
         "The seed notes the estimates need not follow the true functions; F̂ absorbs friction and all of "
         "what the (q1, q2) partition cannot represent.",
+        "",
+        f"Peak |τ| the plant's model (with the payload) needs along q_d [N·m]: {res['required_peak_torque_Nm']}"
+        " — above 15 N·m on joint 2 no controller can track.",
         "",
         f"Boundedness of θ: {res['boundedness']}",
         "",
