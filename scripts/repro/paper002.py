@@ -16,8 +16,8 @@ Measures per joint, after t0 = 2 s as in the seed (``env.unwrapped.metric_t0``):
   zero initial error, and the settling time (:func:`fuzzy_envs.metrics.settling_time`, tolerance
   :data:`SETTLE_TOL_DEG` = 0.5°) is taken on the difference of the two error histories, which is
   the transient caused by the (10°, −10°) start alone [s]. The raw error cannot be used for this:
-  the tracking lag while the reference moves (max |e| after 2 s of 0.022–0.101 rad, i.e.
-  1.3–5.8°, in the full run) exceeds any sensible tolerance,
+  the tracking lag while the reference moves (max |e| after 2 s of PD and Fuzzy: 0.022–0.101 rad,
+  i.e. 1.3–5.8°, in the full run) exceeds any sensible tolerance,
   so on the raw error (``settling_time_raw_j*``, same 0.5°) the arm only "settles" after the
   reference stops at 10 s (parabolic/cubic) or never (sinusoid, reported as None). Tolerances
   0.25° and 1° are reported as a sensitivity check (``settling_time_0.25deg_j*``, ``_1deg_j*``);
