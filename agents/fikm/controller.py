@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
+from operator import mul
 from typing import Any, Literal
 
 import numpy as np
@@ -111,11 +112,12 @@ class FuzzyInverseKinematics:
 
     # ------------------------------------------------------------------ pure step
     def _check(self, q: ArrayLike, dx: ArrayLike) -> tuple[list[float], list[float]]:
-        ql = np.asarray(q, dtype=float).ravel().tolist()
-        dl = np.asarray(dx, dtype=float).ravel().tolist()
-        if len(ql) != self.n or not all(map(math.isfinite, ql)):
+        ql = (q if isinstance(q, np.ndarray) else np.asarray(q, dtype=float)).ravel().tolist()
+        dl = (dx if isinstance(dx, np.ndarray) else np.asarray(dx, dtype=float)).ravel().tolist()
+        # a sum is non-finite iff some term is NaN/inf (or it overflows, which is as bad): one C-level pass
+        if len(ql) != self.n or not math.isfinite(math.fsum(ql)):
             raise ValueError(f"q = {ql}; expected {self.n} finite joint angles [rad]")
-        if len(dl) != self.m or not all(map(math.isfinite, dl)):
+        if len(dl) != self.m or not math.isfinite(math.fsum(dl)):
             raise ValueError(f"dx = {dl}; expected {self.m} finite Cartesian errors [m] (NaN target?)")
         return ql, dl
 
@@ -134,12 +136,15 @@ class FuzzyInverseKinematics:
         _, jac = self.dh.position_and_jacobian_lists(ql)
         if self.method == "direct":
             return self._direct(np.array(jac), np.array(dl))
-        absj = [[abs(v) for v in row] for row in jac]
-        # eq. 29: the scaled error dr_i / r_i of each row (rows with r_i = 0 carry no information)
-        scaled = [d / sum(a) if sum(a) > 0.0 else 0.0 for d, a in zip(dl, absj, strict=True)]
-        cols = [sum(col) for col in zip(*absj, strict=True)]  # c_j, eq. 24
-        num = [sum(s * jc for s, jc in zip(scaled, col, strict=True)) for col in zip(*jac, strict=True)]
-        return np.array([u / c if c > 0.0 else 0.0 for u, c in zip(num, cols, strict=True)])  # eq. 30
+        scaled = []
+        for d, row in zip(dl, jac, strict=True):  # eq. 29: dr_i / r_i, rows with r_i = 0 dropped
+            r = sum(map(abs, row))  # r_i, eq. 23
+            scaled.append(d / r if r > 0.0 else 0.0)
+        dq = []
+        for col in zip(*jac, strict=True):
+            c = sum(map(abs, col))  # c_j, eq. 24
+            dq.append(sum(map(mul, scaled, col)) / c if c > 0.0 else 0.0)  # eqs. 29–30
+        return np.array(dq)
 
     def _direct(self, jac: Array, dr: Array) -> Array:
         """Eq. 25 with the generated fuzzy models (the seed's direct scheme)."""

@@ -83,7 +83,10 @@ class DHTable:
         c["a"], c["d"] = np.array(self.a), np.array(self.d)
         c["ca"], c["sa"] = np.cos(self.alpha), np.sin(self.alpha)
         c["off"] = np.array(self.theta_offset)
-        set_(self, "_lists", (self.theta_offset, self.a, self.d, tuple(c["ca"]), tuple(c["sa"])))
+        kinds = [0 if abs(al) < 1e-12 else 1 if abs(al - np.pi / 2) < 1e-12 else -1 if abs(al + np.pi / 2) < 1e-12
+                 else 2 for al in self.alpha]  # fmt: skip
+        set_(self, "_lists", tuple(zip(self.theta_offset, self.a, self.d, c["ca"].tolist(), c["sa"].tolist(),
+                                       kinds, strict=True)))  # fmt: skip
 
     # ------------------------------------------------------------------ properties
     @property
@@ -178,18 +181,27 @@ class DHTable:
         xx, xy, xz, yx, yy, yz, zx, zy, zz = 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
         px = py = pz = 0.0
         axes, origins = [], []
-        for qi, off, a, d, ca, sa in zip(q, *self._lists, strict=True):
+        for qi, (off, a, d, ca, sa, kind) in zip(q, self._lists, strict=True):
             axes.append((zx, zy, zz))
             origins.append((px, py, pz))
             c, s = cos(qi + off), sin(qi + off)
-            px, py, pz = px + d * zx, py + d * zy, pz + d * zz
-            ux, uy, uz = -s * xx + c * yx, -s * xy + c * yy, -s * xz + c * yz  # rotated y before Rx(α)
+            if d:
+                px, py, pz = px + d * zx, py + d * zy, pz + d * zz
+            ux, uy, uz = c * yx - s * xx, c * yy - s * xy, c * yz - s * xz  # y rotated by θ, before Rx(α)
             xx, xy, xz = c * xx + s * yx, c * xy + s * yy, c * xz + s * yz
-            yx, yy, yz, zx, zy, zz = (
-                ca * ux + sa * zx, ca * uy + sa * zy, ca * uz + sa * zz,
-                -sa * ux + ca * zx, -sa * uy + ca * zy, -sa * uz + ca * zz,
-            )  # fmt: skip
-            px, py, pz = px + a * xx, py + a * xy, pz + a * xz
+            if kind == 0:  # α = 0: y = u, z unchanged (the common cases are specialised: seed §V-B)
+                yx, yy, yz = ux, uy, uz
+            elif kind == 1:  # α = +90°: y = z, z = −u
+                yx, yy, yz, zx, zy, zz = zx, zy, zz, -ux, -uy, -uz
+            elif kind == -1:  # α = −90°: y = −z, z = u
+                yx, yy, yz, zx, zy, zz = -zx, -zy, -zz, ux, uy, uz
+            else:
+                yx, yy, yz, zx, zy, zz = (
+                    ca * ux + sa * zx, ca * uy + sa * zy, ca * uz + sa * zz,
+                    ca * zx - sa * ux, ca * zy - sa * uy, ca * zz - sa * uz,
+                )  # fmt: skip
+            if a:
+                px, py, pz = px + a * xx, py + a * xy, pz + a * xz
         jx, jy, jz = [], [], []
         for (ax, ay, az), (ox, oy, oz) in zip(axes, origins, strict=True):
             rx, ry, rz = px - ox, py - oy, pz - oz
