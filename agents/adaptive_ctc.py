@@ -180,12 +180,13 @@ class AdaptiveFuzzyCTC:
                 f"ginv0={self.ginv0.tolist()} gives an initial fuzzy matrix diag {self._g0.tolist()} outside "
                 f"[ginv_eig_min, ginv_eig_max] = [{self.eig_min}, {self.eig_max}]"
             )
+        gamma_g_value: Any = gamma_g
         if gamma_g is None:
-            gamma_g = np.array([0.2, 0.02, 0.02])
+            gamma_g_value = np.array([0.2, 0.02, 0.02])
             if self._inverse:
                 m11, m22 = self.ginv0
-                gamma_g = gamma_g / np.array([m11**3, (m11 * m22) ** 1.5, m22**3])
-        self.gamma_g = vector("gamma_g", gamma_g, 3, allow_zero=True)
+                gamma_g_value = gamma_g_value / np.array([m11**3, (m11 * m22) ** 1.5, m22**3])
+        self.gamma_g = vector("gamma_g", gamma_g_value, 3, allow_zero=True)
         self.freeze_on_saturation = bool(freeze_on_saturation)
         self.warm_start = bool(warm_start)
         self.q_centres = centres_5("q_centres", np.radians(Q_CENTRES_DEG) if q_centres is None else q_centres)

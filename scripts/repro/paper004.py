@@ -66,7 +66,11 @@ class Recorder:
     """Wraps a policy: keeps the observations and, for AFC, F̂, Ĝ⁻¹ and θ bounds per step."""
 
     def __init__(self, policy: Any) -> None:
-        self.policy, self.obs, self.f_hat, self.ginv_hat, self.theta = policy, [], [], [], []
+        self.policy = policy
+        self.obs: list[np.ndarray] = []
+        self.f_hat: list[np.ndarray] = []
+        self.ginv_hat: list[np.ndarray] = []
+        self.theta: list[tuple[int, float, float, float]] = []  # (step, max|θ_f|, min eig, max eig)
 
     def reset(self) -> None:
         self.policy.reset()
@@ -83,7 +87,7 @@ class Recorder:
             if len(self.obs) % 40 == 1:  # every 0.1 s: max |θ_f| and the rule-matrix eigenvalue range
                 a, b, d = p.theta_g[0], p.theta_g[1], p.theta_g[2]
                 r = np.hypot(0.5 * (a - d), b)
-                self.theta.append((len(self.obs), np.abs(p.theta_f).max(),
+                self.theta.append((len(self.obs), float(np.abs(p.theta_f).max()),
                                    float((0.5 * (a + d) - r).min()), float((0.5 * (a + d) + r).max())))
         return out
 
@@ -91,13 +95,13 @@ class Recorder:
 def _episode(
     name: str, policy: Any, env_kwargs: dict[str, Any]
 ) -> tuple[dict[str, Any], Trajectory, Recorder]:
-    rec, trajs = Recorder(policy), []
+    rec, trajs = Recorder(policy), list[Trajectory]()
     df = evaluate(rec, ENV_ID, [SEED], policy_name=name, trajectories=trajs, **env_kwargs)
     return df.iloc[0].to_dict(), trajs[0], rec
 
 
 def _row(condition: str, controller: str, m: dict[str, Any]) -> dict[str, Any]:
-    row = {"condition": condition, "controller": controller}
+    row: dict[str, Any] = {"condition": condition, "controller": controller}
     for k in ("l2_deg", "l2_deg_j1", "l2_deg_j2", "peak_input_j1", "peak_input_j2",
               "saturated_fraction_j1", "saturated_fraction_j2", "compute_mean_us", "compute_p99_us"):
         row[k] = float(m[k])
@@ -189,7 +193,7 @@ def run(out: Path, quick: bool = False) -> dict[str, Any]:
         raise TypeError(f"quick must be a bool, got {quick!r}")
     out.mkdir(parents=True, exist_ok=True)
     env = gym.make(ENV_ID)
-    base = env.unwrapped
+    base: Any = env.unwrapped
     rows: list[dict[str, Any]] = []
     trajs: dict[str, Trajectory] = {}
     recs: dict[str, Recorder] = {}
@@ -257,7 +261,7 @@ def run(out: Path, quick: bool = False) -> dict[str, Any]:
     for cond, kw, _ in CONDITIONS:
         if cond.startswith("payload") or cond == "nominal":
             e = gym.make(ENV_ID, **kw)
-            u = e.unwrapped
+            u: Any = e.unwrapped
             t = np.arange(0.0, u.duration + 1e-9, u.control_dt)
             qr, qdr, qddr = u.reference(t)
             tau = u.nominal_model(include_payload=True).inverse_dynamics(qr, qdr, qddr)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import time
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -11,7 +12,7 @@ import pytest
 
 import fuzzy_envs  # noqa: F401  (registers the env ids)
 from agents.adaptive_ctc import AdaptiveFuzzyCTC, memberships
-from agents.fuzzy import uniform_triangular
+from agents.fuzzy import GridRuleBase, uniform_triangular
 from fuzzy_envs.evaluation import evaluate
 from fuzzy_envs.policy import Policy
 
@@ -47,6 +48,7 @@ def test_memberships_by_hand_and_against_the_fuzzy_core() -> None:
 def test_exactly_four_rules_fire_and_weights_sum_to_one() -> None:
     systems = _afc().fuzzy_systems()
     rb = systems["f1"].rule_base
+    assert isinstance(rb, GridRuleBase)
     rng = np.random.default_rng(3)
     pts = rng.uniform(-1.04, 1.04, (500, 2))  # inside ±60°: four rules fire
     w = rb.firing_strengths(pts)
@@ -215,7 +217,8 @@ def test_from_env_reads_bounds_and_control_dt_only_and_is_fast() -> None:
     env = gym.make("DirectDrive2Track-v0")
     afc = AdaptiveFuzzyCTC.from_env(env, kp=1000.0)
     assert isinstance(afc, Policy)
-    assert afc.control_dt == env.unwrapped.control_dt == 2.5e-3
+    base: Any = env.unwrapped
+    assert afc.control_dt == base.control_dt == 2.5e-3
     np.testing.assert_array_equal(afc.action_high, [150.0, 15.0])
     np.testing.assert_allclose(afc.ginv0, [1.5, 0.15])  # u_max / 100 rad/s², no model parameter
     np.testing.assert_array_equal(afc.kp, [1000.0, 1000.0])
