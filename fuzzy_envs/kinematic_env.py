@@ -98,6 +98,9 @@ class KinematicArmEnv(gym.Env):
     **Episode end.**  Truncation only, by ``TimeLimit`` at registration: reach ``duration`` (1 s), path
     t_f + 0.4 s.  Termination only on a non-finite physics state.
 
+    ``motion_end_time`` [s] tells :func:`fuzzy_envs.evaluation.evaluate` when the reference stops (path: t_f;
+    reach: duration − 0.4 s, so its e_ss is the error at the end of the run, the seed's "within 1 mm in 1 s").
+
     **Info.**  t [s], q, ee_pos, ee_ref (x_d(t)), error (x_d − x) [m], cartesian_error ‖·‖ [m], is_success
     (‖e‖ < 1 mm), action, applied_action [rad], saturated, servo_torque [N·m], reward_terms, action_cost.
 
@@ -200,6 +203,9 @@ class KinematicArmEnv(gym.Env):
             raise ValueError(f"start_q must be {n} finite angles inside the joint limits [rad], got {start_q!r}")
         self.q_start = np.array(q0, dtype=float)  # a private copy (the cached IK result is read-only)
         self.duration = episode
+        # when the reference stops [s], read by fuzzy_envs.evaluation (e_ss is taken HOLD_TIME later): the
+        # path's t_f; for a reach (a step at t = 0) duration − 0.4 s, so e_ss is the error at the run's end
+        self.motion_end_time = self.path.duration if self.path is not None else max(0.0, episode - HOLD_TIME)
         self.max_episode_steps = max(1, round(episode / self.control_dt))
 
         # --- spaces ---------------------------------------------------------------------------------

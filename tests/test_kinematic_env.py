@@ -284,3 +284,20 @@ def test_her_learns_a_few_steps() -> None:
     action, _ = model.predict(env.reset(seed=0)[0], deterministic=True)
     assert action.shape == (2,) and np.all(np.abs(action) <= 0.2 + 1e-6)
     env.close()
+
+
+def test_fuzzy_envs_evaluate_gives_cartesian_metrics() -> None:
+    from fuzzy_envs.evaluation import evaluate
+
+    class Hold:
+        def predict(self, observation, state=None, episode_start=None, deterministic=True):
+            return np.zeros(2, np.float32), None
+
+        def reset(self) -> None:
+            return None
+
+    df = evaluate(Hold(), "Planar2Reach-v0", seeds=[0])
+    # the arm never moves: the error stays at the initial |(0, 1.5) − (1.5, 0)| = 1.5·√2 m
+    assert df["e_ss"].iloc[0] == pytest.approx(1.5 * np.sqrt(2), abs=1e-6)
+    assert df["e_avg"].iloc[0] == pytest.approx(1.5 * np.sqrt(2), abs=1e-6)
+    assert np.isnan(df["time_to_tol"].iloc[0])
