@@ -51,6 +51,11 @@ LONG_DURATION_S = 60.0
 SWEEP_GAMMA_F = (500.0, 20000.0, 50000.0)
 #: Episodes of the warm-start rows (θ kept across episodes; full mode).
 WARM_EPISODES = 3
+#: Plant ablations (full mode): the realism of the "paper" plant switched off in parts.
+PLANT_VARIANTS: tuple[tuple[str, dict[str, Any]], ...] = (
+    ("ideal plant: true state, seed friction only", {"realism": "ideal"}),
+    ("paper sensing, no Stribeck excess", {"stribeck_ratio": 1.0}),
+)
 #: Conditions left out of the quick mode (it must take < 60 s).
 QUICK_SKIP = ("payload 2 kg",)
 #: (condition name, env kwargs, CTC model link scaling)
@@ -225,6 +230,10 @@ def run(out: Path, quick: bool = False) -> dict[str, Any]:
         warm = evaluate(AdaptiveFuzzyCTC.from_env(env, warm_start=True), ENV_ID, [SEED] * WARM_EPISODES)
         for i, m in enumerate(warm.to_dict("records")):
             rows.append(_row(f"nominal, warm start, episode {i + 1}", "AFC", m))
+        for cond, kw in PLANT_VARIANTS:  # which part of the "paper" realism costs what
+            for name, factory in (("CTC", ComputedTorque.from_env), ("AFC", AdaptiveFuzzyCTC.from_env)):
+                m, _, _ = _episode(name, factory(env), kw)
+                rows.append(_row(cond, name, m))
         for g in SWEEP_GAMMA_F:  # sensitivity to the one gain that matters most (full mode only)
             m, _, _ = _episode("AFC", AdaptiveFuzzyCTC.from_env(env, gamma_f=g), {})
             rows.append(_row(f"nominal, gamma_f = {g:g}", "AFC", m))
