@@ -20,7 +20,14 @@ from fuzzy_envs.robots import analytic_model
 from fuzzy_envs.robots.dh import DHTable, arm7, planar2r_kin, planar4r_kin
 from fuzzy_envs.robots.dh_spec import dh_to_spec
 from fuzzy_envs.sim import Simulation
-from fuzzy_envs.tasks.cartesian import HOLD_TIME, CartesianPath, is_reachable, position_ik, seed000_path
+from fuzzy_envs.tasks.cartesian import (
+    HOLD_TIME,
+    CartesianPath,
+    is_reachable,
+    line_path,
+    position_ik,
+    seed000_path,
+)
 
 Array = NDArray[np.float64]
 
@@ -106,7 +113,9 @@ class KinematicArmEnv(gym.Env):
 
     **Arguments.**  ``robot`` (``planar2r_kin``/``planar4r_kin``/``arm7``), ``task`` (``reach``/``path``),
     ``target`` (reach: None = default, ``"random"`` or m coordinates [m]), ``start_q`` [rad], ``path``
-    (name — planar: ``curved``; arm7: ``complex``, ``curved``, ``line`` — or a ``CartesianPath``),
+    (name — planar: ``curved``; arm7: ``complex``, ``curved``, ``line``; any robot: ``random_line``, a straight
+    line from the default path's start to a random reachable point (drawn each reset, as for
+    ``target="random"``) in ``path_duration`` (default: the default path's t_f) — or a ``CartesianPath``),
     ``path_duration`` t_f [s] or ``path_speed`` [m/s] (Table III), ``duration`` [s] (episode length),
     ``goal_conditioned``, ``max_increment`` [rad], ``servo``, ``servo_bandwidth`` [rad/s], ``action_cost``,
     ``control_dt`` (0.02 s), ``physics_dt`` (0.001 s), ``render_mode`` (``rgb_array``/``human``).
@@ -165,7 +174,7 @@ class KinematicArmEnv(gym.Env):
 
         default_q, default_target = REACH_DEFAULTS[robot]
         self.path: CartesianPath | None = None
-        self._random_target = False
+        self._random_target = self._random_path = False
         if task == "reach":
             if path is not None or path_duration is not None or path_speed is not None:
                 raise ValueError("path, path_duration and path_speed apply to task='path' only")
@@ -184,6 +193,12 @@ class KinematicArmEnv(gym.Env):
                 if path_duration is not None or path_speed is not None:
                     raise ValueError("path_duration/path_speed apply to a named path, not a CartesianPath")
                 self.path = path
+            elif path == "random_line":
+                if path_speed is not None:
+                    raise ValueError("path='random_line' has a random length: give path_duration [s], not path_speed")
+                base_path = seed000_path(robot, DEFAULT_PATH[robot], path_duration)
+                self._random_path = True  # a new end point every reset, from the default path's start
+                self.path = line_path(base_path.start, default_target, base_path.duration)
             else:
                 self.path = seed000_path(
                     robot, DEFAULT_PATH[robot] if path is None else path, path_duration, path_speed
@@ -246,6 +261,16 @@ class KinematicArmEnv(gym.Env):
             )
         return x
 
+    def _sample_reachable(self) -> Array:
+        """FK of q ~ U(0.9·q_min, 0.9·q_max) from ``np_random``, ≥ 5 cm from the start (reachable by
+        construction) [m]."""
+        x0 = self.dh_table.forward_kinematics(self.q_start)
+        for _ in range(100):
+            x = self.dh_table.forward_kinematics(self.np_random.uniform(0.9 * self._q_lo, 0.9 * self._q_hi))
+            if np.linalg.norm(x - x0) >= 0.05:
+                break
+        return x
+
     def nominal_model(self, include_payload: bool = False, include_friction: bool = True) -> Any:
         """The analytic :class:`~fuzzy_envs.policy.DynamicsModel` of the simulated arm (gravity off, no
         payload: ``include_payload`` has nothing to add)."""
@@ -283,12 +308,10 @@ class KinematicArmEnv(gym.Env):
                 raise ValueError("reset option 'target' applies to task='reach' only")
             self.target = self._check_target(options["target"])
         elif self._random_target:
-            x0 = self.dh_table.forward_kinematics(self.q_start)
-            for _ in range(100):
-                x = self.dh_table.forward_kinematics(self.np_random.uniform(0.9 * self._q_lo, 0.9 * self._q_hi))
-                if np.linalg.norm(x - x0) >= 0.05:
-                    break
-            self.target = x
+            self.target = self._sample_reachable()
+        if self._random_path:
+            assert self.path is not None
+            self.path = line_path(self.path.start, self._sample_reachable(), self.path.duration)
         self._q, self._qd = self.q_start.copy(), np.zeros(self.n_dof)
         self.sim.reset_state(self._q, self._qd)
         self.t = 0.0

@@ -301,3 +301,20 @@ def test_fuzzy_envs_evaluate_gives_cartesian_metrics() -> None:
     assert df["e_ss"].iloc[0] == pytest.approx(1.5 * np.sqrt(2), abs=1e-6)
     assert df["e_avg"].iloc[0] == pytest.approx(1.5 * np.sqrt(2), abs=1e-6)
     assert np.isnan(df["time_to_tol"].iloc[0])
+
+
+def test_random_line_paths_are_seeded_and_start_at_the_arm() -> None:
+    env = gym.make("Planar4PathTrack-v0", path="random_line", path_duration=2.0)
+    base = env.unwrapped
+    assert base.max_episode_steps == 120  # (2 s + 0.4 s) · 50 Hz, fixed for every draw
+    ends = []
+    for seed in (1, 1, 2):
+        _, info = env.reset(seed=seed)
+        assert info["cartesian_error"] < 1e-6  # the line starts where the arm is
+        assert base.path.duration == 2.0 and is_reachable(base.dh_table, base.path.end)
+        ends.append(base.path.end)
+    np.testing.assert_array_equal(ends[0], ends[1])
+    assert not np.allclose(ends[0], ends[2])
+    with pytest.raises(ValueError, match="not path_speed"):
+        gym.make("Planar4PathTrack-v0", path="random_line", path_speed=0.1)
+    env.close()
