@@ -19,23 +19,31 @@ Per joint i, every control period T (1 ms on ``ScaraTrack-v0``):
    (−1, −½, 0, ½, 1)·(30 % of the full-scale output 6), i.e. p = 0.3·e_n levels, PB → 1.8.
 3. **Rule modification** with delay-in-penalty d (Procyk & Mamdani 1979, eq. 7): the rules that
    produced the output d samples earlier are held responsible, r_kl ← sat₆(r_kl + γ w_kl(t−d) p(t)).
-   Rules that did not fire at t−d (w = 0) are untouched.
+   Rules that did not fire at t−d (w = 0) are untouched. Near e = ė = 0 this acts like a local
+   integrator stored in the table, which is what removes the ramp's friction lag.
+   **Convergence gate** (``convergence_gate``, default 1 level — our addition, from the zero region
+   of Procyk & Mamdani's performance table): no correction while the error already shrinks
+   (e·ė < 0) and |e_n| > gate. With the seed's error-only rules (``convergence_gate=None``) a
+   0.5 rad step is rewarded for pushing harder all the way in and overshoots; the reproduction
+   (``scripts/repro/paper003.py``, controller ``SOFC_seed_rules``) reports by how much.
 4. **Scaling-factor modification** ("normalise so the inputs use −6..6", seed section 4): every
    ``scaling_interval`` samples (and at the end of a trial when learning is kept) the peak
    |GE·e| (|GC·ė|) seen since the last update is mapped to ``scaling_target``:
-   GE ← GE·clip(target/peak, 1/κ, κ) with step limit κ, and GE stays in
-   [GE₀·bounds[0], GE₀·bounds[1]]; likewise GC. GU is not changed, so the learned consequents
-   keep their meaning in N·m. Both modifications run together, as the seed proposes.
+   GE ← GE·clip(target/peak, 1/κ, κ) with step limit κ, GE kept in GE₀·``scaling_bounds``
+   and GC in GC₀·``rate_scaling_bounds``. GU is not changed, so the learned consequents keep
+   their meaning in N·m. Both modifications run together, as the seed proposes.
 
-Choices the seed leaves open (documented here, all constructor arguments): delay-in-penalty
-d = 10 samples (10 ms, about the settle time of the velocity loop at these gains); learning gain
-γ = 0.05; scaling update every 100 samples (0.1 s) with target 5, step κ = 1.25 and bounds
-[1, 4]·G₀ (the scaling only sharpens the resolution near ZO; it never lowers the initial gain, so
-a large step cannot make the controller softer than the fixed-rule one); output scaling GU = the
-actuator bound / 6, so PB is full torque. ``from_env`` takes K_p, K_d equal to the PD baseline's
-preset (scara: 1500, 400 N·m/rad; 120, 30 N·m·s/rad), making SOFC, :class:`FixedRuleFuzzy` and PD
-comparable at small errors. ``keep_learning=True`` keeps the table (and scaling) across
-``reset()`` for learning over repeated trials; ``False`` restores the initial ones every reset.
+Choices the seed leaves open (all constructor arguments): delay-in-penalty d = 10 samples
+(10 ms); learning gain γ = 0.1; scaling update every 100 samples (0.1 s) with target 5 levels and
+step κ = 1.25; GE within [1, 8]·GE₀ (the scaling only sharpens the resolution near ZO and never
+makes the controller softer than the fixed-rule one) and GC within [0.5, 1]·GC₀ (GC may shrink
+when ė saturates, never grow, so the approach speed of a large step, ≈ 6/GC rad/s while e_n is
+saturated, is not reduced); output scaling GU = the actuator bound / 6, so PB is full torque.
+``from_env`` takes K_p, K_d equal to the PD baseline's preset (scara: 1500, 400 N·m/rad; 120, 30
+N·m·s/rad), making SOFC, :class:`FixedRuleFuzzy` and PD identical at small errors before any
+learning. ``keep_learning=True`` keeps the table (and scaling) across ``reset()`` for learning
+over repeated trials; ``False`` restores the initial ones every reset. The defaults were chosen
+on ``ScaraTrack-v0`` (step and ramp, 0 and 4 kg); the comparison controllers were not changed.
 
 References: T. J. Procyk, E. H. Mamdani, "A linguistic self-organizing process controller",
 Automatica 15 (1979) 15–30; seed 003, sections 3–4, Table 4.1.
@@ -52,6 +60,18 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from agents.sofc_io import plot_rule_table, read_rule_table, write_rule_table
+from agents.sofc_tables import (
+    _ROW_SUM,
+    _SLOPE_SUM,
+    CORRECTION_FRACTION,
+    LABELS,
+    LEVELS,
+    TABLE_4_1,
+    _interp5,
+    initial_rule_table,
+    performance_correction,
+    table41_memberships,
+)
 
 Array = NDArray[np.float64]
 
@@ -67,36 +87,6 @@ __all__ = [
     "table41_memberships",
 ]
 
-LABELS: tuple[str, ...] = ("NB", "NM", "NS", "ZO", "PS", "PM", "PB")
-LEVELS = np.arange(-6.0, 7.0)
-#: Seed 003, Table 4.1: grade of each linguistic value (columns NB..PB) at the levels −6..6 (rows).
-TABLE_4_1 = np.array(
-    [
-        [1.0, 0.3, 0, 0, 0, 0, 0],
-        [0.7, 0.7, 0, 0, 0, 0, 0],
-        [0.3, 1.0, 0.3, 0, 0, 0, 0],
-        [0, 0.7, 0.7, 0, 0, 0, 0],
-        [0, 0.3, 1.0, 0.3, 0, 0, 0],
-        [0, 0, 0.7, 0.7, 0, 0, 0],
-        [0, 0, 0.3, 1.0, 0.3, 0, 0],
-        [0, 0, 0, 0.7, 0.7, 0, 0],
-        [0, 0, 0, 0.3, 1.0, 0.3, 0],
-        [0, 0, 0, 0, 0.7, 0.7, 0],
-        [0, 0, 0, 0, 0.3, 1.0, 0.3],
-        [0, 0, 0, 0, 0, 0.7, 0.7],
-        [0, 0, 0, 0, 0, 0.3, 1.0],
-    ]
-)
-_TABLE_SLOPE = np.diff(TABLE_4_1, axis=0)
-_ROW_SUM = TABLE_4_1[:-1].sum(axis=1).tolist()
-_SLOPE_SUM = _TABLE_SLOPE.sum(axis=1).tolist()
-CENTRES = np.array([-6.0, -4.0, -2.0, 0.0, 2.0, 4.0, 6.0])
-#: The seed's performance rules: error sets NB NS ZO PS PB (triangle peaks on e_n) → correction sign.
-PERFORMANCE_PEAKS = np.array([-6.0, -3.0, 0.0, 3.0, 6.0])
-PERFORMANCE_VALUES = np.array([-1.0, -0.5, 0.0, 0.5, 1.0])
-#: "the value of 30 % of the output generated by the fuzzy controller" (seed section 3 A).
-CORRECTION_FRACTION = 0.3
-_PEAKS, _VALUES = PERFORMANCE_PEAKS.tolist(), PERFORMANCE_VALUES.tolist()
 _FIELDS = ("q", "qd", "q_ref", "qd_ref")
 #: K_p [N·m/rad], K_d [N·m·s/rad] per robot — the same values as baselines.joint_control.PD_PRESETS
 #: (agents may not import baselines; tests check the equality).
@@ -105,37 +95,6 @@ GAIN_PRESETS: dict[str, tuple[tuple[float, ...], tuple[float, ...]]] = {
     "direct_drive2": ((400.0, 40.0), (40.0, 4.0)),
     "planar2": ((40.0, 30.0), (0.01, 0.005)),
 }
-
-
-def table41_memberships(x: ArrayLike) -> Array:
-    """Grades of NB..PB at normalised inputs ``x`` (clipped to [−6, 6]): Table 4.1 at the integer
-    levels, linear in between; shape ``x.shape + (7,)``."""
-    z = np.clip(np.asarray(x, dtype=np.float64), -6.0, 6.0) + 6.0
-    i = np.minimum(z.astype(np.intp), 11)
-    return TABLE_4_1[i] + (z - i)[..., None] * _TABLE_SLOPE[i]
-
-
-def initial_rule_table() -> Array:
-    """The 7 × 7 diagonal PD table r_kl = sat₆(c_k + c_l) (rows: error set, columns: error change)."""
-    return np.clip(CENTRES[:, None] + CENTRES[None, :], -6.0, 6.0)
-
-
-def _interp5(x: float) -> float:
-    """Piecewise-linear interpolation of PERFORMANCE_VALUES over PERFORMANCE_PEAKS (scalar, clamped)."""
-    if x <= -6.0:
-        return -1.0
-    if x >= 6.0:
-        return 1.0
-    i = min(int((x + 6.0) / 3.0), 3)
-    f = (x - _PEAKS[i]) / 3.0
-    return _VALUES[i] + f * (_VALUES[i + 1] - _VALUES[i])
-
-
-def performance_correction(e_n: ArrayLike, fraction: float = CORRECTION_FRACTION) -> Array:
-    """The performance table's correction [levels] for normalised errors ``e_n``: centre average of
-    the five rules (triangles at −6, −3, 0, 3, 6), scaled so PB = ``fraction``·6."""
-    e_n = np.asarray(e_n, dtype=np.float64)
-    return fraction * 6.0 * np.interp(e_n, PERFORMANCE_PEAKS, PERFORMANCE_VALUES)
 
 
 def _per_joint(name: str, value: Any, n: int, positive: bool = True) -> Array:

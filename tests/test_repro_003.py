@@ -47,7 +47,7 @@ def test_small_run_writes_report_figures_and_results(tmp_path: Path) -> None:
         assert (tmp_path / name).stat().st_size > 0, name
     assert res["paper_numbers"].startswith("none")
     assert res["units"]["ss_error"] == "rad"
-    assert len(res["episodes"]) == 3 * 3  # 3 references × 1 payload × 3 controllers
+    assert len(res["episodes"]) == 3 * 3 + 2  # 3 references × 1 payload × 3 controllers + 2 ablations
     assert set(res["steady_state_claim"]["cases"]) == {
         f"{r}_payload0kg_joint{j}" for r in ("step", "ramp") for j in (1, 2)
     }

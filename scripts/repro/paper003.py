@@ -15,7 +15,9 @@ Controllers (all with the same small-signal gains K_p = 1500, 400 N·m/rad, K_d 
   every episode from the initial table (``keep_learning=False``);
 * ``FixedRuleFuzzy`` — the same fuzzy controller without self-organisation (the seed's
   "conventional" fuzzy controller);
-* ``PD`` — :class:`baselines.joint_control.PD` from its preset.
+* ``PD`` — :class:`baselines.joint_control.PD` from its preset;
+* ``SOFC_seed_rules`` (ablation, step and ramp only, not part of the claim) — SOFC with the seed's
+  error-only performance rules, i.e. without the convergence gate of :mod:`agents.sofc`.
 
 Measures per joint (from :func:`fuzzy_envs.evaluation.evaluate` / :mod:`fuzzy_envs.metrics`):
 
@@ -62,10 +64,16 @@ N_TRIALS = 10
 TRIAL_PAYLOADS_KG = (0.0, 4.0)
 #: References and payloads of the steady-state claim (the seed's step and ramp, 0–4 kg).
 CLAIM_REFERENCES = ("step", "ramp")
+#: Spacing of float32 numbers at 0.5 rad: the resolution of the observed positions [rad].
+FLOAT32_ULP_AT_HALF = float(np.spacing(np.float32(0.5)))
 CONTROLLERS: dict[str, Callable[[gym.Env], Any]] = {
     "SOFC": SelfOrganizingFuzzy.from_env,
     "FixedRuleFuzzy": FixedRuleFuzzy.from_env,
     "PD": PD.from_env,
+}
+#: Ablation, not a seed controller: SOFC with the seed's error-only performance rules (no gate).
+ABLATIONS: dict[str, Callable[[gym.Env], Any]] = {
+    "SOFC_seed_rules": lambda env: SelfOrganizingFuzzy.from_env(env, convergence_gate=None),
 }
 QUICK = {"payloads": (0.0, 4.0), "n_trials": 3, "trial_payloads": (4.0,), "trial_references": ("step", "ramp")}
 
@@ -210,6 +218,8 @@ def _run(out: Path, quick: bool, payloads: tuple[float, ...], n_trials: int, tri
                 row, traj = _episode(factory, ref, p, duration, name)
                 rows.append(row)
                 curves[ref].setdefault(p, {})[name] = traj
+            if ref in CLAIM_REFERENCES:
+                rows += [_episode(f, ref, p, duration, name)[0] for name, f in ABLATIONS.items()]
     table = pd.DataFrame(rows)
     write_csv_atomic(table, out / "paper003.csv")
     plots = []
@@ -224,7 +234,7 @@ def _run(out: Path, quick: bool, payloads: tuple[float, ...], n_trials: int, tri
                      out / "paper003_trials.csv")  # fmt: skip
     plots.append(_plot_trials(out, trials))
     claims = _claims(rows, CLAIM_REFERENCES, payloads)
-    timing = {c: float(table.loc[table.controller == c, "compute_mean_us"].mean()) for c in CONTROLLERS}
+    timing = {c: float(table.loc[table.controller == c, "compute_mean_us"].mean()) for c in (*CONTROLLERS, *ABLATIONS)}
     res: dict[str, Any] = {
         "paper": "003", "env_id": ENV_ID, "quick": quick, "duration_s": duration, "control_dt_s": 1e-3,
         "payloads_kg": list(payloads), "references": list(REFERENCES),
@@ -264,6 +274,10 @@ def _report(res: dict[str, Any], table: pd.DataFrame) -> str:
         f"Holds in every case (step and ramp, each payload, each joint): **{claims['holds_everywhere']}**"
         + (f"; fails in {claims['failures']}" if claims["failures"] else "") + ".\n",
         markdown_table([{"case": k, **v} for k, v in claims["cases"].items()]),
+        f"\nResolution floor: observations are float32, whose spacing at 0.5 rad is {FLOAT32_ULP_AT_HALF:.3g} rad; "
+        "step steady-state errors of that order are at the sensing resolution, so differences between two "
+        "controllers there are not physically meaningful.\n",
+        _trial_findings(res["trials"]),
         "\n## All episodes\n",
         markdown_table(episodes),
         "\n## Learning over repeated trials (SOFC, table kept)\n",
@@ -275,6 +289,17 @@ def _report(res: dict[str, Any], table: pd.DataFrame) -> str:
         "- `rule_table_initial.png`, `rule_table_*_after*.png|json` — rule table before / after the trials\n",
     ]
     return "\n".join(lines)
+
+
+def _trial_findings(trials: list[dict[str, Any]]) -> str:
+    lines = ["\nRepeated trials (whole-trial RMS, last vs first, both joints):"]
+    for t in trials:
+        ratio = ", ".join(f"{r:.3g}" for r in t["rms_last_over_first"])
+        verdict = "improves" if t["rms_improved"] else "does NOT improve"
+        lines.append(f"- {t['reference']}, {t['payload_kg']:g} kg: {verdict} (last/first = {ratio}); steady-state "
+                     f"error {'falls' if t['ss_improved'] else 'does not fall'} "
+                     f"({max(t['ss_error_rad_per_trial'][0]):.3g} → {max(t['ss_error_rad_per_trial'][-1]):.3g} rad)")
+    return "\n".join(lines) + "\n"
 
 
 def run(out: Path, quick: bool = False) -> dict[str, Any]:
