@@ -331,6 +331,21 @@ def run(out: Path, quick: bool = False) -> dict[str, Any]:
     return result
 
 
+DEVIATIONS = """\
+- Gains, ε, γ's, initial θ and bounds are not in the seed; they are `AdaptiveFuzzyCTC`'s documented
+  defaults (K_p, K_v equal to the CTC preset; γ_f from the damping of the linearised loop).
+- The default G law estimates G⁻¹ = M directly (seed section 4.2, SPEC) with the regressor w (the
+  commanded acceleration) and a + sign; the printed (3.24) is for estimating G = M⁻¹ with τ_j and a −
+  sign. The literal form is the row "seed law (3.24)" (`estimate="G"`).
+- A projection (|θ_f| ≤ f_bound, eigenvalues of every Ĝ⁻¹ rule matrix in [λ_min, λ_max]) and a frozen
+  update while the torque saturates are added; the seed has neither.
+- The plant is simulated: its only effects beyond the seed model are quantised encoders, differenced
+  velocity and a Stribeck excess (the "paper" realism of the env). The real arm's CTC error (0.3421°)
+  is therefore not expected to be matched; see the plant-ablation rows of the full run.
+- b, c, d of eq. (4.1) are the SPEC's (the seed omits them), so the trajectory is not the paper's.
+"""
+
+
 def _report(out: Path, res: dict[str, Any]) -> None:
     cols = ["condition", "controller", "l2_deg", "l2_deg_j1", "l2_deg_j2", "paper_l2_deg", "peak_input_j1",
             "peak_input_j2", "saturated_fraction_j2", "within_torque_limits"]
@@ -350,6 +365,10 @@ def _report(out: Path, res: dict[str, Any]) -> None:
         "(two of them exceed the AFC total, so they cannot be eq. 4.2 per joint); not used as targets.",
         "",
         table,
+        "## Deviations from the seed",
+        "",
+        DEVIATIONS,
+        "",
         "## Claims",
         "",
         "\n".join(f"- {k}: **{v}**" for k, v in res["claims"].items()),
