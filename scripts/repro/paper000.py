@@ -314,12 +314,44 @@ def _claims(steps: list[dict], paths: list[dict], table3: list[dict]) -> list[di
     return out
 
 
+def _findings(res: dict[str, Any]) -> list[str]:
+    """Sentences computed from the measured figures (kinematic plant: the seed's own kind of simulation)."""
+    out = []
+    for method in res["methods"]:
+        steps = {r["env"]: r for r in res["large_steps"] if r["method"] == method and r["servo"] == "kinematic"}
+        paths = [r for r in res["paths"] if r["method"] == method and r["servo"] == "kinematic"]
+        t3 = sorted((r for r in res["table3"] if r["method"] == method and r["servo"] == "kinematic"),
+                    key=lambda r: r["speed_cm_s"])  # fmt: skip
+        avg = [r["e_avg_cm"] for r in paths]
+        ratio_avg = t3[-1]["e_avg_cm"] / t3[0]["e_avg_cm"] if t3[0]["e_avg_cm"] else float("nan")
+        ratio_max = t3[-1]["e_max_cm"] / t3[0]["e_max_cm"] if t3[0]["e_max_cm"] else float("nan")
+        out.append(
+            f"- **{method}**: large step 2R {steps['Planar2Reach-v0']['error_at_1s_mm']} mm and 4R "
+            f"{steps['Planar4Reach-v0']['error_at_1s_mm']} mm after 1 s (paper: < 1 mm, < 0.1 mm); path e_avg "
+            f"{min(avg)}–{max(avg)} cm (paper 0.45–1.06 cm), max e_ss {max(r['e_ss_cm'] for r in paths)} cm; "
+            f"Table III 9.35 → 46.77 cm/s multiplies e_avg by {ratio_avg:.2f} and e_max by {ratio_max:.2f} "
+            "(paper 1.78 and 2.79)."
+        )
+    timing = res["timing_interleaved"]
+    for env_id in sorted({r["env"] for r in timing}):
+        t = {r["method"]: r["median_us"] for r in timing if r["env"] == env_id}
+        if "FIKM" in t and "pinv" in t:
+            out.append(
+                f"- cost on {env_id}: FIKM {t['FIKM']} µs vs pinv {t['pinv']} µs per step (ratio "
+                f"{t['FIKM'] / t['pinv']:.2f}; the seed counts ≈ 0.5 of pinv's multiplications for 7 DOF)."
+            )
+    return out
+
+
 def _report(res: dict[str, Any]) -> str:
     lines = [
         "# Seed 000 — fuzzy inverse kinematic mapping: reproduction\n",
         f"Methods: {', '.join(res['methods'])}. {' '.join(res['notes'])}\n",
         "Plants: `kinematic` = q ← q + Δq (the seed's simulation); `pd` = PyBullet arm under the env's joint servo.",
         "Path shapes are reconstructions with the seed's lengths and durations (see fuzzy_envs/tasks/cartesian.py).\n",
+        "## Findings (computed)\n",
+        *_findings(res),
+        "",
         "## Large steps (Figs. 9–10)\n",
         markdown_table([{k: r[k] for k in ("env", "servo", "method", "error_at_1s_mm", "time_to_1mm_s",
                                              "time_to_paper_tol_s", "paper")} for r in res["large_steps"]]),
