@@ -210,6 +210,8 @@ def _plot_xy(curves: dict[str, dict[str, np.ndarray]], path: Path, title: str) -
     fig, ax = plt.subplots(figsize=(5, 5))
     first = next(iter(curves.values()))
     ax.plot(first["x_ref"][:, 0], first["x_ref"][:, 1], "k:", label="desired")
+    ax.plot(first["x_ref"][-1, 0], first["x_ref"][-1, 1], "k*", ms=12, label="target / path end")
+    ax.plot(first["x"][0, 0], first["x"][0, 1], "ko", ms=6, label="start")
     for name, rec in curves.items():
         ax.plot(rec["x"][:, 0], rec["x"][:, 1], label=name)
     ax.set_xlabel("x [m]"), ax.set_ylabel("y [m]"), ax.set_aspect("equal"), ax.set_title(title), ax.legend()
