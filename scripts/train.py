@@ -76,8 +76,8 @@ def parse_args(argv: list[str] | None = None) -> Args:
     ap.add_argument("--out", "-f", type=Path, default=None)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--n-timesteps", "-n", type=int, default=-1)
-    ap.add_argument("--env-kwargs", nargs="+", default=None, help="key:value items for gym.make")
-    ap.add_argument("--hyperparams", "-params", nargs="+", default=None, help="key:value overrides")
+    ap.add_argument("--env-kwargs", nargs="+", action="extend", default=None, help="key:value items for gym.make")
+    ap.add_argument("--hyperparams", "-params", nargs="+", action="extend", default=None, help="key:value overrides")
     ap.add_argument("--vec-env", choices=("auto", "dummy", "subproc"), default="auto")
     ap.add_argument("--save-freq", type=int, default=10_000)
     ap.add_argument("--no-tensorboard", action="store_true")
@@ -159,8 +159,9 @@ def _residual(name: str, fraction: float, spec_cls: Any) -> Any:
 
     avail = available_policies()
     if name in avail:
-        module, cls, _ = CANDIDATES[name]
-        return spec_cls(base=avail[name][0], name=f"{module}.{cls}", fraction=fraction)
+        klass = getattr(avail[name][0], "__self__", None)  # the factory is Class.from_env
+        dotted = f"{klass.__module__}.{klass.__qualname__}" if klass is not None else ".".join(CANDIDATES[name][:2])
+        return spec_cls(base=avail[name][0], name=dotted, fraction=fraction)
     module, _, attr = name.rpartition(".")
     try:
         klass = getattr(importlib.import_module(module), attr) if module else None
