@@ -15,7 +15,8 @@ q̇ ∈ {−180, −60, 0, 60, 180} °/s. F̂_1, F̂_2 take (q1, q2); Ĝ⁻¹_11
 (q2, q̇2): five systems. The rule base is :class:`agents.fuzzy.GridRuleBase` over
 :func:`agents.fuzzy.uniform_triangular` variables (:meth:`AdaptiveFuzzyCTC.fuzzy_systems` builds the
 equivalent :class:`~agents.fuzzy.SugenoSystem` objects); ``predict`` evaluates the same systems on
-the two active sets per input only, with scalar arithmetic, because only 4 of 25 rules fire.
+the two active sets per input only, with scalar arithmetic, because only 4 of 25 rules fire
+(inside ±60° / ±180 °/s; fewer on the shoulders).
 
 **Update laws.** With P = [[K_p + εK_v, εI], [εI, I]] (3.21) the Lyapunov equation gives
 Q = −(AᵀP + PA) = diag(2εK_p, 2(K_v − ε)) > 0 for 0 < ε < min K_v, and the weighted error that
@@ -35,8 +36,8 @@ commanded acceleration; replacing the unknown M⁻¹ by a positive diagonal abso
 gradients). This is a deviation from the printed (3.24) and is not covered by the seed's proof; the
 projection below is what keeps the parameters bounded. ``estimate="G"`` runs the seed's theory
 literally instead: the systems approximate G = M⁻¹, the 2×2 estimate is inverted for (3.4), and
-θ̇_g,ij = −γ_ij s_i τ_j ξ (3.24) (symmetric entry: mean of both gradients). Laws are integrated by forward Euler at the
-control period ``control_dt`` (2.5 ms on the CICESE arm).
+θ̇_g,ij = −γ_ij s_i τ_j ξ (3.24) (symmetric entry: mean of both gradients). Laws are integrated
+by forward Euler at the control period ``control_dt`` (2.5 ms on the CICESE arm).
 
 **Projection** (not in the seed). After each step F̂'s singletons are clipped to ±``f_bound``, and
 every active rule's symmetric 2×2 matrix [[θ11, θ12], [θ12, θ22]] is projected (eigenvalue
@@ -52,11 +53,12 @@ Gains default to K_p = 1500 s⁻², K_v = 77.5 s⁻¹ (critically damped, ω_n �
 project's CTC preset for this arm, for a like-for-like comparison) and ε = 10 s⁻¹. The seed gives
 none of these values. γ_f = 5000 s⁻²: for a constant F error the linearised loop per joint is
 λ³ + K_v λ² + (K_p + γ)λ + γε with γ = γ_f Σξ² ≤ γ_f; γ_f = 5000 gives roots −8.45 and
-−34.5 ± 68.7j (ζ = 0.45, ω_n = 77 rad/s), 20000 gives ζ = 0.24 (``numpy.roots``), so 5000 is the
-largest round value keeping ζ ≥ 0.45. γ_g = (0.2, 0.02, 0.02) kg·m²·s² — γ_g,ii / Ĝ⁻¹_ii,0 ≈ 0.13 s²
-for both joints — lets the inertia estimates move slowly next to F̂ (they are the riskier ones:
-they scale the whole torque). On ``DirectDrive2Track-v0`` (paper plant, 10 s, seed 0) this gives
-L2[q̃] = 0.293°; γ = 0 (no adaptation) gives 1.03° (``scripts/reproduce.py --paper 004``).
+−34.5 ± 68.7j (ζ ≈ 0.45, ω_n = 77 rad/s), 20000 gives ζ = 0.24 (``numpy.roots``): 5000 keeps the
+loop well damped even where one rule carries the whole weight (Σξ² = 1).
+γ_g = (0.2, 0.02, 0.02) kg·m²·s² — γ_g,ii / Ĝ⁻¹_ii,0 ≈ 0.13 s² for both joints — lets the inertia
+estimates move slowly next to F̂ (they are the riskier ones: they scale the whole torque).
+On ``DirectDrive2Track-v0`` (paper plant, 10 s, seed 0) this gives L2[q̃] = 0.293°
+(``estimate="G"``: 0.288°); γ = 0 (no adaptation) gives 1.03° (``scripts/reproduce.py --paper 004``).
 
 **State.** The policy is stateful (its θ) and drives one plant: a batch of observations raises
 ``ValueError``. ``reset()`` restores the initial θ unless ``warm_start=True``.
