@@ -258,7 +258,8 @@ class AdaptiveFuzzyCTC:
 
     def fuzzy_systems(self) -> dict[str, SugenoSystem]:
         """The five systems as :class:`agents.fuzzy.SugenoSystem` objects with the current θ
-        (copies): ``f1``, ``f2`` on (q1, q2) [rad/s²]; ``g11``, ``g12``, ``g22`` on (q2, q̇2) [kg·m²]."""
+        (copies): ``f1``, ``f2`` on (q1, q2) [rad/s²]; ``g11``, ``g12``, ``g22`` on (q2, q̇2): entries
+        of Ĝ⁻¹ ≈ M [kg·m²], or with ``estimate="G"`` of Ĝ ≈ M⁻¹ [1/(kg·m²)]."""
         q1, q2 = uniform_triangular("q1", self.q_centres), uniform_triangular("q2", self.q_centres)
         rb_f = GridRuleBase([q1, q2])
         rb_g = GridRuleBase([q2, uniform_triangular("qd2", self.qd_centres)])
@@ -283,7 +284,10 @@ class AdaptiveFuzzyCTC:
     def predict(
         self, observation: ArrayLike, state: Any = None, episode_start: Any = None, deterministic: bool = True
     ) -> tuple[NDArray[np.float32], None]:
-        """Torque [N·m] ``(2,)`` for one observation; adapts θ by one control period."""
+        """Torque [N·m] ``(2,)`` for one observation; adapts θ by one control period.
+
+        Call once per env step and ``reset()`` at each episode start (``evaluate`` does both);
+        ``state``, ``episode_start`` and ``deterministic`` are accepted for the SB3 signature only."""
         obs = observation if type(observation) is np.ndarray else np.asarray(observation)
         if obs.ndim != 1 or obs.shape[0] < self._min_dim:
             raise ValueError(
