@@ -95,9 +95,7 @@ def dh_link_origins(table: DHTable) -> tuple[list[tuple[Array, Array]], Array]:
     return origins, tool
 
 
-def _link_inertial(
-    a: float, d: float, linear_density: float, link_radius: float, joint_mass: float
-) -> Inertial:
+def _link_inertial(a: float, d: float, linear_density: float, link_radius: float, joint_mass: float) -> Inertial:
     """Rod from (0, 0, 0) to (a, 0, d) [m] plus a drive sphere at the origin (module docstring)."""
     drive_moment = 0.4 * joint_mass * DRIVE_RADIUS**2
     drive = Inertial(mass=joint_mass, com=(0.0, 0.0, 0.0), inertia=(drive_moment,) * 3 + (0.0, 0.0, 0.0))

@@ -63,18 +63,14 @@ HOLD_TIME = 0.4
 def _point(name: str, value: ArrayLike, dim: int | None = None) -> Array:
     arr = np.asarray(value, dtype=float).reshape(-1)
     if dim is not None and arr.size != dim:
-        raise ValueError(
-            f"{name} = {np.asarray(value).tolist()} has {arr.size} coordinates; expected {dim} [m]"
-        )
+        raise ValueError(f"{name} = {np.asarray(value).tolist()} has {arr.size} coordinates; expected {dim} [m]")
     if not np.all(np.isfinite(arr)):
         raise ValueError(f"{name} = {arr.tolist()} contains NaN/inf; coordinates must be finite [m]")
     return arr
 
 
 def _positive(name: str, value: float) -> float:
-    if not (
-        isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value) and value > 0
-    ):
+    if not (isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value) and value > 0):
         raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
     return float(value)
 
@@ -130,9 +126,7 @@ class PolylinePath(CartesianPath):
     def __post_init__(self) -> None:
         pts = np.asarray(self.points, dtype=float)
         if pts.ndim != 2 or pts.shape[0] < 2 or pts.shape[1] not in (2, 3) or not np.all(np.isfinite(pts)):
-            raise ValueError(
-                f"points must be ≥ 2 finite 2-D or 3-D points [m], got {np.asarray(self.points).tolist()}"
-            )
+            raise ValueError(f"points must be ≥ 2 finite 2-D or 3-D points [m], got {np.asarray(self.points).tolist()}")
         seg = np.linalg.norm(np.diff(pts, axis=0), axis=1)
         if np.any(seg <= 0):
             raise ValueError(
@@ -187,9 +181,7 @@ class CirclePath(CartesianPath):
         n = _point("normal", self.normal, 3)
         n = n / np.linalg.norm(n)
         if abs(float(n @ r_vec)) > 1e-9 * radius:
-            raise ValueError(
-                f"normal {n.tolist()} must be perpendicular to start_point − center {r_vec.tolist()}"
-            )
+            raise ValueError(f"normal {n.tolist()} must be perpendicular to start_point − center {r_vec.tolist()}")
         e1 = r_vec / radius
         e2 = np.cross(n, e1)
         c3 = np.zeros(3)
@@ -299,8 +291,13 @@ def _scaled_polyline(points: tuple[tuple[float, ...], ...], length: float, durat
 
 
 def _circle(
-    center: tuple[float, ...], length: float, duration: float, normal=(0.0, 0.0, 1.0), start_dir=None
-):
+    center: ArrayLike,
+    length: float,
+    duration: float,
+    normal: tuple[float, float, float] = (0.0, 0.0, 1.0),
+    start_dir: ArrayLike | None = None,
+) -> CirclePath:
+    """Circle of circumference ``length`` [m] around ``center``, starting at center + r·start_dir."""
     r = length / (2.0 * math.pi)
     c = np.asarray(center, float)
     d = np.asarray(start_dir if start_dir is not None else np.eye(c.size)[0], float)
@@ -326,9 +323,7 @@ PATHS = {
 }
 
 
-def seed000_path(
-    robot: str, name: str, duration: float | None = None, speed: float | None = None
-) -> CartesianPath:
+def seed000_path(robot: str, name: str, duration: float | None = None, speed: float | None = None) -> CartesianPath:
     """The seed's path ``name`` for ``robot`` (table above); ``duration`` [s] or ``speed`` [m/s] override
     t_f (Table III: the 7-DOF line at 0.0935, 0.1871, 0.4677 m/s → t_f = 10, 5, 2 s)."""
     if (robot, name) not in PATHS:
