@@ -420,13 +420,14 @@ class GoalKinematicArmEnv(KinematicArmEnv):
         """r = −‖desired − achieved‖ − w·action_cost, batched over leading axes; ``info`` is one dict, a
         sequence/array of dicts (SB3 HER) or None (no action term)."""
         dist = np.linalg.norm(np.asarray(desired_goal, float) - np.asarray(achieved_goal, float), axis=-1)
+        cost: float | Array
         if info is None:
             cost = 0.0
         elif isinstance(info, Mapping):
             cost = float(info.get("action_cost", 0.0))
         else:
-            cost = np.array([float(i.get("action_cost", 0.0)) for i in np.asarray(info, dtype=object).reshape(-1)])
-            cost = cost.reshape(np.shape(dist)) if cost.size == np.size(dist) else cost
+            costs = np.array([float(i.get("action_cost", 0.0)) for i in np.asarray(info, dtype=object).reshape(-1)])
+            cost = costs.reshape(np.shape(dist)) if costs.size == np.size(dist) else costs
         return -dist - self.action_cost * cost
 
 

@@ -67,7 +67,8 @@ class _ScriptIK:
 
     @classmethod
     def from_env(cls, env: gym.Env, damping: float = 0.0) -> _ScriptIK:
-        return cls(env.unwrapped.dh_table, env.unwrapped.obs_layout, damping)
+        base: Any = env.unwrapped
+        return cls(base.dh_table, base.obs_layout, damping)
 
     def reset(self) -> None:
         return None
@@ -129,7 +130,8 @@ def cartesian_rollout(factory: Any, env_id: str, **kwargs: Any) -> dict[str, np.
             rec["x_ref"].append(inf["ee_ref"])
             rec["q"].append(q)
 
-        add(info, np.asarray(obs[env.unwrapped.obs_layout["q"]], float))
+        base: Any = env.unwrapped
+        add(info, np.asarray(obs[base.obs_layout["q"]], float))
         while True:
             t0 = time.perf_counter()
             action, _ = policy.predict(obs, deterministic=True)
@@ -142,7 +144,7 @@ def cartesian_rollout(factory: Any, env_id: str, **kwargs: Any) -> dict[str, np.
             if term or trunc:
                 break
         res = {k: np.asarray(v) for k, v in rec.items()}
-        path = env.unwrapped.path
+        path = base.path
         res["t_f"] = np.asarray(path.duration if path is not None else 0.0)
         return res
     finally:
@@ -170,7 +172,7 @@ def _step_row(method: str, env_id: str, servo: str, rec: dict[str, np.ndarray]) 
 
 def _path_row(case: str, method: str, servo: str, rec: dict[str, np.ndarray], paper: dict[str, Any]) -> dict[str, Any]:
     m = metrics.cartesian_metrics(rec["t"], rec["err"], float(rec["t_f"]), hold=0.4)
-    row = {"case": case, "servo": servo, "method": method}
+    row: dict[str, Any] = {"case": case, "servo": servo, "method": method}
     for k in ("e_max", "e_avg", "e_ss"):
         row[f"{k}_cm"] = _r(CM * m[k], 5)
         row[f"paper_{k}_cm"] = paper[k]
@@ -214,7 +216,11 @@ def _plot_xy(curves: dict[str, dict[str, np.ndarray]], path: Path, title: str) -
     ax.plot(first["x"][0, 0], first["x"][0, 1], "ko", ms=6, label="start")
     for name, rec in curves.items():
         ax.plot(rec["x"][:, 0], rec["x"][:, 1], label=name)
-    ax.set_xlabel("x [m]"), ax.set_ylabel("y [m]"), ax.set_aspect("equal"), ax.set_title(title), ax.legend()
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_aspect("equal")
+    ax.set_title(title)
+    ax.legend()
     return save_figure(fig, path)
 
 
@@ -224,7 +230,10 @@ def _plot_err(curves: dict[str, dict[str, np.ndarray]], path: Path, title: str) 
     fig, ax = plt.subplots(figsize=(6, 3.5))
     for name, rec in curves.items():
         ax.plot(rec["t"], CM * rec["err"], label=name)
-    ax.set_xlabel("time [s]"), ax.set_ylabel("Cartesian error [cm]"), ax.set_title(title), ax.legend()
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("Cartesian error [cm]")
+    ax.set_title(title)
+    ax.legend()
     ax.set_yscale("log")
     return save_figure(fig, path)
 
