@@ -61,6 +61,8 @@ DURATION_S = 2.0
 #: Steady-state window: mean |e| over the last 0.2 s [s].
 SS_WINDOW_S = 0.2
 N_TRIALS = 10
+#: A change of the whole-trial RMS below 5 % is reported as "unchanged".
+TRIAL_TOL = 0.05
 TRIAL_PAYLOADS_KG = (0.0, 4.0)
 #: References and payloads of the steady-state claim (the seed's step and ramp, 0–4 kg).
 CLAIM_REFERENCES = ("step", "ramp")
@@ -146,7 +148,8 @@ def _trials(out: Path, reference: str, payload: float, n: int, duration: float) 
     rms_a, ss_a = np.array(rms), np.array(ss)
     return {"reference": reference, "payload_kg": payload, "n_trials": n,
             "rms_full_rad_per_trial": rms, "ss_error_rad_per_trial": ss, "failed": failed,
-            "rms_improved": bool(np.all(rms_a[-1] < rms_a[0])), "ss_improved": bool(np.all(ss_a[-1] < ss_a[0])),
+            "rms_improved": bool(np.all(rms_a[-1] < (1 - TRIAL_TOL) * rms_a[0])),
+            "ss_improved": bool(np.all(ss_a[-1] < ss_a[0])),
             "rms_last_over_first": (rms_a[-1] / rms_a[0]).tolist(),
             "table_change_max_levels": float(np.abs(sofc.rule_table - initial).max()),
             "ge_over_initial": (sofc.ge / sofc.ge0).tolist(),
@@ -260,7 +263,7 @@ def _report(res: dict[str, Any], table: pd.DataFrame) -> str:
                    "rms_first_j2": t["rms_full_rad_per_trial"][0][1], "rms_last_j2": t["rms_full_rad_per_trial"][-1][1],
                    "ss_first_max": max(t["ss_error_rad_per_trial"][0]),
                    "ss_last_max": max(t["ss_error_rad_per_trial"][-1]),
-                   "rms_improved": t["rms_improved"], "ss_improved": t["ss_improved"]}
+                   "rms_improved_5pct": t["rms_improved"], "ss_improved": t["ss_improved"]}
                   for t in res["trials"]]  # fmt: skip
     lines = [
         "# Seed 003 — self-organizing fuzzy control of a SCARA arm\n",
@@ -295,7 +298,9 @@ def _trial_findings(trials: list[dict[str, Any]]) -> str:
     lines = ["\nRepeated trials (whole-trial RMS, last vs first, both joints):"]
     for t in trials:
         ratio = ", ".join(f"{r:.3g}" for r in t["rms_last_over_first"])
-        verdict = "improves" if t["rms_improved"] else "does NOT improve"
+        worst = max(t["rms_last_over_first"])
+        verdict = ("improves" if worst < 1 - TRIAL_TOL else "does NOT improve (unchanged within 5 %)"
+                   if worst <= 1 + TRIAL_TOL else "gets WORSE")  # fmt: skip
         lines.append(f"- {t['reference']}, {t['payload_kg']:g} kg: {verdict} (last/first = {ratio}); steady-state "
                      f"error {'falls' if t['ss_improved'] else 'does not fall'} "
                      f"({max(t['ss_error_rad_per_trial'][0]):.3g} → {max(t['ss_error_rad_per_trial'][-1]):.3g} rad)")
