@@ -56,6 +56,8 @@ PLANT_VARIANTS: tuple[tuple[str, dict[str, Any]], ...] = (
     ("ideal plant: true state, seed friction only", {"realism": "ideal"}),
     ("paper sensing, no Stribeck excess", {"stribeck_ratio": 1.0}),
 )
+#: Seeds of the random-reference rows (full mode; the env's "random" trajectory family).
+RANDOM_SEEDS = (0, 1, 2)
 #: Conditions left out of the quick mode (it must take < 60 s).
 QUICK_SKIP = ("payload 2 kg",)
 #: (condition name, env kwargs, CTC model link scaling)
@@ -234,6 +236,10 @@ def run(out: Path, quick: bool = False) -> dict[str, Any]:
             for name, factory in (("CTC", ComputedTorque.from_env), ("AFC", AdaptiveFuzzyCTC.from_env)):
                 m, _, _ = _episode(name, factory(env), kw)
                 rows.append(_row(cond, name, m))
+        for name, factory in (("CTC", ComputedTorque.from_env), ("AFC", AdaptiveFuzzyCTC.from_env)):
+            df = evaluate(factory, ENV_ID, RANDOM_SEEDS, trajectory="random")
+            agg = {**df.mean(numeric_only=True).to_dict(), **df.filter(like="peak_input").max().to_dict()}
+            rows.append(_row(f"random q_d, seeds {list(RANDOM_SEEDS)} (mean L2, max peak)", name, agg))
         for g in SWEEP_GAMMA_F:  # sensitivity to the one gain that matters most (full mode only)
             m, _, _ = _episode("AFC", AdaptiveFuzzyCTC.from_env(env, gamma_f=g), {})
             rows.append(_row(f"nominal, gamma_f = {g:g}", "AFC", m))
