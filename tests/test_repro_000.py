@@ -63,6 +63,8 @@ def test_large_steps_and_path_end_errors_are_physical(quick_run: tuple[Path, dic
         assert row["initial_error_m"] > 1.0  # a genuinely large step from a singular start
         if row["env"] == "Planar2Reach-v0" and row["method"] in conventional:
             assert row["error_at_1s_mm"] < 1.0, row
+    for row in res["paths"] + res["large_steps"]:
+        assert row["servo_max_lag_rad"] < 1e-9  # quick mode: the kinematic plant executes Δq exactly
     for row in res["paths"]:
         assert row["e_max_cm"] >= row["e_avg_cm"] >= 0
         if row["method"] in conventional:

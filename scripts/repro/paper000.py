@@ -121,7 +121,8 @@ def cartesian_rollout(factory: Any, env_id: str, **kwargs: Any) -> dict[str, np.
         policy = _POLICIES[key]
         obs, info = env.reset(seed=0)
         policy.reset()
-        rec: dict[str, list] = {k: [] for k in ("t", "err", "x", "x_ref", "q", "compute_s", "saturated")}
+        keys = ("t", "err", "x", "x_ref", "q", "compute_s", "saturated", "applied", "servo_torque")
+        rec: dict[str, list] = {k: [] for k in keys}
 
         def add(inf: dict[str, Any], q: np.ndarray) -> None:
             rec["t"].append(inf["t"])
@@ -141,6 +142,8 @@ def cartesian_rollout(factory: Any, env_id: str, **kwargs: Any) -> dict[str, np.
                 raise RuntimeError(f"{env_id}: {info['failure']}")
             add(info, info["q"])
             rec["saturated"].append(bool(np.any(info["saturated"])))
+            rec["applied"].append(info["applied_action"])
+            rec["servo_torque"].append(float(np.max(info["servo_torque"])))
             if term or trunc:
                 break
         res = {k: np.asarray(v) for k, v in rec.items()}
@@ -155,6 +158,13 @@ def _r(x: float | None, nd: int = 3) -> float | None:
     return None if x is None or not np.isfinite(x) else round(float(x), nd)
 
 
+def _servo_figures(rec: dict[str, np.ndarray]) -> dict[str, Any]:
+    """Peak servo torque [N·m] and the largest joint deviation from q_meas + Δq after a step [rad]: how far
+    the PD-servo plant departs from the kinematic one (both 0 for ``servo="kinematic"``)."""
+    lag = np.abs(rec["q"][1:] - (rec["q"][:-1] + rec["applied"]))
+    return {"servo_peak_torque_Nm": _r(float(np.max(rec["servo_torque"])), 1), "servo_max_lag_rad": _r(lag.max(), 5)}
+
+
 def _step_row(method: str, env_id: str, servo: str, rec: dict[str, np.ndarray]) -> dict[str, Any]:
     tol, text = LARGE_STEPS[env_id]
     t, err = rec["t"], rec["err"]
@@ -165,7 +175,7 @@ def _step_row(method: str, env_id: str, servo: str, rec: dict[str, np.ndarray]) 
         "error_at_1s_mm": _r(1e3 * err[-1], 5),
         "time_to_1mm_s": _r(metrics.cartesian_metrics(t, err, 0.0)["time_to_tol"]),
         "time_to_paper_tol_s": _r(t_tol), "paper_tol_mm": 1e3 * tol, "paper": text,
-        "reached_paper_tol": bool(err[-1] < tol),
+        "reached_paper_tol": bool(err[-1] < tol), **_servo_figures(rec),
         **{k: _r(v, 1) for k, v in metrics.timing_stats(rec["compute_s"]).items()},
     }  # fmt: skip
 
@@ -177,6 +187,7 @@ def _path_row(case: str, method: str, servo: str, rec: dict[str, np.ndarray], pa
         row[f"{k}_cm"] = _r(CM * m[k], 5)
         row[f"paper_{k}_cm"] = paper[k]
     row["saturated_steps"] = int(np.sum(rec["saturated"]))
+    row.update(_servo_figures(rec))
     row.update({k: _r(v, 1) for k, v in metrics.timing_stats(rec["compute_s"]).items()})
     return row
 
@@ -288,7 +299,8 @@ def run(out: Path, quick: bool = False) -> dict[str, Any]:
         "methods": list(factories),
         "notes": notes,
         "units": {"error_at_1s_mm": "mm", "e_max_cm": "cm", "e_avg_cm": "cm", "e_ss_cm": "cm",
-                  "time_to_1mm_s": "s", "compute_mean_us": "µs", "median_us": "µs", "speed_cm_s": "cm/s"},
+                  "time_to_1mm_s": "s", "compute_mean_us": "µs", "median_us": "µs", "speed_cm_s": "cm/s",
+                  "servo_peak_torque_Nm": "N·m", "servo_max_lag_rad": "rad"},
         "large_steps": steps,
         "paths": paths,
         "table3": table3,
@@ -365,7 +377,8 @@ def _report(res: dict[str, Any]) -> str:
         "",
         "## Large steps (Figs. 9–10)\n",
         markdown_table([{k: r[k] for k in ("env", "servo", "method", "error_at_1s_mm", "time_to_1mm_s",
-                                             "time_to_paper_tol_s", "paper")} for r in res["large_steps"]]),
+                                             "time_to_paper_tol_s", "paper", "servo_peak_torque_Nm",
+                                             "servo_max_lag_rad")} for r in res["large_steps"]]),
         "\n## Paths (eqs. 32–41), errors in cm; paper beside ours\n",
         markdown_table([{k: v for k, v in r.items() if not k.startswith("compute")} for r in res["paths"]]),
         "\n## Table III: 7-DOF straight line, speed vs error [cm]\n",
