@@ -448,8 +448,14 @@ class SB3Policy:
                 else "not a residual model (use SB3Policy)"
             )
             raise ValueError(f"{folder}: {kind}")
+        custom: dict[str, Any] = {}
+        if meta["algo"] in OFF_POLICY:  # inference only: no replay memory, no HER (it needs an env)
+            from stable_baselines3.common.buffers import DictReplayBuffer, ReplayBuffer
+
+            buffer = DictReplayBuffer if meta.get("her") or meta.get("goal_conditioned") else ReplayBuffer
+            custom = {"buffer_size": 1, "replay_buffer_class": buffer, "replay_buffer_kwargs": {}}
         try:
-            model = algo_class(meta["algo"]).load(folder / "model.zip", device="cpu")
+            model = algo_class(meta["algo"]).load(folder / "model.zip", device="cpu", custom_objects=custom)
         except Exception as exc:
             raise ValueError(
                 f"{folder / 'model.zip'}: corrupt or unreadable SB3 model ({type(exc).__name__}: {exc})"

@@ -1,0 +1,93 @@
+"""Residual RL: ResidualAction bounds, zero correction == base policy, ResidualPolicy load/refusal."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import fuzzy_envs  # noqa: F401
+from baselines.joint_control import PD, ComputedTorque
+from baselines.residual import ResidualAction, ResidualPolicy, resolve_base
+from baselines.rl import ResidualSpec, SB3Policy, TrainSpec, read_metadata, train
+from baselines.rl_config import preprocess
+from fuzzy_envs.evaluation import evaluate
+
+KW = {"control_dt": 0.01, "duration": 0.5}
+
+
+def test_bounds_are_a_fraction_of_the_actuator_range() -> None:
+    env = ResidualAction(gym.make("DirectDrive2Track-v0", **KW), ComputedTorque.from_env, fraction=0.2)
+    np.testing.assert_allclose(env.action_space.high, [30.0, 3.0])  # 0.2 × (150, 15) N·m
+    np.testing.assert_allclose(env.action_space.low, [-30.0, -3.0])
+    env.reset(seed=0)
+    _, _, _, _, info = env.step(np.array([1e3, -1e3], np.float32))  # beyond the bound → clipped
+    np.testing.assert_allclose(info["residual_action"], [30.0, -3.0])
+    np.testing.assert_allclose(info["action"], info["base_action"] + info["residual_action"], rtol=1e-6)
+    with pytest.raises(ValueError, match=r"fraction must be .* in \(0, 1\]"):
+        ResidualAction(gym.make("Planar2Track-v0", **KW), PD.from_env, fraction=1.5)
+    with pytest.raises(TypeError, match="base_policy must be"):
+        ResidualAction(gym.make("Planar2Track-v0", **KW), 42)  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="cannot import base policy"):
+        resolve_base("nowhere.Nothing", gym.make("Planar2Track-v0", **KW))
+
+
+@pytest.mark.parametrize("base_name", ["PD", "LyapunovFuzzyPD"])
+def test_zero_correction_equals_base_policy(base_name: str) -> None:
+    if base_name == "PD":
+        factory = PD.from_env
+    else:
+        module = pytest.importorskip("agents.lyapunov_pd")  # tests/agents shadows the lazy `agents` exports
+        factory = module.LyapunovFuzzyPD.from_env
+    plain = gym.make("Planar2Track-v0", payload_kg=0.205, **KW)
+    base = factory(plain)
+    wrapped = ResidualAction(gym.make("Planar2Track-v0", payload_kg=0.205, **KW), factory)
+    obs_a, _ = plain.reset(seed=4)
+    obs_b, _ = wrapped.reset(seed=4)
+    for _ in range(50):
+        u, _ = base.predict(obs_a)
+        obs_a, r_a, *_ = plain.step(u)
+        obs_b, r_b, *_ = wrapped.step(np.zeros(2, np.float32))
+        np.testing.assert_array_equal(obs_a, obs_b)
+        assert r_a == r_b
+
+
+@pytest.fixture(scope="module")
+def residual_model(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    entry = {"n_timesteps": 64, "policy": "MlpPolicy", "policy_kwargs": "dict(net_arch=[16, 16])",
+             "learning_starts": 32, "batch_size": 32, "buffer_size": 500, "train_freq": 8, "gradient_steps": 1,
+             "env_wrapper": [{"gymnasium.wrappers.RescaleAction": {"min_action": -1.0, "max_action": 1.0}}]}
+    spec = TrainSpec(algo="sac", env_id="Planar2Track-v0", out=tmp_path_factory.mktemp("res") / "m",
+                     config=preprocess("sac", "Planar2Track-v0", entry), env_kwargs=KW, progress_bar=False,
+                     tensorboard=False, save_freq=0,
+                     residual=ResidualSpec(base=PD.from_env, name="baselines.joint_control.PD", fraction=0.1))
+    return train(spec)
+
+
+def test_residual_policy_matches_wrapper(residual_model: Path) -> None:
+    meta = read_metadata(residual_model)[1]
+    assert meta["residual"]["base"] == "baselines.joint_control.PD"
+    np.testing.assert_allclose(meta["physical_action_high"], [1.0, 1.0])  # 0.1 × 10 V
+    env = gym.make("Planar2Track-v0", **KW)
+    policy = ResidualPolicy.from_env(env, path=residual_model, base=PD.from_env)
+    obs, _ = env.reset(seed=1)
+    u, _ = policy.predict(obs)
+    u_base, _ = PD.from_env(env).predict(obs)
+    assert np.all(np.abs(u - u_base) <= 1.0 + 1e-5)  # the correction stays inside its bound
+    delta, _ = policy.correction.predict(obs)
+    np.testing.assert_allclose(u, np.clip(u_base + delta, -10, 10), rtol=1e-6)
+    assert len(evaluate(policy, env, seeds=[0])) == 1
+    # the metadata's base is used when none is given
+    assert type(ResidualPolicy.load(residual_model, env).base).__name__ == "PD"
+
+
+def test_residual_refusals(residual_model: Path) -> None:
+    env = gym.make("Planar2Track-v0", **KW)
+    with pytest.raises(ValueError, match=r"trained as a residual on baselines\.joint_control\.PD"):
+        ResidualPolicy.load(residual_model, env, base=ComputedTorque.from_env)
+    with pytest.raises(ValueError, match="a residual model"):
+        SB3Policy.load(residual_model, env)
+    with pytest.raises(ValueError, match="needs path"):
+        ResidualPolicy.from_env(env)

@@ -1,0 +1,253 @@
+"""SB3 training pipeline (zoo-format hyperparameters, wrappers, HER, checkpoints) and SB3Policy."""
+
+from __future__ import annotations
+
+import json
+import pickle
+import shutil
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import fuzzy_envs
+from baselines import rl_callbacks
+from baselines.rl import SB3Policy, TrainSpec, read_metadata, train
+from baselines.rl_config import algo_class, parse_wrappers, preprocess, read_entry
+from baselines.rl_yaml import parse_yaml, scalar
+from fuzzy_envs.evaluation import evaluate
+
+ROOT = Path(__file__).resolve().parents[2]
+FAST_KW = {"control_dt": 0.01, "duration": 0.5}
+RESCALE = [{"gymnasium.wrappers.RescaleAction": {"min_action": -1.0, "max_action": 1.0}}]
+TRACKING_IDS = ("Planar2Track-v0", "DirectDrive2Track-v0", "ScaraTrack-v0")
+
+
+def tiny_entry(algo: str, n: int = 96, **extra: Any) -> dict[str, Any]:
+    """A minimal zoo entry: small networks, a few steps."""
+    entry: dict[str, Any] = {"n_timesteps": n, "policy": "MlpPolicy", "policy_kwargs": "dict(net_arch=[16, 16])",
+                             "env_wrapper": RESCALE, "normalize": "dict(norm_obs=True, norm_reward=False)",
+                             "monitor_kwargs": "dict(info_keywords=('error',))"}
+    if algo in ("sac", "td3"):
+        entry.update(learning_starts=32, batch_size=32, buffer_size=1000, train_freq=8, gradient_steps=2)
+    else:
+        entry.update(n_steps=32, batch_size=32, n_epochs=1)
+    entry.update(extra)
+    return entry
+
+
+def run(tmp: Path, algo: str, env_id: str, env_kwargs: dict[str, Any], **kw: Any) -> Path:
+    entry = kw.pop("entry", None) or tiny_entry(algo)
+    cfg = preprocess(algo, env_id, entry, source="test")
+    spec = TrainSpec(algo=algo, env_id=env_id, out=tmp, config=cfg, env_kwargs=env_kwargs, seed=0,
+                     progress_bar=False, tensorboard=kw.pop("tensorboard", False), save_freq=kw.pop("save_freq", 0),
+                     **kw)
+    return train(spec)
+
+
+@pytest.fixture(scope="module")
+def sac_model(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    return run(tmp_path_factory.mktemp("sac") / "model", "sac", "Planar2Track-v0", FAST_KW, tensorboard=True,
+               save_freq=64)
+
+
+# --- YAML and zoo semantics --------------------------------------------------------------------
+def test_yaml_subset_matches_pyyaml_rules() -> None:
+    text = """
+# comment
+Env-v0:
+  n_timesteps: !!float 2e4   # tagged float
+  lr: 1e-3
+  gamma: 0.98
+  flag: True
+  none: null
+  name: 'MlpPolicy'
+  freq: [1, "episode"]
+  env_wrapper:
+    - a.B
+    - c.D:
+        k: -1.0
+"""
+    got = parse_yaml(text)
+    assert got == {"Env-v0": {"n_timesteps": 20000.0, "lr": "1e-3", "gamma": 0.98, "flag": True, "none": None,
+                              "name": "MlpPolicy", "freq": [1, "episode"],
+                              "env_wrapper": ["a.B", {"c.D": {"k": -1.0}}]}}
+    assert scalar("1.0e-3") == 1e-3 and scalar("12") == 12 and scalar("~") is None
+    with pytest.raises(ValueError, match="anchors"):
+        parse_yaml("a: &x 1\n")
+    with pytest.raises(ValueError, match="tabs"):
+        parse_yaml("a:\n\tb: 1\n")
+    with pytest.raises(ValueError, match="duplicate"):
+        parse_yaml("a: 1\na: 2\n")
+
+
+@pytest.mark.parametrize("algo", ["ppo", "sac", "td3"])
+@pytest.mark.parametrize("env_id", TRACKING_IDS)
+def test_shipped_hyperparams_preprocess(algo: str, env_id: str) -> None:
+    cfg = preprocess(algo, env_id, read_entry(ROOT / "hyperparams" / f"{algo}.yml", env_id))
+    assert cfg.n_timesteps > 0 and cfg.normalize
+    assert cfg.wrappers[0][0] == "gymnasium.wrappers.RescaleAction"
+    assert cfg.monitor_kwargs["info_keywords"] == ("error",)
+    assert "n_timesteps" not in cfg.model_kwargs and "env_wrapper" not in cfg.model_kwargs
+    if algo == "ppo":
+        assert cfg.n_envs == 4
+
+
+def test_zoo_errors(tmp_path: Path) -> None:
+    with pytest.raises(ValueError, match=r"unknown algo 'dqn2'.*allowed"):
+        algo_class("dqn2")
+    conf = tmp_path / "other.yml"
+    conf.write_text("Other-v0:\n  n_timesteps: 10\n")
+    with pytest.raises(ValueError, match=r"Hyperparameters not found for 'Planar2Track-v0'.*Other-v0"):
+        read_entry(conf, "Planar2Track-v0")
+    with pytest.raises(FileNotFoundError, match="does not exist"):
+        read_entry(tmp_path / "missing.yml", "Planar2Track-v0")
+    with pytest.raises(ValueError, match=r"unknown hyperparameter\(s\) \['learning_rat'\]"):
+        preprocess("sac", "Planar2Track-v0", {"n_timesteps": 10, "policy": "MlpPolicy", "learning_rat": 0.1})
+    with pytest.raises(ValueError, match="no n_timesteps"):
+        preprocess("sac", "Planar2Track-v0", {"policy": "MlpPolicy"})
+    with pytest.raises(ValueError, match="noise_type is only"):
+        preprocess("ppo", "Planar2Track-v0", {"n_timesteps": 10, "policy": "MlpPolicy", "noise_type": "normal"})
+    with pytest.raises(ValueError, match="env_wrapper items"):
+        parse_wrappers([{"a": {}, "b": {}}])
+    cfg = preprocess("ppo", "X-v0", {"n_timesteps": 10, "policy": "MlpPolicy", "learning_rate": "lin_0.001",
+                                     "normalize": True, "gamma": 0.9})
+    assert cfg.model_kwargs["learning_rate"](0.5) == pytest.approx(5e-4)
+    assert cfg.normalize_kwargs == {"gamma": 0.9}
+
+
+# --- training ----------------------------------------------------------------------------------
+def test_training_outputs(sac_model: Path) -> None:
+    folder, meta = read_metadata(sac_model)
+    for name in ("model.zip", "vecnormalize.pkl", "metadata.json", "command.txt"):
+        assert (folder / name).is_file()
+    assert meta["env_id"] == "Planar2Track-v0" and meta["env_kwargs"] == FAST_KW
+    assert meta["obs_layout"]["q"] == [0, 2] and meta["physical_action_high"] == [10.0, 10.0]
+    assert meta["steps_done"] >= 96 and meta["seed"] == 0 and not meta["interrupted"]
+    assert {"stable_baselines3", "torch", "gymnasium"} <= set(meta["versions"])
+    assert meta["wrappers"][0]["name"] == "gymnasium.wrappers.RescaleAction"
+    ckpts = list((folder / "checkpoints").glob("step_*"))
+    assert len(ckpts) == 1 and (ckpts[0] / "metadata.json").is_file()
+    tb_files = list((folder / "tb").rglob("events.out.tfevents*"))
+    assert tb_files
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    acc = EventAccumulator(str(tb_files[0].parent))
+    acc.Reload()
+    assert "tracking/rms_error_rad" in acc.Tags()["scalars"]
+    assert (folder / "monitor" / "0.monitor.csv").read_text().splitlines()[1].startswith("r,l,t,error")
+
+
+@pytest.mark.parametrize(("algo", "env_id", "kwargs"), [
+    ("ppo", "Planar2Track-v0", FAST_KW),
+    ("td3", "DirectDrive2Track-v0", {"control_dt": 0.01, "duration": 0.5}),
+])
+def test_short_learn_fast_subset(tmp_path: Path, algo: str, env_id: str, kwargs: dict[str, Any]) -> None:
+    entry = tiny_entry(algo, n=64, noise_type="normal", noise_std=0.1) if algo == "td3" else None
+    out = run(tmp_path / "m", algo, env_id, kwargs, entry=entry)
+    assert read_metadata(out)[1]["steps_done"] >= 64
+
+
+@pytest.mark.slow
+def test_subproc_vec_env(tmp_path: Path) -> None:
+    out = run(tmp_path / "ppo", "ppo", "Planar2Track-v0", FAST_KW, entry=tiny_entry("ppo", n=64, n_envs=2))
+    assert read_metadata(out)[1]["vec_env"] == "SubprocVecEnv"
+
+
+def test_her_for_goal_conditioned_dict_env(tmp_path: Path) -> None:
+    if "Planar2Reach-v0" not in gym.registry:
+        pytest.skip("no goal-conditioned env registered")
+    out = run(tmp_path / "her", "sac", "Planar2Reach-v0", {"goal_conditioned": True},
+              entry=tiny_entry("sac", n=120, learning_starts=100))
+    meta = read_metadata(out)[1]
+    assert meta["her"] and meta["goal_conditioned"]
+    env = gym.make("Planar2Reach-v0", goal_conditioned=True)
+    u, _ = SB3Policy.load(out, env).predict(env.reset(seed=0)[0])
+    assert np.all(np.abs(u) <= env.action_space.high + 1e-6)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("env_id", fuzzy_envs.ENV_IDS)
+def test_check_env_and_learn_every_id(tmp_path: Path, env_id: str) -> None:
+    from gymnasium.wrappers import RescaleAction
+    from stable_baselines3.common.env_checker import check_env
+
+    env = RescaleAction(gym.make(env_id), -1.0, 1.0)
+    check_env(env, warn=True)
+    env.close()
+    for algo in ("ppo", "sac"):
+        out = run(tmp_path / algo, algo, env_id, {}, entry=tiny_entry(algo, n=64))
+        assert read_metadata(out)[1]["steps_done"] >= 64
+
+
+def test_interrupt_keeps_checkpoint(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    original = rl_callbacks.TrackingMetricsCallback._on_step
+
+    def interrupting(self: Any) -> bool:
+        if self.num_timesteps >= 80:
+            raise KeyboardInterrupt
+        return original(self)
+
+    monkeypatch.setattr(rl_callbacks.TrackingMetricsCallback, "_on_step", interrupting)
+    with pytest.raises(KeyboardInterrupt):
+        run(tmp_path / "m", "sac", "Planar2Track-v0", FAST_KW, entry=tiny_entry("sac", n=500), save_freq=32)
+    folder, meta = read_metadata(tmp_path / "m")
+    assert meta["interrupted"] and meta["steps_done"] < 500
+    (ckpt,) = (folder / "checkpoints").glob("step_*")
+    env = gym.make("Planar2Track-v0", **FAST_KW)
+    SB3Policy.load(ckpt, env).predict(env.reset(seed=0)[0])
+    assert not list(folder.glob(".*tmp*"))
+
+
+def test_atomic_dir_leaves_nothing_on_failure(tmp_path: Path) -> None:
+    def fill(tmp: Path) -> None:
+        (tmp / "half.bin").write_bytes(b"x")
+        raise RuntimeError("disk full")
+
+    with pytest.raises(RuntimeError):
+        rl_callbacks.atomic_dir(tmp_path / "final", fill)
+    assert list(tmp_path.iterdir()) == []
+
+
+# --- SB3Policy ---------------------------------------------------------------------------------
+def test_sb3_policy_round_trip(sac_model: Path) -> None:
+    env = gym.make("Planar2Track-v0", **FAST_KW)
+    policy = SB3Policy.from_env(env, path=sac_model)
+    obs, _ = env.reset(seed=3)
+    u, state = policy.predict(obs)
+    # by hand: normalise, model action in [-1, 1], rescale to ±10 V
+    vn = pickle.loads((sac_model / "vecnormalize.pkl").read_bytes())
+    model = algo_class("sac").load(sac_model / "model.zip", device="cpu")
+    a, _ = model.predict(vn.normalize_obs(obs.astype(np.float32)), deterministic=True)
+    np.testing.assert_allclose(u, 10.0 * np.clip(a, -1, 1), rtol=1e-5, atol=1e-5)
+    assert state is None and u.dtype == np.float32 and np.all(np.abs(u) <= 10.0)
+    np.testing.assert_array_equal(policy.predict(obs)[0], u)  # deterministic
+    df = evaluate(policy, env, seeds=[0, 1])
+    assert len(df) == 2 and np.isfinite(df["rms_j1"]).all()
+    env.close()
+
+
+def test_sb3_policy_refusals(sac_model: Path, tmp_path: Path) -> None:
+    with pytest.raises(ValueError, match="trained on Planar2Track-v0, refusing env DirectDrive2Track-v0"):
+        SB3Policy.load(sac_model, gym.make("DirectDrive2Track-v0", control_dt=0.01))
+    with pytest.raises(ValueError, match=r"control_dt=0\.01"):
+        SB3Policy.load(sac_model, gym.make("Planar2Track-v0"))
+    with pytest.raises(ValueError, match="observation layout"):
+        SB3Policy.load(sac_model, gym.make("Planar2Track-v0", reference_lookahead=2, **FAST_KW))
+    bad = tmp_path / "corrupt"
+    shutil.copytree(sac_model, bad, ignore=shutil.ignore_patterns("checkpoints", "tb", "monitor"))
+    (bad / "model.zip").write_bytes(b"not a zip file")
+    env = gym.make("Planar2Track-v0", **FAST_KW)
+    with pytest.raises(ValueError, match="corrupt or unreadable SB3 model"):
+        SB3Policy.load(bad, env)
+    (bad / "metadata.json").write_text("{not json")
+    with pytest.raises(ValueError, match="corrupt metadata"):
+        SB3Policy.load(bad, env)
+    with pytest.raises(FileNotFoundError, match=r"no metadata\.json"):
+        SB3Policy.load(tmp_path, env)
+    with pytest.raises(ValueError, match="needs path"):
+        SB3Policy.from_env(env)
+    meta = json.loads((sac_model / "metadata.json").read_text())
+    assert meta["residual"] is None
