@@ -9,8 +9,6 @@ CSV atomically and plots error curves.
 
 from __future__ import annotations
 
-import os
-import tempfile
 import time
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
@@ -23,6 +21,7 @@ import pandas as pd
 from numpy.typing import NDArray
 
 from fuzzy_envs import metrics
+from fuzzy_envs.io import atomic_path
 from fuzzy_envs.policy import Policy
 
 Array = NDArray[np.float64]
@@ -214,16 +213,8 @@ def evaluate(
 
 def write_csv_atomic(df: pd.DataFrame, path: str | Path) -> None:
     """Write ``df`` to ``path`` through a temporary file and a rename (never half-written)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    os.close(fd)
-    try:
+    with atomic_path(path) as tmp:
         df.to_csv(tmp, index=False)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 @dataclass(frozen=True)

@@ -16,7 +16,6 @@ from __future__ import annotations
 import dataclasses
 import json
 import os
-import tempfile
 import time
 import zipfile
 from dataclasses import dataclass
@@ -32,6 +31,7 @@ from agents.fikm.generation import (
     generate_element_model,
     jacobian_bounds,
 )
+from fuzzy_envs.io import atomic_path
 from fuzzy_envs.robots.dh import DHTable
 
 Array = NDArray[np.float64]
@@ -132,15 +132,8 @@ class FIKMRuleBase:
             arrays[f"e{k}_meta"] = np.array(
                 [e.j_max, e.inference_error, e.passes, e.generation_time, float(e.converged)]
             )
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
-        try:
-            with os.fdopen(fd, "wb") as fh:
-                np.savez(fh, **arrays)
-            os.replace(tmp, path)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
+        with atomic_path(path) as tmp, open(tmp, "wb") as fh:
+            np.savez(fh, **arrays)
         return path
 
     @classmethod

@@ -15,7 +15,6 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-import tempfile
 import zipfile
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -24,6 +23,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from agents.fuzzy_id.miso import FitSettings, MisoFuzzyModel
+from fuzzy_envs.io import atomic_path
 
 if TYPE_CHECKING:
     from agents.fuzzy_id.model import FuzzyInverseDynamics, InverseDynamicsLike
@@ -77,17 +77,10 @@ def save_model(model: FuzzyInverseDynamics, path: str | Path) -> Path:
         "arrays_sha256": _arrays_digest(arrays),
     }
     blob = np.frombuffer(json.dumps(header, allow_nan=True).encode("utf-8"), dtype=np.uint8)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            np.savez(fh, header=blob, **arrays)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    with atomic_path(path) as tmp, open(tmp, "wb") as fh:
+        np.savez(fh, header=blob, **arrays)
+        fh.flush()
+        os.fsync(fh.fileno())
     return path
 
 

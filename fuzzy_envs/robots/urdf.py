@@ -13,6 +13,7 @@ import os
 import tempfile
 from pathlib import Path
 
+from fuzzy_envs.io import write_text_atomic
 from fuzzy_envs.robots.spec import LinkSpec, RobotSpec
 
 
@@ -90,12 +91,5 @@ def write_urdf(spec: RobotSpec) -> Path:
     digest = hashlib.sha256(text.encode()).hexdigest()[:20]
     path = urdf_cache_dir() / f"{spec.name}_{digest}.urdf"
     if not path.exists():
-        fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
-        try:
-            with os.fdopen(fd, "w") as fh:
-                fh.write(text)
-            os.replace(tmp, path)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
+        write_text_atomic(path, text)
     return path

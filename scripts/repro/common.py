@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from fuzzy_envs.io import write_text_atomic as _write_text_atomic
 
 #: Paper ids (the seed files' prefixes) with a reproduction module ``repro.paperNNN``.
 PAPERS = ("000", "001", "002", "003", "004")
@@ -30,16 +30,7 @@ def _jsonable(obj: Any) -> Any:
 
 def write_text_atomic(path: Path, text: str) -> None:
     """Write ``text`` to ``path`` through a temporary file and a rename (never half-written)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    _write_text_atomic(path, text)
 
 
 def write_json_atomic(path: Path, data: Any) -> None:
