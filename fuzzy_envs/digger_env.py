@@ -157,7 +157,7 @@ class WireDiggerEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
     JointReference; dig: the cycle), ``soil`` (preset name or SoilParams), ``soil_spread`` (relative
     perturbation per reset), ``depth`` [m], ``azimuth`` [rad], ``n_cycles``, ``payload_kg`` [kg] (soil
     in the scoop from the start, unknown to the nominal model), ``control_dt`` (1 ms), ``physics_dt``
-    (0.5 ms: the soil's viscous term is integrated explicitly), ``duration`` [s], ``initial_error``
+    (track 1 ms; dig 0.5 ms: the soil's viscous term is integrated explicitly), ``duration`` [s], ``initial_error``
     [rad], ``encoder_resolution`` [rad/count] (None: exact), ``velocity_estimate`` ("true"/
     "difference"), ``sensor_noise`` [rad], ``min_tension`` (reported pre-tension [N]),
     ``render_mode``. **Version history.** v0: initial release.
@@ -176,7 +176,7 @@ class WireDiggerEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         n_cycles: int = 1,
         payload_kg: float = 0.0,
         control_dt: float = 1e-3,
-        physics_dt: float = 5e-4,
+        physics_dt: float | None = None,
         duration: float | None = None,
         initial_error: Sequence[float] | float = 0.0,
         encoder_resolution: Sequence[float] | float | None = ENCODER_RESOLUTION,
@@ -225,7 +225,8 @@ class WireDiggerEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         self.soil_spread = _number("soil_spread", soil_spread)
         # --- timing ------------------------------------------------------------------------------
         self.control_dt = _number("control_dt", control_dt, 0.0, allow_lo=False)
-        self.physics_dt = _number("physics_dt", physics_dt, 0.0, allow_lo=False)
+        default_physics = 5e-4 if task == "dig" else 1e-3
+        self.physics_dt = _number("physics_dt", default_physics if physics_dt is None else physics_dt, 0.0, False)
         ratio = self.control_dt / self.physics_dt
         if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
             raise ValueError(f"control_dt={control_dt} must be a whole multiple of physics_dt={physics_dt}")

@@ -1,0 +1,161 @@
+"""Collect identification data of the wire digger (seed 001, §2.1) and save it as ``.npz`` (atomically).
+
+Usage:  python scripts/collect_id_data.py --out data/wire_digger_id.npz [--duration 20] [--random-seeds 1 2 3]
+
+The arm follows the harmonic excitation and random multisine excitations of ``WireDiggerTrack-v0``
+under the nominal-model controller (:class:`agents.fuzzy_id_control.FuzzyModelBasedController`
+with the analytic model, PD + robust feedback). Recorded per control period: the measured joint
+positions (the env's encoder-quantised ``q``) and the five actuator torques actually applied
+(the seed's "measured current × torque constant × gear ratio × efficiency"). Velocities and
+accelerations are *not* recorded: like the seed, the identification computes them from the
+positions (:func:`prepare`: Butterworth 35 Hz + central differences per segment).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import tempfile
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from numpy.typing import NDArray
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+import fuzzy_envs  # noqa: F401  (registers the envs)
+from agents.fuzzy_id import prepare_identification_data
+from agents.fuzzy_id_control import FuzzyModelBasedController
+
+Array = NDArray[np.float64]
+FORMAT = "fuzzy_envs.wire_digger_id_data/1"
+
+
+@dataclass(frozen=True)
+class CollectArgs:
+    """Options.
+
+    Attributes:
+        out: output ``.npz`` path.
+        duration: seconds of each excitation segment [s].
+        harmonic: include the harmonic excitation segment.
+        random_seeds: seeds of the random multisine segments (one segment each).
+        torque_noise: σ of Gaussian noise on the recorded torques, relative to each actuator's limit.
+        seed: seed of that noise.
+    """
+
+    out: Path = Path("data/wire_digger_id.npz")
+    duration: float = 20.0
+    harmonic: bool = True
+    random_seeds: tuple[int, ...] = (1, 2, 3)
+    torque_noise: float = 0.0
+    seed: int = 0
+    env_kwargs: dict[str, Any] = field(default_factory=dict)
+
+
+def run_segment(trajectory: str, seed: int, duration: float, **env_kwargs: Any) -> dict[str, Array]:
+    """One excitation run: measured q ``(N, 4)`` [rad], applied actuator torques ``(N, 5)`` [N·m],
+    true q, reference, tensions."""
+    env = gym.make("WireDiggerTrack-v0", trajectory=trajectory, duration=duration, **env_kwargs)
+    try:
+        ctrl = FuzzyModelBasedController.from_env(env, model="nominal")
+        obs, _ = env.reset(seed=seed)
+        ctrl.reset()
+        lay = env.unwrapped.obs_layout
+        rec: dict[str, list[Array]] = {"q": [], "tau": [], "q_true": [], "q_ref": [], "tension": []}
+        while True:
+            rec["q"].append(obs[lay["q"]].astype(float))  # the sample the controller saw
+            action, _ = ctrl.predict(obs)
+            obs, _, term, trunc, info = env.step(action)
+            if "failure" in info:
+                raise RuntimeError(f"excitation {trajectory}/{seed} failed: {info['failure']}")
+            rec["tau"].append(info["applied_input"])
+            rec["q_true"].append(info["q"])
+            rec["q_ref"].append(info["q_ref"])
+            rec["tension"].append(info["tension"])
+            if term or trunc:
+                break
+        return {k: np.asarray(v, float) for k, v in rec.items()} | {"dt": np.float64(env.unwrapped.control_dt)}
+    finally:
+        env.close()
+
+
+def collect(args: CollectArgs) -> dict[str, Array]:
+    """All segments concatenated; ``segment`` holds each sample's segment index."""
+    plan = ([("harmonic", 0)] if args.harmonic else []) + [("random", s) for s in args.random_seeds]
+    if not plan:
+        raise ValueError("nothing to collect: enable harmonic or give random_seeds")
+    parts = [run_segment(traj, seed, args.duration, **args.env_kwargs) for traj, seed in plan]
+    data = {k: np.concatenate([p[k] for p in parts]) for k in ("q", "tau", "q_true", "q_ref", "tension")}
+    data["segment"] = np.concatenate([np.full(len(p["q"]), i) for i, p in enumerate(parts)])
+    data["dt"] = parts[0]["dt"]
+    if args.torque_noise > 0:
+        rng = np.random.default_rng(args.seed)
+        limit = np.array([40.64, 40.64, 1.49, 1.49, 4.79])
+        data["tau"] = data["tau"] + rng.normal(0, args.torque_noise, data["tau"].shape) * limit
+    meta = {"format": FORMAT, "plan": plan} | {k: str(v) for k, v in asdict(args).items()}
+    data["meta"] = np.asarray(json.dumps(meta))
+    return data
+
+
+def save_npz_atomic(path: Path, data: dict[str, Array]) -> Path:
+    """Write ``data`` to ``path`` through a temporary file, fsync and rename (never half-written)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".npz")
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            np.savez_compressed(fh, **data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
+
+
+def load(path: Path) -> dict[str, Array]:
+    """Read a file written by :func:`save_npz_atomic`; refuses other formats."""
+    with np.load(path, allow_pickle=False) as z:
+        data = {k: z[k] for k in z.files}
+    meta = json.loads(str(data.get("meta", "{}")))
+    if meta.get("format") != FORMAT:
+        raise ValueError(f"{path}: not a wire-digger ID-data file (format {meta.get('format')!r}; need {FORMAT})")
+    return data
+
+
+def prepare(data: dict[str, Array]) -> tuple[Array, Array, Array, Array]:
+    """(q, q̇, q̈, τ) ready for :meth:`FuzzyInverseDynamics.fit`: each segment filtered (35 Hz) and
+    differenced on its own (a filter across a segment boundary would invent motion)."""
+    out: list[tuple[Array, ...]] = []
+    for s in np.unique(data["segment"]):
+        m = data["segment"] == s
+        prep = prepare_identification_data(data["q"][m], data["tau"][m], float(data["dt"]))
+        out.append((prep.q, prep.qd, prep.qdd, prep.tau))
+    q, qd, qdd, tau = (np.concatenate([o[i] for o in out]) for i in range(4))
+    return q, qd, qdd, tau
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", type=Path, default=CollectArgs.out)
+    parser.add_argument("--duration", type=float, default=CollectArgs.duration)
+    parser.add_argument("--no-harmonic", action="store_true")
+    parser.add_argument("--random-seeds", type=int, nargs="*", default=list(CollectArgs.random_seeds))
+    parser.add_argument("--torque-noise", type=float, default=0.0)
+    a = parser.parse_args(argv)
+    args = CollectArgs(a.out, a.duration, not a.no_harmonic, tuple(a.random_seeds), a.torque_noise)
+    data = collect(args)
+    save_npz_atomic(args.out, data)
+    print(f"wrote {args.out}: {len(data['q'])} samples, {len(np.unique(data['segment']))} segments")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
