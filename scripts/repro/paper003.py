@@ -27,7 +27,9 @@ Measures per joint (from :func:`fuzzy_envs.evaluation.evaluate` / :mod:`fuzzy_en
   whole episode [rad];
 * ``overshoot_pct_j*`` — step only, relative to the 0.5 rad step [%];
 * ``settling_time_j*`` — step only, time after which |e| stays below 0.01 rad (2 % of the step) [s];
-* ``compute_mean_us`` — the controller's mean ``predict`` time measured in the same run [µs].
+* ``compute_mean_us`` — the controller's mean ``predict`` time measured in the same run [µs]
+  (inflated when other processes share the CPU); ``predict_best_us`` — best of 5 × 1000 calls
+  (:func:`predict_cost_us`) [µs].
 
 Learning over repeated trials: SOFC with ``keep_learning=True`` runs :data:`N_TRIALS` consecutive
 2 s trials of the same reference and payload (table and scaling factors kept); per trial the
@@ -39,6 +41,7 @@ Velocities in the figures are central differences of the recorded 1 ms positions
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -156,6 +159,26 @@ def _trials(out: Path, reference: str, payload: float, n: int, duration: float) 
             "gc_over_initial": (sofc.gc / sofc.gc0).tolist()}  # fmt: skip
 
 
+def predict_cost_us(n: int = 1000, repeats: int = 5) -> dict[str, float]:
+    """Best-of-``repeats`` mean ``predict`` time [µs] of each controller over ``n`` calls on one
+    step-reference observation near the target (learning active for SOFC): the cost with the least
+    interference from other processes, beside the in-run means of ``evaluate``."""
+    env = gym.make(ENV_ID)
+    obs, _ = env.reset(seed=0)
+    obs[env.unwrapped.obs_layout["q"]] = [0.49, 0.499]
+    out = {}
+    for name, factory in {**CONTROLLERS, **ABLATIONS}.items():
+        policy, best = factory(env), np.inf
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            for _ in range(n):
+                policy.predict(obs)
+            best = min(best, (time.perf_counter() - t0) / n)
+        out[name] = 1e6 * best
+    env.close()
+    return out
+
+
 def _plot_links(out: Path, reference: str, curves: dict[float, dict[str, Trajectory]], velocity: bool) -> list[str]:
     import matplotlib.pyplot as plt
 
@@ -246,6 +269,7 @@ def _run(out: Path, quick: bool, payloads: tuple[float, ...], n_trials: int, tri
                         "rms_full": "whole episode", "settling_time": "|e| < 0.01 rad to the end"},
         "paper_numbers": "none: the seed's results are qualitative (figures and 'less steady-state error')",
         "steady_state_claim": claims, "trials": trials, "compute_mean_us": timing,
+        "predict_best_us": predict_cost_us(),
         "episodes": rows, "plots": plots,
     }  # fmt: skip
     write_text_atomic(out / "report.md", _report(res, table))
@@ -286,7 +310,9 @@ def _report(res: dict[str, Any], table: pd.DataFrame) -> str:
         "\n## Learning over repeated trials (SOFC, table kept)\n",
         markdown_table(trial_rows),
         "\n## Controller cost (mean predict time in the same runs, µs)\n",
-        markdown_table([{"controller": k, "compute_mean_us": v} for k, v in res["compute_mean_us"].items()]),
+        markdown_table([{"controller": k, "compute_mean_us (in-run mean)": v,
+                         "predict_best_us (best of 5 x 1000 calls)": res["predict_best_us"][k]}
+                        for k, v in res["compute_mean_us"].items()]),
         "\n## Figures\n",
         *[f"- `{p}`\n" for p in res["plots"]],
         "- `rule_table_initial.png`, `rule_table_*_after*.png|json` — rule table before / after the trials\n",
