@@ -166,6 +166,9 @@ class SelfOrganizingFuzzy:
         missing = [k for k in _FIELDS if k not in obs_layout]
         if missing:
             raise ValueError(f"obs_layout lacks {missing}; needs {list(_FIELDS)}, has {list(obs_layout)}")
+        bad = {k: obs_layout[k] for k in _FIELDS if not isinstance(obs_layout[k], slice)}
+        if bad:
+            raise TypeError(f"obs_layout entries must be slices, got {bad}")
         sizes = {k: len(range(*obs_layout[k].indices(10**9))) for k in _FIELDS}
         n = sizes["q"]
         if n == 0 or any(s != n for s in sizes.values()):

@@ -313,6 +313,17 @@ def _report(res: dict[str, Any], table: pd.DataFrame) -> str:
         markdown_table([{"controller": k, "compute_mean_us (in-run mean)": v,
                          "predict_best_us (best of 5 x 1000 calls)": res["predict_best_us"][k]}
                         for k, v in res["compute_mean_us"].items()]),
+        "\n## Deviations from the seed and choices\n",
+        "- The seed gives no arm data: the SCARA is `fuzzy_envs.robots.scara` (documented there), with Coulomb "
+        "and viscous joint friction; the seed's 'conventional' controller is read as the same fuzzy controller "
+        "without self-organisation (`FixedRuleFuzzy`); PD is added as the classical baseline.\n",
+        "- Not in the seed, chosen and exposed in `agents.sofc`: initial rule table (diagonal PD table), "
+        "delay-in-penalty 10 samples, learning gain 0.1, product t-norm / weighted average, scaling-factor "
+        "update every 0.1 s within GE ∈ [1, 8]·GE₀ and GC ∈ [0.5, 1]·GC₀, GU = actuator bound / 6.\n",
+        "- The seed's performance rules use the error level alone; SOFC adds a convergence gate (no correction "
+        "while |e_n| > 1 level and the error already shrinks). `SOFC_seed_rules` is the ungated ablation: same "
+        "steady state, but large step overshoot (see the episode table).\n",
+        "- The seed's figures are single 2 s runs; learning over repeated trials is our addition, as asked.\n",
         "\n## Figures\n",
         *[f"- `{p}`\n" for p in res["plots"]],
         "- `rule_table_initial.png`, `rule_table_*_after*.png|json` — rule table before / after the trials\n",

@@ -221,6 +221,8 @@ def test_bad_inputs_raise() -> None:
     assert fis.predict(np.zeros((1, 9)))[0].shape == (1, 2)
     with pytest.raises(ValueError, match="obs_layout lacks"):
         SelfOrganizingFuzzy({"q": slice(0, 2)}, **GAINS)
+    with pytest.raises(TypeError, match="slices"):
+        SelfOrganizingFuzzy({**LAYOUT, "q": [1, 2]}, **GAINS)
     with pytest.raises(TypeError, match="does not learn"):
         FixedRuleFuzzy(LAYOUT, learning_gain=0.1, **GAINS)
     with pytest.raises(TypeError, match="keep_learning"):
