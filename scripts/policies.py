@@ -11,6 +11,8 @@ import importlib
 from collections.abc import Callable
 from typing import Any
 
+KINEMATIC = tuple(f"{arm}{task}-v0" for task in ("Reach", "PathTrack") for arm in ("Planar2", "Planar4", "Arm7"))
+
 #: name → (module, class, env ids it applies to or None for every joint-tracking env)
 CANDIDATES: dict[str, tuple[str, str, tuple[str, ...] | None]] = {
     "PD": ("baselines", "PD", None),
@@ -20,6 +22,9 @@ CANDIDATES: dict[str, tuple[str, str, tuple[str, ...] | None]] = {
     "AdaptiveFuzzyCTC": ("agents", "AdaptiveFuzzyCTC", ("DirectDrive2Track-v0",)),
     "SelfOrganizingFuzzy": ("agents", "SelfOrganizingFuzzy", ("ScaraTrack-v0",)),
     "FixedRuleFuzzy": ("agents", "FixedRuleFuzzy", ("ScaraTrack-v0",)),
+    "FIKM": ("agents", "FuzzyInverseKinematics", KINEMATIC),
+    "PseudoInverseIK": ("baselines.ik", "PseudoInverseIK", KINEMATIC),
+    "DampedLeastSquaresIK": ("baselines.ik", "DampedLeastSquaresIK", KINEMATIC),
 }
 
 

@@ -57,7 +57,13 @@ def test_layout_and_contract(env_id: str) -> None:
     base = env.unwrapped
     obs, _ = env.reset(seed=0)
     layout = base.obs_layout
-    for key in ("q", "qd", "q_ref", "qd_ref", "qdd_ref"):
+    if env_id in TRACKING:
+        required = ("q", "qd", "q_ref", "qd_ref", "qdd_ref")
+    elif "Reach" in env_id or "PathTrack" in env_id:
+        required = ("q", "qd", "ee_pos", "ee_ref")
+    else:
+        required = ("q", "qd")
+    for key in required:
         assert key in layout
     stop = max(s.stop for s in layout.values())
     assert stop == obs.shape[0] == base.observation_space.shape[0]
