@@ -165,7 +165,8 @@ def predict_cost_us(n: int = 1000, repeats: int = 5) -> dict[str, float]:
     interference from other processes, beside the in-run means of ``evaluate``."""
     env = gym.make(ENV_ID)
     obs, _ = env.reset(seed=0)
-    obs[env.unwrapped.obs_layout["q"]] = [0.49, 0.499]
+    layout: dict[str, slice] = env.unwrapped.obs_layout  # type: ignore[attr-defined]
+    obs[layout["q"]] = [0.49, 0.499]
     out = {}
     for name, factory in {**CONTROLLERS, **ABLATIONS}.items():
         policy, best = factory(env), np.inf
@@ -270,6 +271,8 @@ def _run(out: Path, quick: bool, payloads: tuple[float, ...], n_trials: int, tri
         "paper_numbers": "none: the seed's results are qualitative (figures and 'less steady-state error')",
         "steady_state_claim": claims, "trials": trials, "compute_mean_us": timing,
         "predict_best_us": predict_cost_us(),
+        "step_settling_time_s": _step_worst(table, "settling_time"),
+        "step_overshoot_pct": _step_worst(table, "overshoot_pct"),
         "episodes": rows, "plots": plots,
     }  # fmt: skip
     write_text_atomic(out / "report.md", _report(res, table))
@@ -305,6 +308,10 @@ def _report(res: dict[str, Any], table: pd.DataFrame) -> str:
         "step steady-state errors of that order are at the sensing resolution, so differences between two "
         "controllers there are not physically meaningful.\n",
         _trial_findings(res["trials"]),
+        "\nStep transient (worst joint and payload): " + "; ".join(
+            f"{c}: settling {res['step_settling_time_s'][c]:.3g} s, overshoot {res['step_overshoot_pct'][c]:.3g} %"
+            for c in res["step_settling_time_s"]) + ". The fuzzy controllers approach more slowly than PD: while "
+        "e_n is saturated at 6 the output balances at GC·q̇ ≈ 6 levels, i.e. a speed limit of about 6/GC rad/s.\n",
         "\n## All episodes\n",
         markdown_table(episodes),
         "\n## Learning over repeated trials (SOFC, table kept)\n",
@@ -329,6 +336,17 @@ def _report(res: dict[str, Any], table: pd.DataFrame) -> str:
         "- `rule_table_initial.png`, `rule_table_*_after*.png|json` — rule table before / after the trials\n",
     ]
     return "\n".join(lines)
+
+
+def _step_worst(table: pd.DataFrame, metric: str) -> dict[str, float]:
+    """Largest ``metric`` over joints and payloads on the step reference, per controller."""
+    step = table[table.reference == "step"]
+    cols = [f"{metric}_j1", f"{metric}_j2"]
+    out = {}
+    for c in step.controller.unique():
+        values = step.loc[step.controller == c, cols].to_numpy(float)
+        out[c] = float(np.nanmax(values)) if np.isfinite(values).any() else float("nan")  # NaN: never settled
+    return out
 
 
 def _trial_findings(trials: list[dict[str, Any]]) -> str:
