@@ -130,14 +130,24 @@ def load(path: Path) -> dict[str, Array]:
     return data
 
 
-def prepare(data: dict[str, Array]) -> tuple[Array, Array, Array, Array]:
-    """(q, q̇, q̈, τ) ready for :meth:`FuzzyInverseDynamics.fit`: each segment filtered (35 Hz) and
-    differenced on its own (a filter across a segment boundary would invent motion)."""
+def prepare_segment(q: Array, tau: Array, dt: float, trim: int = 100) -> tuple[Array, Array, Array, Array]:
+    """One segment filtered (35 Hz, zero phase) and differenced, minus ``trim`` samples at each end:
+    the zero-phase filter's start/end transients corrupt q̈ there (the runs start in motion)."""
+    prep = prepare_identification_data(q, tau, dt)
+    keep = slice(trim, prep.q.shape[0] - trim)
+    if keep.stop - keep.start < 10:
+        raise ValueError(f"segment of {q.shape[0]} samples is too short for trim={trim}")
+    return prep.q[keep], prep.qd[keep], prep.qdd[keep], prep.tau[keep]
+
+
+def prepare(data: dict[str, Array], trim: int = 100) -> tuple[Array, Array, Array, Array]:
+    """(q, q̇, q̈, τ) ready for :meth:`FuzzyInverseDynamics.fit`: each segment filtered and
+    differenced on its own (a filter across a segment boundary would invent motion), see
+    :func:`prepare_segment`."""
     out: list[tuple[Array, ...]] = []
     for s in np.unique(data["segment"]):
         m = data["segment"] == s
-        prep = prepare_identification_data(data["q"][m], data["tau"][m], float(data["dt"]))
-        out.append((prep.q, prep.qd, prep.qdd, prep.tau))
+        out.append(prepare_segment(data["q"][m], data["tau"][m], float(data["dt"]), trim))
     q, qd, qdd, tau = (np.concatenate([o[i] for o in out]) for i in range(4))
     return q, qd, qdd, tau
 
