@@ -153,6 +153,7 @@ def episode_metrics(
         per_joint = {
             "rms": metrics.rms_error(t, e, t0),
             "max_error": metrics.max_abs_error(t, e, t0),
+            "ss_error": metrics.steady_state_error(t, e),
             "seed002_norm": metrics.seed002_norm(t, e, t0),
             "l2": metrics.l2_norm(t, e, 0.0),
             "settling_time": metrics.settling_time(t, e, settle_tol),

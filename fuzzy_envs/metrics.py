@@ -67,6 +67,15 @@ def seed004_l2(t: Array, e: Array, t0: float = 0.0) -> tuple[float, Array]:
     return float(np.sqrt(per_joint.sum())), np.sqrt(per_joint)
 
 
+def steady_state_error(t: Array, e: Array, window: float = 0.2) -> Array:
+    """Mean |e_i| over the last ``window`` seconds of the episode (seed 003's steady-state error) [rad]:
+    the samples with t > t_end − window (200 samples for 0.2 s at 1 ms)."""
+    t = np.asarray(t)
+    if t.size == 0:
+        raise ValueError("empty trajectory: no steady-state error")
+    return np.mean(np.abs(np.asarray(e)[t >= t[-1] - window + 1e-9]), axis=0)
+
+
 def settling_time(t: Array, e: Array, tol: float) -> Array:
     """Time [s] after which |e_i| stays within ``tol`` [rad] to the end (NaN if it never settles)."""
     t = np.asarray(t)

@@ -46,6 +46,12 @@ def test_settling_overshoot_effort_saturation() -> None:
     np.testing.assert_allclose(metrics.saturated_fraction(sat), [np.mean(t > 4), 0.0])
 
 
+def test_steady_state_error_uses_the_last_window() -> None:
+    t = np.arange(0, 2.0 + 1e-9, 1e-3)
+    e = np.column_stack([np.where(t > 1.8, 0.001, 1.0), -np.ones_like(t)])
+    np.testing.assert_allclose(metrics.steady_state_error(t, e, 0.2), [0.001, 1.0], rtol=0.01)
+
+
 def test_cartesian_metrics() -> None:
     t = np.arange(0, 1.4 + 1e-9, 0.02)
     err = np.where(t < 0.5, 0.01, 1e-4)

@@ -53,6 +53,7 @@ import pandas as pd
 import fuzzy_envs  # noqa: F401  (registers the env ids)
 from agents.sofc import FixedRuleFuzzy, SelfOrganizingFuzzy
 from baselines.joint_control import PD
+from fuzzy_envs import metrics
 from fuzzy_envs.evaluation import Trajectory, evaluate, rollout, write_csv_atomic
 from fuzzy_envs.plotting import save_figure
 from repro.common import markdown_table, write_text_atomic
@@ -85,10 +86,7 @@ QUICK = {"payloads": (0.0, 4.0), "n_trials": 3, "trial_payloads": (4.0,), "trial
 
 def steady_state_error(traj: Trajectory, window: float = SS_WINDOW_S) -> np.ndarray:
     """Mean |e| per joint over the last ``window`` seconds of the episode [rad]."""
-    if len(traj.t) == 0:
-        raise ValueError("empty trajectory: no steady-state error")
-    keep = traj.t >= traj.t[-1] - window + 1e-9
-    return np.mean(np.abs(traj.error[keep]), axis=0)
+    return metrics.steady_state_error(traj.t, traj.error, window)
 
 
 def _episode(factory: Callable[[gym.Env], Any], reference: str, payload: float, duration: float,
