@@ -1,6 +1,7 @@
 """Collect identification data of the wire digger (seed 001, §2.1) and save it as ``.npz`` (atomically).
 
 Usage:  python scripts/collect_id_data.py --out data/wire_digger_id.npz [--duration 20] [--random-seeds 1 2 3]
+        [--fit data/wire_digger_fuzzy_id.npz]
 
 The arm follows the harmonic excitation and random multisine excitations of ``WireDiggerTrack-v0``
 under the nominal-model controller (:class:`agents.fuzzy_id_control.FuzzyModelBasedController`
@@ -159,11 +160,18 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--no-harmonic", action="store_true")
     parser.add_argument("--random-seeds", type=int, nargs="*", default=list(CollectArgs.random_seeds))
     parser.add_argument("--torque-noise", type=float, default=0.0)
+    parser.add_argument("--fit", type=Path, default=None, help="also fit a FuzzyInverseDynamics and save it here")
     a = parser.parse_args(argv)
     args = CollectArgs(a.out, a.duration, not a.no_harmonic, tuple(a.random_seeds), a.torque_noise)
     data = collect(args)
     save_npz_atomic(args.out, data)
     print(f"wrote {args.out}: {len(data['q'])} samples, {len(np.unique(data['segment']))} segments")
+    if a.fit is not None:
+        from agents.fuzzy_id import FuzzyInverseDynamics
+
+        model = FuzzyInverseDynamics.fit(*prepare(data))
+        model.save(a.fit)
+        print(f"wrote {a.fit}: rules {[m.n_rules for m in model.models]}, validation NRMSE {model.validation_nrmse}")
     return 0
 
 

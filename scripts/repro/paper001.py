@@ -136,10 +136,19 @@ def _plots(out: Path, reports: list, val: dict[str, np.ndarray], fuzzy_pred: np.
     for k, rep in enumerate(reports):
         m = rep.m
         cs = sorted(rep.validity[m])
-        axes[0].plot(cs, [rep.validity[m][c] for c in cs], "o-", label=f"{ACTUATORS[k]} (m={m})")
+        sc = np.array([rep.validity[m][c] for c in cs])
+        line = axes[0].plot(cs, sc / np.max(np.abs(sc)), "o-", label=f"{ACTUATORS[k]} (m={m}, c={rep.n_clusters})")
+        axes[0].plot(
+            [rep.n_clusters],
+            [sc[cs.index(rep.n_clusters)] / np.max(np.abs(sc))],
+            "s",
+            ms=9,
+            mfc="none",
+            color=line[0].get_color(),
+        )
         ms = sorted(rep.pi_vs_m)
         axes[1].plot(ms, [rep.pi_vs_m[v] for v in ms], "o-", label=ACTUATORS[k])
-    axes[0].set(xlabel="number of clusters c", ylabel="S_c (eq. 6)", title="Fig. 3: cluster validity")
+    axes[0].set(xlabel="number of clusters c", ylabel="S_c / max|S_c| (eq. 6)", title="Fig. 3: cluster validity")
     axes[1].set(xlabel="fuzziness m", ylabel="tuning PI (eq. 11) [(N·m)²]", yscale="log", title="Fig. 4: PI vs m")
     axes[0].legend(fontsize=7)
     fig.tight_layout()
