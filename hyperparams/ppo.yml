@@ -70,3 +70,184 @@ ScaraTrack-v0:
         min_action: -1.0
         max_action: 1.0
   monitor_kwargs: "dict(info_keywords=('error',))"
+
+# Seed-000 kinematic arms (20 ms control, joint-increment actions) and the seed-001 wire digger:
+# untuned starting points with the same settings as above. For HER on a reach id pass
+# --env-kwargs goal_conditioned:True (the Dict observation switches SAC/TD3 to HerReplayBuffer).
+# WireDigger ids step at 1 ms (~23 ms wall per step): pass e.g. --env-kwargs control_dt:0.01.
+
+Planar2Reach-v0:
+  n_envs: 4
+  n_timesteps: 200000
+  policy: 'MlpPolicy'
+  n_steps: 512
+  batch_size: 128
+  n_epochs: 10
+  gamma: 0.98
+  gae_lambda: 0.95
+  learning_rate: !!float 3e-4
+  clip_range: 0.2
+  ent_coef: 0.0
+  use_sde: True
+  sde_sample_freq: 4
+  policy_kwargs: "dict(log_std_init=-2, ortho_init=False, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
+  normalize: "dict(norm_obs=True, norm_reward=True)"
+  env_wrapper:
+    - gymnasium.wrappers.RescaleAction:
+        min_action: -1.0
+        max_action: 1.0
+  monitor_kwargs: "dict(info_keywords=('error',))"
+
+Planar4Reach-v0:
+  n_envs: 4
+  n_timesteps: 200000
+  policy: 'MlpPolicy'
+  n_steps: 512
+  batch_size: 128
+  n_epochs: 10
+  gamma: 0.98
+  gae_lambda: 0.95
+  learning_rate: !!float 3e-4
+  clip_range: 0.2
+  ent_coef: 0.0
+  use_sde: True
+  sde_sample_freq: 4
+  policy_kwargs: "dict(log_std_init=-2, ortho_init=False, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
+  normalize: "dict(norm_obs=True, norm_reward=True)"
+  env_wrapper:
+    - gymnasium.wrappers.RescaleAction:
+        min_action: -1.0
+        max_action: 1.0
+  monitor_kwargs: "dict(info_keywords=('error',))"
+
+Arm7Reach-v0:
+  n_envs: 4
+  n_timesteps: 200000
+  policy: 'MlpPolicy'
+  n_steps: 512
+  batch_size: 128
+  n_epochs: 10
+  gamma: 0.98
+  gae_lambda: 0.95
+  learning_rate: !!float 3e-4
+  clip_range: 0.2
+  ent_coef: 0.0
+  use_sde: True
+  sde_sample_freq: 4
+  policy_kwargs: "dict(log_std_init=-2, ortho_init=False, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
+  normalize: "dict(norm_obs=True, norm_reward=True)"
+  env_wrapper:
+    - gymnasium.wrappers.RescaleAction:
+        min_action: -1.0
+        max_action: 1.0
+  monitor_kwargs: "dict(info_keywords=('error',))"
+
+Planar2PathTrack-v0:
+  n_envs: 4
+  n_timesteps: 200000
+  policy: 'MlpPolicy'
+  n_steps: 512
+  batch_size: 128
+  n_epochs: 10
+  gamma: 0.98
+  gae_lambda: 0.95
+  learning_rate: !!float 3e-4
+  clip_range: 0.2
+  ent_coef: 0.0
+  use_sde: True
+  sde_sample_freq: 4
+  policy_kwargs: "dict(log_std_init=-2, ortho_init=False, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
+  normalize: "dict(norm_obs=True, norm_reward=True)"
+  env_wrapper:
+    - gymnasium.wrappers.RescaleAction:
+        min_action: -1.0
+        max_action: 1.0
+  monitor_kwargs: "dict(info_keywords=('error',))"
+
+Planar4PathTrack-v0:
+  n_envs: 4
+  n_timesteps: 200000
+  policy: 'MlpPolicy'
+  n_steps: 512
+  batch_size: 128
+  n_epochs: 10
+  gamma: 0.98
+  gae_lambda: 0.95
+  learning_rate: !!float 3e-4
+  clip_range: 0.2
+  ent_coef: 0.0
+  use_sde: True
+  sde_sample_freq: 4
+  policy_kwargs: "dict(log_std_init=-2, ortho_init=False, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
+  normalize: "dict(norm_obs=True, norm_reward=True)"
+  env_wrapper:
+    - gymnasium.wrappers.RescaleAction:
+        min_action: -1.0
+        max_action: 1.0
+  monitor_kwargs: "dict(info_keywords=('error',))"
+
+Arm7PathTrack-v0:
+  n_envs: 4
+  n_timesteps: 200000
+  policy: 'MlpPolicy'
+  n_steps: 512
+  batch_size: 128
+  n_epochs: 10
+  gamma: 0.98
+  gae_lambda: 0.95
+  learning_rate: !!float 3e-4
+  clip_range: 0.2
+  ent_coef: 0.0
+  use_sde: True
+  sde_sample_freq: 4
+  policy_kwargs: "dict(log_std_init=-2, ortho_init=False, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
+  normalize: "dict(norm_obs=True, norm_reward=True)"
+  env_wrapper:
+    - gymnasium.wrappers.RescaleAction:
+        min_action: -1.0
+        max_action: 1.0
+  monitor_kwargs: "dict(info_keywords=('error',))"
+
+WireDiggerTrack-v0:
+  n_envs: 4
+  n_timesteps: 200000
+  policy: 'MlpPolicy'
+  n_steps: 512
+  batch_size: 128
+  n_epochs: 10
+  gamma: 0.98
+  gae_lambda: 0.95
+  learning_rate: !!float 3e-4
+  clip_range: 0.2
+  ent_coef: 0.0
+  use_sde: True
+  sde_sample_freq: 4
+  policy_kwargs: "dict(log_std_init=-2, ortho_init=False, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
+  normalize: "dict(norm_obs=True, norm_reward=True)"
+  env_wrapper:
+    - gymnasium.wrappers.RescaleAction:
+        min_action: -1.0
+        max_action: 1.0
+  monitor_kwargs: "dict(info_keywords=('error',))"
+
+WireDiggerDig-v0:
+  n_envs: 4
+  n_timesteps: 200000
+  policy: 'MlpPolicy'
+  n_steps: 512
+  batch_size: 128
+  n_epochs: 10
+  gamma: 0.98
+  gae_lambda: 0.95
+  learning_rate: !!float 3e-4
+  clip_range: 0.2
+  ent_coef: 0.0
+  use_sde: True
+  sde_sample_freq: 4
+  policy_kwargs: "dict(log_std_init=-2, ortho_init=False, net_arch=dict(pi=[64, 64], vf=[64, 64]))"
+  normalize: "dict(norm_obs=True, norm_reward=True)"
+  env_wrapper:
+    - gymnasium.wrappers.RescaleAction:
+        min_action: -1.0
+        max_action: 1.0
+  monitor_kwargs: "dict(info_keywords=('error',))"

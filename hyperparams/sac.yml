@@ -68,3 +68,168 @@ ScaraTrack-v0:
         min_action: -1.0
         max_action: 1.0
   monitor_kwargs: "dict(info_keywords=('error',))"
+
+# Seed-000 kinematic arms (20 ms control, joint-increment actions) and the seed-001 wire digger:
+# untuned starting points with the same settings as above. For HER on a reach id pass
+# --env-kwargs goal_conditioned:True (the Dict observation switches SAC/TD3 to HerReplayBuffer).
+# WireDigger ids step at 1 ms (~23 ms wall per step): pass e.g. --env-kwargs control_dt:0.01.
+
+Planar2Reach-v0:
+  n_timesteps: 60000
+  policy: 'MlpPolicy'
+  learning_rate: !!float 1e-3
+  buffer_size: 100000
+  batch_size: 256
+  learning_starts: 2000
+  gamma: 0.98
+  tau: 0.02
+  train_freq: 8
+  gradient_steps: 4
+  ent_coef: 'auto'
+  policy_kwargs: "dict(net_arch=[64, 64])"
+  normalize: "dict(norm_obs=True, norm_reward=False)"
+  env_wrapper:
+    - gymnasium.wrappers.RescaleAction:
+        min_action: -1.0
+        max_action: 1.0
+  monitor_kwargs: "dict(info_keywords=('error',))"
+
+Planar4Reach-v0:
+  n_timesteps: 60000
+  policy: 'MlpPolicy'
+  learning_rate: !!float 1e-3
+  buffer_size: 100000
+  batch_size: 256
+  learning_starts: 2000
+  gamma: 0.98
+  tau: 0.02
+  train_freq: 8
+  gradient_steps: 4
+  ent_coef: 'auto'
+  policy_kwargs: "dict(net_arch=[64, 64])"
+  normalize: "dict(norm_obs=True, norm_reward=False)"
+  env_wrapper:
+    - gymnasium.wrappers.RescaleAction:
+        min_action: -1.0
+        max_action: 1.0
+  monitor_kwargs: "dict(info_keywords=('error',))"
+
+Arm7Reach-v0:
+  n_timesteps: 60000
+  policy: 'MlpPolicy'
+  learning_rate: !!float 1e-3
+  buffer_size: 100000
+  batch_size: 256
+  learning_starts: 2000
+  gamma: 0.98
+  tau: 0.02
+  train_freq: 8
+  gradient_steps: 4
+  ent_coef: 'auto'
+  policy_kwargs: "dict(net_arch=[64, 64])"
+  normalize: "dict(norm_obs=True, norm_reward=False)"
+  env_wrapper:
+    - gymnasium.wrappers.RescaleAction:
+        min_action: -1.0
+        max_action: 1.0
+  monitor_kwargs: "dict(info_keywords=('error',))"
+
+Planar2PathTrack-v0:
+  n_timesteps: 60000
+  policy: 'MlpPolicy'
+  learning_rate: !!float 1e-3
+  buffer_size: 100000
+  batch_size: 256
+  learning_starts: 2000
+  gamma: 0.98
+  tau: 0.02
+  train_freq: 8
+  gradient_steps: 4
+  ent_coef: 'auto'
+  policy_kwargs: "dict(net_arch=[64, 64])"
+  normalize: "dict(norm_obs=True, norm_reward=False)"
+  env_wrapper:
+    - gymnasium.wrappers.RescaleAction:
+        min_action: -1.0
+        max_action: 1.0
+  monitor_kwargs: "dict(info_keywords=('error',))"
+
+Planar4PathTrack-v0:
+  n_timesteps: 60000
+  policy: 'MlpPolicy'
+  learning_rate: !!float 1e-3
+  buffer_size: 100000
+  batch_size: 256
+  learning_starts: 2000
+  gamma: 0.98
+  tau: 0.02
+  train_freq: 8
+  gradient_steps: 4
+  ent_coef: 'auto'
+  policy_kwargs: "dict(net_arch=[64, 64])"
+  normalize: "dict(norm_obs=True, norm_reward=False)"
+  env_wrapper:
+    - gymnasium.wrappers.RescaleAction:
+        min_action: -1.0
+        max_action: 1.0
+  monitor_kwargs: "dict(info_keywords=('error',))"
+
+Arm7PathTrack-v0:
+  n_timesteps: 60000
+  policy: 'MlpPolicy'
+  learning_rate: !!float 1e-3
+  buffer_size: 100000
+  batch_size: 256
+  learning_starts: 2000
+  gamma: 0.98
+  tau: 0.02
+  train_freq: 8
+  gradient_steps: 4
+  ent_coef: 'auto'
+  policy_kwargs: "dict(net_arch=[64, 64])"
+  normalize: "dict(norm_obs=True, norm_reward=False)"
+  env_wrapper:
+    - gymnasium.wrappers.RescaleAction:
+        min_action: -1.0
+        max_action: 1.0
+  monitor_kwargs: "dict(info_keywords=('error',))"
+
+WireDiggerTrack-v0:
+  n_timesteps: 60000
+  policy: 'MlpPolicy'
+  learning_rate: !!float 1e-3
+  buffer_size: 100000
+  batch_size: 256
+  learning_starts: 2000
+  gamma: 0.98
+  tau: 0.02
+  train_freq: 8
+  gradient_steps: 4
+  ent_coef: 'auto'
+  policy_kwargs: "dict(net_arch=[64, 64])"
+  normalize: "dict(norm_obs=True, norm_reward=False)"
+  env_wrapper:
+    - gymnasium.wrappers.RescaleAction:
+        min_action: -1.0
+        max_action: 1.0
+  monitor_kwargs: "dict(info_keywords=('error',))"
+
+WireDiggerDig-v0:
+  n_timesteps: 60000
+  policy: 'MlpPolicy'
+  learning_rate: !!float 1e-3
+  buffer_size: 100000
+  batch_size: 256
+  learning_starts: 2000
+  gamma: 0.98
+  tau: 0.02
+  train_freq: 8
+  gradient_steps: 4
+  ent_coef: 'auto'
+  policy_kwargs: "dict(net_arch=[64, 64])"
+  normalize: "dict(norm_obs=True, norm_reward=False)"
+  env_wrapper:
+    - gymnasium.wrappers.RescaleAction:
+        min_action: -1.0
+        max_action: 1.0
+  monitor_kwargs: "dict(info_keywords=('error',))"

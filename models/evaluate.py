@@ -2,9 +2,10 @@
 
     .venv/bin/python models/evaluate.py [--seeds 3] [--out models/results]
 
-Conditions: Planar2Track-v0 at the models' control period (10 ms action repeat), nominal and
-with the 0.205 kg payload (unknown to every controller), on the training reference
-(parabolic blend, 10 s) and on two references never seen in training (cubic, sinusoid).
+Conditions, all at the models' control period (10 ms action repeat): Planar2Track-v0 nominal and
+with the 0.205 kg payload (unknown to every controller) on the training reference (parabolic
+blend, 10 s) and on two references never seen in training (cubic, sinusoid); DirectDrive2Track-v0
+(seed-004 reference, "paper" plant) nominal and with a 0.5 kg payload unknown to the CTC model.
 Writes ``results.csv`` (a row per episode) and ``results.md`` (means over seeds).
 """
 
@@ -23,7 +24,7 @@ from repro.common import markdown_table, write_text_atomic  # noqa: E402
 
 import fuzzy_envs  # noqa: E402, F401
 from agents.lyapunov_pd import LyapunovFuzzyPD  # noqa: E402
-from baselines.joint_control import PD, ComputedTorque  # noqa: E402
+from baselines.joint_control import PD, ComputedTorque, PDGravity  # noqa: E402
 from baselines.residual import ResidualPolicy  # noqa: E402
 from baselines.rl import SB3Policy  # noqa: E402
 from fuzzy_envs.evaluation import Condition, evaluate, summarize, write_csv_atomic  # noqa: E402
@@ -31,24 +32,13 @@ from fuzzy_envs.evaluation import Condition, evaluate, summarize, write_csv_atom
 HERE = Path(__file__).resolve().parent
 SAC = HERE / "sac_planar2"
 RESIDUAL = HERE / "residual_sac_fuzzypd_planar2"
-RESIDUAL_CTC = HERE / "residual_sac_ctc_planar2"
-METRICS = ["rms_j1", "rms_j2", "max_error_j1", "max_error_j2", "seed002_norm_j1", "seed002_norm_j2",
+RESIDUAL_CTC = HERE / "residual_sac_ctc_directdrive2"
+METRICS = ["l2_deg", "rms_j1", "rms_j2", "max_error_j1", "max_error_j2", "seed002_norm_j1", "seed002_norm_j2",
            "peak_input_j1", "peak_input_j2", "saturated_fraction_j1", "compute_mean_us", "failed"]
 
 
-def conditions() -> list[Condition]:
-    """The evaluation settings (10 ms control period, as the models were trained)."""
-    out = []
-    for traj in ("parabolic_blend", "cubic", "sinusoid"):
-        for payload in (0.0, 0.205):
-            name = f"{traj} payload {payload} kg"
-            out.append(Condition(name, "Planar2Track-v0", {"control_dt": 0.01, "trajectory": traj,
-                                                            "payload_kg": payload}))
-    return out
-
-
-def policies() -> dict[str, object]:
-    """name → factory env -> Policy (only the models that are present)."""
+def planar2_policies() -> dict[str, object]:
+    """name → factory env -> Policy on Planar2Track-v0 (only the models that are present)."""
     pols: dict[str, object] = {
         "PD (seed 002 gains)": PD.from_env,
         "fuzzy PD (seed 002)": LyapunovFuzzyPD.from_env,
@@ -58,9 +48,30 @@ def policies() -> dict[str, object]:
         pols["SAC"] = lambda env: SB3Policy.load(SAC, env)
     if (RESIDUAL / "metadata.json").is_file():
         pols["residual SAC + fuzzy PD"] = lambda env: ResidualPolicy.load(RESIDUAL, env, LyapunovFuzzyPD.from_env)
+    return pols
+
+
+def direct_drive_policies() -> dict[str, object]:
+    """name → factory on DirectDrive2Track-v0 (seed-004 plant, "paper" realism)."""
+    pols: dict[str, object] = {"PD+g": PDGravity.from_env, "CTC nominal model": ComputedTorque.from_env}
     if (RESIDUAL_CTC / "metadata.json").is_file():
         pols["residual SAC + CTC"] = lambda env: ResidualPolicy.load(RESIDUAL_CTC, env, ComputedTorque.from_env)
     return pols
+
+
+def experiments() -> list[tuple[Condition, dict[str, object]]]:
+    """(condition, policies) pairs, all at a 10 ms control period as the models were trained."""
+    out = []
+    for traj in ("parabolic_blend", "cubic", "sinusoid"):
+        for payload in (0.0, 0.205):
+            cond = Condition(f"Planar2 {traj} payload {payload} kg", "Planar2Track-v0",
+                             {"control_dt": 0.01, "trajectory": traj, "payload_kg": payload})
+            out.append((cond, planar2_policies()))
+    for payload in (0.0, 0.5):
+        cond = Condition(f"DirectDrive2 exp_sinusoid payload {payload} kg", "DirectDrive2Track-v0",
+                         {"control_dt": 0.01, "payload_kg": payload})
+        out.append((cond, direct_drive_policies()))
+    return out
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -69,8 +80,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", type=Path, default=HERE / "results")
     args = ap.parse_args(argv)
     frames = []
-    for cond in conditions():
-        for name, factory in policies().items():
+    for cond, pols in experiments():
+        for name, factory in pols.items():
             df = evaluate(factory, cond.env_id, seeds=range(args.seeds), policy_name=name, **cond.env_kwargs)
             df.insert(1, "condition", cond.name)
             frames.append(df)
@@ -78,10 +89,11 @@ def main(argv: list[str] | None = None) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     write_csv_atomic(table, args.out / "results.csv")
     summary = summarize(table, METRICS)
-    lines = ["# Shipped RL models vs the seed-002 fuzzy PD (Planar2Track-v0, control_dt 10 ms)", "",
+    lines = ["# Shipped RL models vs the fuzzy PD (seed 002) and CTC (control_dt 10 ms)", "",
              f"Command: `.venv/bin/python models/evaluate.py --seeds {args.seeds}`. Errors in rad (after t0 = 2 s),",
-             "seed002_norm = sqrt(sum e^2) at 1 ms, inputs in V; the payload is unknown to every controller;",
-             "the models were trained on parabolic_blend only (cubic and sinusoid are unseen references).", "",
+             "seed002_norm = sqrt(sum e^2) at 1 ms, l2_deg = seed-004 index [deg], inputs in V (Planar2) or N·m;",
+             "payloads are unknown to every controller; the Planar2 models were trained on parabolic_blend only",
+             "(cubic and sinusoid are unseen references); the env is deterministic, so seeds repeat.", "",
              markdown_table(summary.to_dict("records"))]
     write_text_atomic(args.out / "results.md", "\n".join(lines))
     print(summary.to_string(index=False))

@@ -84,6 +84,17 @@ Env-v0:
 
 
 @pytest.mark.parametrize("algo", ["ppo", "sac", "td3"])
+def test_every_yaml_entry_is_a_registered_id(algo: str) -> None:
+    from baselines.rl_yaml import load_yaml
+
+    entries = load_yaml(ROOT / "hyperparams" / f"{algo}.yml")
+    assert set(TRACKING_IDS) <= set(entries)
+    for env_id, entry in entries.items():
+        assert env_id in gym.registry, f"{algo}.yml has an entry for unregistered {env_id}"
+        preprocess(algo, env_id, entry)
+
+
+@pytest.mark.parametrize("algo", ["ppo", "sac", "td3"])
 @pytest.mark.parametrize("env_id", TRACKING_IDS)
 def test_shipped_hyperparams_preprocess(algo: str, env_id: str) -> None:
     cfg = preprocess(algo, env_id, read_entry(ROOT / "hyperparams" / f"{algo}.yml", env_id))

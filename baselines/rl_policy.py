@@ -1,0 +1,147 @@
+"""The :class:`SB3Policy` adapter: a saved SB3 model folder as a deterministic Policy in physical units.
+
+Re-exported by :mod:`baselines.rl`. A model folder (written by :func:`baselines.rl.train`) holds
+``model.zip``, ``vecnormalize.pkl`` (if used), ``metadata.json`` and ``command.txt``.
+"""
+
+from __future__ import annotations
+
+import json
+import pickle
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from numpy.typing import NDArray
+
+from baselines.rl_config import OFF_POLICY, algo_class
+
+
+def read_metadata(path: str | Path) -> tuple[Path, dict[str, Any]]:
+    """(model folder, metadata) of a model folder or of a ``model.zip`` inside one."""
+    p = Path(path)
+    folder = p.parent if p.suffix == ".zip" else p
+    meta_path = folder / "metadata.json"
+    if not meta_path.is_file():
+        raise FileNotFoundError(
+            f"{str(folder)!r} has no metadata.json: not a model folder written by baselines.rl"
+        )
+    try:
+        meta = json.loads(meta_path.read_text())
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"{meta_path}: corrupt metadata ({exc})") from exc
+    for key in ("algo", "env_id", "obs_layout"):
+        if key not in meta:
+            raise ValueError(f"{meta_path}: metadata lacks {key!r}")
+    return folder, meta
+
+
+class SB3Policy:
+    """A saved SB3 model as a deterministic :class:`~fuzzy_envs.policy.Policy` in physical units.
+
+    ``predict`` normalises the observation with the saved VecNormalize statistics (if any),
+    stacks frames (if trained with ``frame_stack``), asks the model for its deterministic action
+    in [-1, 1] and undoes ``RescaleAction``: u = low + (a + 1)(high − low)/2 [V or N·m].
+    """
+
+    def __init__(self, model: Any, metadata: Mapping[str, Any], obs_normalizer: Any = None) -> None:
+        self.model, self.metadata, self.normalizer = model, dict(metadata), obs_normalizer
+        low, high = metadata.get("physical_action_low"), metadata.get("physical_action_high")
+        self.low = None if low is None else np.asarray(low, float)
+        self.high = None if high is None else np.asarray(high, float)
+        self.n_stack = int(metadata.get("frame_stack") or 0)
+        self._stack: NDArray[np.float64] | None = None
+
+    @classmethod
+    def load(cls, path: str | Path, env: gym.Env, residual: bool = False) -> SB3Policy:
+        """Load the model folder ``path`` for ``env``; refuse another env id, observation layout,
+        control period or action bounds (``ValueError``), a corrupt model (``ValueError``)."""
+        folder, meta = read_metadata(path)
+        spec_id = getattr(getattr(env, "spec", None), "id", None) or getattr(env.unwrapped.spec, "id", None)
+        if spec_id is not None and spec_id != meta["env_id"]:
+            raise ValueError(f"{folder}: trained on {meta['env_id']}, refusing env {spec_id}")
+        base = env.unwrapped
+        layout = getattr(base, "obs_layout", None)
+        layout = None if layout is None else {k: [s.start, s.stop] for k, s in layout.items()}
+        if layout != meta["obs_layout"]:
+            raise ValueError(
+                f"{folder}: trained on observation layout {meta['obs_layout']}, env has {layout}"
+            )
+        dt = getattr(base, "control_dt", None)
+        if meta.get("control_dt") is not None and dt is not None and abs(dt - meta["control_dt"]) > 1e-12:
+            raise ValueError(
+                f"{folder}: trained at control_dt={meta['control_dt']} s, env has {dt} s "
+                f"(make the env with env_kwargs {meta.get('env_kwargs')})"
+            )
+        if not np.allclose(base.action_space.high, meta["env_action_high"]):
+            raise ValueError(
+                f"{folder}: trained for action bounds {meta['env_action_high']}, "
+                f"env has {base.action_space.high.tolist()}"
+            )
+        if bool(meta.get("residual")) != residual:
+            kind = (
+                "a residual model (use baselines.residual.ResidualPolicy)"
+                if meta.get("residual")
+                else "not a residual model (use SB3Policy)"
+            )
+            raise ValueError(f"{folder}: {kind}")
+        custom: dict[str, Any] = {}
+        if meta["algo"] in OFF_POLICY:  # inference only: no replay memory, no HER (it needs an env)
+            from stable_baselines3.common.buffers import DictReplayBuffer, ReplayBuffer
+
+            buffer = DictReplayBuffer if meta.get("her") or meta.get("goal_conditioned") else ReplayBuffer
+            custom = {"buffer_size": 1, "replay_buffer_class": buffer, "replay_buffer_kwargs": {}}
+        try:
+            model = algo_class(meta["algo"]).load(folder / "model.zip", device="cpu", custom_objects=custom)
+        except Exception as exc:
+            raise ValueError(
+                f"{folder / 'model.zip'}: corrupt or unreadable SB3 model ({type(exc).__name__}: {exc})"
+            ) from exc
+        normalizer = None
+        if meta.get("normalize"):
+            try:
+                with open(folder / "vecnormalize.pkl", "rb") as fh:
+                    normalizer = pickle.load(fh)  # our own file, as VecNormalize.load does
+            except Exception as exc:
+                raise ValueError(f"{folder / 'vecnormalize.pkl'}: missing or corrupt ({exc})") from exc
+        return cls(model, meta, normalizer)
+
+    @classmethod
+    def from_env(cls, env: gym.Env, path: str | Path | None = None, **overrides: Any) -> SB3Policy:
+        """``SB3Policy.load(path, env)``; ``path`` (a model folder) is required."""
+        if path is None:
+            raise ValueError("SB3Policy.from_env needs path=<model folder>")
+        if overrides:
+            raise TypeError(f"unknown argument(s) {sorted(overrides)}; allowed: path")
+        return cls.load(path, env)
+
+    def reset(self) -> None:
+        self._stack = None
+
+    def _stacked(self, obs: NDArray[np.float64]) -> NDArray[np.float64]:
+        if self.n_stack <= 1:
+            return obs
+        if self._stack is None:  # VecFrameStack: zeros, newest frame last
+            self._stack = np.zeros((*obs.shape[:-1], obs.shape[-1] * self.n_stack))
+        d = obs.shape[-1]
+        self._stack = np.concatenate([self._stack[..., d:], obs], axis=-1)
+        return self._stack
+
+    def predict(
+        self, observation: Any, state: Any = None, episode_start: Any = None, deterministic: bool = True
+    ) -> tuple[NDArray[np.float32], Any]:
+        if isinstance(observation, Mapping):
+            obs: Any = {k: np.asarray(v, np.float32) for k, v in observation.items()}
+        else:
+            obs = np.asarray(observation, np.float32)
+        if self.normalizer is not None:
+            obs = self.normalizer.normalize_obs(obs)
+        if not isinstance(obs, Mapping):
+            obs = self._stacked(np.asarray(obs, float)).astype(np.float32)
+        action, _ = self.model.predict(obs, deterministic=True)
+        a = np.asarray(action, float)
+        if self.low is not None and self.high is not None:  # undo RescaleAction
+            a = self.low + (np.clip(a, -1.0, 1.0) + 1.0) * 0.5 * (self.high - self.low)
+        return a.astype(np.float32), None
