@@ -154,6 +154,7 @@ def test_training_outputs(sac_model: Path) -> None:
 @pytest.mark.parametrize(("algo", "env_id", "kwargs"), [
     ("ppo", "Planar2Track-v0", FAST_KW),
     ("td3", "DirectDrive2Track-v0", {"control_dt": 0.01, "duration": 0.5}),
+    ("td3", "ScaraTrack-v0", {"control_dt": 0.01, "duration": 0.5}),
 ])
 def test_short_learn_fast_subset(tmp_path: Path, algo: str, env_id: str, kwargs: dict[str, Any]) -> None:
     entry = tiny_entry(algo, n=64, noise_type="normal", noise_std=0.1) if algo == "td3" else None
@@ -179,7 +180,6 @@ def test_her_for_goal_conditioned_dict_env(tmp_path: Path) -> None:
     assert np.all(np.abs(u) <= env.action_space.high + 1e-6)
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize("env_id", fuzzy_envs.ENV_IDS)
 def test_check_env_and_learn_every_id(tmp_path: Path, env_id: str) -> None:
     from gymnasium.wrappers import RescaleAction
