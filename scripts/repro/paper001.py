@@ -201,7 +201,8 @@ def run(out: Path, quick: bool = False) -> dict[str, Any]:
         k: 100 * np.sqrt(np.mean((vtau - p) ** 2, axis=0)) / limits
         for k, p in (("fuzzy", pred_f), ("residual", pred_r))
     }
-    names = candidate_names(4)
+    # the seed numbers the independent joints 1, 2, 4, 5: name the 12 candidates the same way
+    names = [n[:-1] + "1245"[int(n[-1]) - 1] for n in candidate_names(4)]
     ident = [
         {
             "actuator": ACTUATORS[k],
