@@ -262,3 +262,21 @@ def test_sb3_policy_refusals(sac_model: Path, tmp_path: Path) -> None:
         SB3Policy.from_env(env)
     meta = json.loads((sac_model / "metadata.json").read_text())
     assert meta["residual"] is None
+
+
+@pytest.mark.parametrize("algo", ["ppo", "sac", "td3"])
+def test_own_yaml_reader_agrees_with_pyyaml(algo: str) -> None:
+    yaml = pytest.importorskip("yaml")  # PyYAML is in the rl/dev extras; the zoo reads with safe_load
+    path = ROOT / "hyperparams" / f"{algo}.yml"
+    assert parse_yaml(path.read_text()) == yaml.safe_load(path.read_text())
+
+
+def test_zoo_cli_accepts_the_files(tmp_path: Path) -> None:
+    pytest.importorskip("rl_zoo3")
+    import subprocess
+    import sys
+
+    cmd = [sys.executable, "-m", "rl_zoo3.train", "--algo", "sac", "--env", "Planar2Track-v0", "--gym-packages",
+           "fuzzy_envs", "--conf-file", str(ROOT / "hyperparams" / "sac.yml"), "--env-kwargs", "control_dt:0.01",
+           "duration:0.5", "-n", "64", "-params", "learning_starts:32", "--eval-freq", "-1", "-f", str(tmp_path)]
+    assert subprocess.run(cmd, cwd=ROOT, capture_output=True, timeout=600).returncode == 0
