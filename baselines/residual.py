@@ -34,6 +34,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from baselines.rl import SB3Policy
+from baselines.rl_config import as_box
 from fuzzy_envs.policy import Policy
 
 BaseLike = Policy | Callable[[gym.Env], Policy] | str
@@ -142,7 +143,7 @@ class ResidualPolicy:
             raise ValueError(
                 f"{path}: trained as a residual on {meta['base']}, refusing base {policy_name(base_policy)}"
             )
-        space = env.unwrapped.action_space
+        space = as_box(env.unwrapped.action_space)
         return cls(base_policy, correction, space.low, space.high)
 
     @classmethod

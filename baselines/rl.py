@@ -35,7 +35,15 @@ import numpy as np
 from numpy.typing import NDArray
 
 from baselines.rl_callbacks import AtomicCheckpointCallback, TrackingMetricsCallback, atomic_file
-from baselines.rl_config import OFF_POLICY, ZooConfig, action_noise, algo_class, chain_wrappers, is_goal_space
+from baselines.rl_config import (
+    OFF_POLICY,
+    ZooConfig,
+    action_noise,
+    algo_class,
+    as_box,
+    chain_wrappers,
+    is_goal_space,
+)
 from baselines.rl_policy import SB3Policy, read_metadata
 
 __all__ = ["ResidualSpec", "SB3Policy", "TrainSpec", "read_metadata", "train"]
@@ -155,7 +163,7 @@ def physical_bounds(env: gym.Env) -> tuple[NDArray[np.float64], NDArray[np.float
     layer = env
     while isinstance(layer, gym.Wrapper):
         if isinstance(layer, RescaleAction):
-            inner = layer.env.action_space
+            inner = as_box(layer.env.action_space)
             return inner.low.astype(float), inner.high.astype(float)
         layer = layer.env
     return None
@@ -177,8 +185,8 @@ def probe_env(spec: TrainSpec) -> dict[str, Any]:
             "obs_layout": None if layout is None else {k: [s.start, s.stop] for k, s in layout.items()},
             "observation_space": repr(env.observation_space),
             "goal_conditioned": is_goal_space(env.observation_space),
-            "env_action_low": base.action_space.low.tolist(),
-            "env_action_high": base.action_space.high.tolist(),
+            "env_action_low": as_box(base.action_space).low.tolist(),
+            "env_action_high": as_box(base.action_space).high.tolist(),
             "model_action_space": repr(env.action_space),
             "physical_action_low": None if bounds is None else bounds[0].tolist(),
             "physical_action_high": None if bounds is None else bounds[1].tolist(),
@@ -335,7 +343,7 @@ def _build(
             kwargs.setdefault(
                 "replay_buffer_kwargs", {"n_sampled_goal": 4, "goal_selection_strategy": "future"}
             )
-    noise = action_noise(cfg.noise, venv.action_space.shape[0])
+    noise = action_noise(cfg.noise, int(np.prod(venv.action_space.shape or ())))
     if noise is not None:
         kwargs["action_noise"] = noise
     meta: dict[str, Any] = {

@@ -101,7 +101,7 @@ def atomic_dir(final: Path, fill: Callable[[Path], None]) -> Path:
     return final
 
 
-def atomic_file(path: Path, write: Callable[[Path], None]) -> None:
+def atomic_file(path: Path, write: Callable[[Path], object]) -> None:
     """Write file ``path`` through a temporary sibling and ``os.replace``."""
     path = Path(path)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")

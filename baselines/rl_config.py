@@ -56,7 +56,7 @@ ZOO_KEYS = (
 )
 
 
-def algo_class(algo: str) -> type:
+def algo_class(algo: str) -> Any:
     """The SB3 class of ``algo`` (lower case, as the zoo's ``--algo``)."""
     if not isinstance(algo, str) or algo.lower() not in ALGO_CLASSES:
         raise ValueError(f"unknown algo {algo!r}; allowed: {sorted(ALGO_CLASSES)}")
@@ -91,7 +91,7 @@ def parse_wrappers(spec: Any) -> list[tuple[str, dict[str, Any]]]:
     if spec is None:
         return []
     items = spec if isinstance(spec, list) else [spec]
-    out = []
+    out: list[tuple[str, dict[str, Any]]] = []
     for item in items:
         if isinstance(item, str):
             out.append((item, {}))
@@ -185,7 +185,7 @@ def preprocess(
     saved = dict(sorted(hp.items()))
     if "n_timesteps" not in hp:
         raise ValueError(f"{source}: the entry of {env_id!r} has no n_timesteps")
-    allowed = set(inspect.signature(cls.__init__).parameters) - {
+    allowed = set(inspect.signature(cls).parameters) - {
         "self",
         "env",
         "seed",
@@ -275,6 +275,13 @@ def action_noise(noise: tuple[str, float] | None, n_actions: int) -> Any:
     kind, std = noise
     cls = NormalActionNoise if kind == "normal" else OrnsteinUhlenbeckActionNoise
     return cls(mean=np.zeros(n_actions), sigma=std * np.ones(n_actions))
+
+
+def as_box(space: gym.Space) -> gym.spaces.Box:
+    """``space`` as a Box (the action spaces here are Boxes); anything else is a TypeError."""
+    if not isinstance(space, gym.spaces.Box):
+        raise TypeError(f"expected a Box action space, got {space}")
+    return space
 
 
 def is_goal_space(space: gym.Space) -> bool:

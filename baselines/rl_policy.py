@@ -16,7 +16,7 @@ import gymnasium as gym
 import numpy as np
 from numpy.typing import NDArray
 
-from baselines.rl_config import OFF_POLICY, algo_class
+from baselines.rl_config import OFF_POLICY, algo_class, as_box
 
 
 def read_metadata(path: str | Path) -> tuple[Path, dict[str, Any]]:
@@ -75,10 +75,10 @@ class SB3Policy:
                 f"{folder}: trained at control_dt={meta['control_dt']} s, env has {dt} s "
                 f"(make the env with env_kwargs {meta.get('env_kwargs')})"
             )
-        if not np.allclose(base.action_space.high, meta["env_action_high"]):
+        if not np.allclose(as_box(base.action_space).high, meta["env_action_high"]):
             raise ValueError(
                 f"{folder}: trained for action bounds {meta['env_action_high']}, "
-                f"env has {base.action_space.high.tolist()}"
+                f"env has {as_box(base.action_space).high.tolist()}"
             )
         if bool(meta.get("residual")) != residual:
             kind = (

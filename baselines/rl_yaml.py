@@ -17,6 +17,7 @@ scalar rules so both readings agree:
 from __future__ import annotations
 
 import re
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -79,7 +80,12 @@ def scalar(token: str, where: str = "") -> Any:
     if tok.startswith("!!"):
         tag, _, rest = tok.partition(" ")
         rest = rest.strip().strip("'\"")
-        conv = {"!!float": float, "!!int": int, "!!str": str, "!!bool": lambda s: s in _TRUE}
+        conv: dict[str, Callable[[str], Any]] = {
+            "!!float": float,
+            "!!int": int,
+            "!!str": str,
+            "!!bool": _TRUE.__contains__,
+        }
         if tag not in conv:
             raise ValueError(f"{where}: unsupported tag {tag!r}; allowed: {sorted(conv)}")
         return conv[tag](rest)
@@ -155,16 +161,12 @@ def _value_after(
     """The value of ``key: rest`` at ``lines[pos - 1]``: inline, or a nested block."""
     if rest:
         return scalar(rest, f"{src}:{no}"), pos
-    if pos < len(lines) and (
-        lines[pos][0] > indent or (lines[pos][0] == indent and lines[pos][1].startswith("-"))
-    ):
+    if pos < len(lines) and (lines[pos][0] > indent or (lines[pos][0] == indent and lines[pos][1].startswith("-"))):
         return _block(lines, pos, lines[pos][0], src)
     return None, pos
 
 
-def _mapping(
-    lines: list[tuple[int, str, int]], pos: int, indent: int, src: str
-) -> tuple[dict[str, Any], int]:
+def _mapping(lines: list[tuple[int, str, int]], pos: int, indent: int, src: str) -> tuple[dict[str, Any], int]:
     out: dict[str, Any] = {}
     while pos < len(lines) and lines[pos][0] == indent:
         _, content, no = lines[pos]
@@ -182,11 +184,7 @@ def _mapping(
 
 def _sequence(lines: list[tuple[int, str, int]], pos: int, indent: int, src: str) -> tuple[list[Any], int]:
     out: list[Any] = []
-    while (
-        pos < len(lines)
-        and lines[pos][0] == indent
-        and (lines[pos][1] == "-" or lines[pos][1].startswith("- "))
-    ):
+    while pos < len(lines) and lines[pos][0] == indent and (lines[pos][1] == "-" or lines[pos][1].startswith("- ")):
         _, content, no = lines[pos]
         item = content[1:].strip()
         kv = _split_key(item, f"{src}:{no}") if item else None
