@@ -13,7 +13,7 @@ wrapped in :class:`TimedVecEnv`, which accumulates the wall time of ``step_async
 Measured on the shared 2-core machine (``--steps 8192 --out models/results/profile_training.json``,
 Planar2Track-v0 at control_dt 10 ms, 4 envs): DummyVecEnv 39.6 % (3.9 of 9.8 s, 832 steps/s),
 SubprocVecEnv 57.4 % (6.6 of 11.4 s, 716 steps/s) — far above the 5 % goal: one env step (20
-PyBullet steps of 0.5 ms plus the wrappers) costs ~0.48 ms, about as much as PPO's own per-step
+PyBullet steps of 0.5 ms plus the wrappers) costs ~0.48 ms against ~0.72 ms of PPO per-step
 compute with 64×64 networks.
 """
 
