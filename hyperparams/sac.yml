@@ -7,7 +7,7 @@
 # planar2 (10 actuator-level steps of its 1 ms paper rate), 4 on direct_drive2 (2.5 ms), 10 on scara (1 ms).
 # Small networks and train_freq 8 / gradient_steps 4 (0.5 gradient steps per env step); the
 # shipped Planar2Track-v0 models use 30k steps and gradient_steps 2 (0.25 per env step) to stay
-# inside ~15 min on the shared 2-core machine they were trained on (~30-60 env steps/s under load).
+# inside ~15 min on the shared 2-core machine they were trained on (67-390 env steps/s measured).
 
 Planar2Track-v0:
   n_timesteps: 30000
