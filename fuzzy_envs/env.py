@@ -226,12 +226,15 @@ class RobotTaskEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         self.sim = Simulation(self.physics_dt, render_mode=render_mode, gravity=self.base_spec.gravity)
         self._plant_spec: RobotSpec | None = None
         self._sensor = JointSensor(self.sensor_config, n, self.control_dt)
+        self._ideal_sensing = self.sensor_config.ideal
         self._error_scale = setting.error_scale
         self._inv_scale2 = 1.0 / setting.error_scale**2
         self._effort_weight = 0.01
         self._inv_u2 = 1.0 / (self.n_dof * limits**2)  # mean over joints of (u/u_max)²
         self._u_sat = limits * (1.0 - 1e-6)
         self._u_high_list = limits.tolist()
+        self._u_sat_list = self._u_sat.tolist()
+        self._inv_u2_list = self._inv_u2.tolist()
         self._action_shape = (n,)
         self._has_disturbance = bool(self.torque_disturbance.any())
         self.t = 0.0
@@ -272,6 +275,7 @@ class RobotTaskEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
             # Python-float copies for the per-substep loop
             self._damping_list = (self._damping + self._friction.b).tolist()  # back-EMF + viscous
             self._gain_list = self._gain.tolist()
+            self._emf_list = self._damping.tolist()
             self._fc_list = self._friction.fc.tolist()
             self._dfs_list = self._friction.dfs.tolist()
             self._ivs2_list = self._friction.inv_vs2.tolist()
@@ -344,14 +348,17 @@ class RobotTaskEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         ahead = self._ref_q[i + 1 : i + 1 + self.lookahead].ravel() if self.lookahead else None
         return self._ref_table[i], ahead
 
-    def _observe(self, q: Array, qd: Array) -> NDArray[np.float32]:
-        q_m, qd_m = self._sensor.measure(q, qd, self.np_random)
+    def _observe(self, q: Array, qd: Array, state_list: list[float] | None = None) -> NDArray[np.float32]:
         row, ahead = self._reference_row(self._k)
         n = self.n_dof
         self._ref = row[:n]
         obs = self._obs
-        obs[0:n] = q_m
-        obs[n : 2 * n] = qd_m
+        if self._ideal_sensing and state_list is not None:
+            obs[: 2 * n] = state_list  # one write of the exact state (q then q̇)
+        else:
+            q_m, qd_m = self._sensor.measure(q, qd, self.np_random)
+            obs[0:n] = q_m
+            obs[n : 2 * n] = qd_m
         obs[2 * n : 5 * n] = row
         if ahead is not None:
             obs[5 * n :] = ahead
@@ -389,27 +396,30 @@ class RobotTaskEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
             failure = "non-finite joint state"
         elif any(abs(v) > lim for v, lim in zip(qd, self._vel_limit_list)):
             failure = f"joint velocity {qd} rad/s beyond 10x the limit"
-        applied_arr = np.array(applied)
-        saturated = np.abs(applied_arr) >= self._u_sat  # at the limit, whoever clipped
+        # at the limit counts as saturated, whoever clipped
+        saturated = np.array([abs(a) >= s for a, s in zip(applied, self._u_sat_list)])
         if failure is not None:
-            info = {"t": self.t, "failure": failure, "applied_input": applied_arr, "saturated": saturated}
+            info = {"t": self.t, "failure": failure, "applied_input": np.array(applied), "saturated": saturated}
             return self._last_good_obs.copy(), -1e3, True, False, info
-        q, qd_arr = np.array(ql), np.array(qd)
-        self._q, self._qd, self._qd_list = q, qd_arr, qd
-        obs = self._observe(q, qd_arr)
+        self._qd_list = qd
+        state = np.array((ql, qd))
+        q = state[0]
+        self._q, self._qd = q, state[1]
+        obs = self._observe(q, state[1], ql + qd)
         self._last_good_obs = obs
         err = self._ref - q
-        r_track = -float(err @ err) * self._inv_scale2
-        r_effort = -self._effort_weight * float((applied_arr * applied_arr) @ self._inv_u2)
+        e2 = err.tolist()
+        r_track = -math.fsum(x * x for x in e2) * self._inv_scale2
+        r_effort = -self._effort_weight * math.fsum(a * a * w for a, w in zip(applied, self._inv_u2_list))
         info = {
             "t": self.t,
             "q": q,
             "q_ref": self._ref,
             "error": err,
             "action": u,
-            "applied_input": applied_arr,
+            "applied_input": np.array(applied),
             "saturated": saturated,
-            "joint_torque": np.array(drive) - self._damping * qd_arr,
+            "joint_torque": np.array([d - c * v for d, c, v in zip(drive, self._emf_list, qd)]),
             "reward_terms": {"tracking": r_track, "effort": r_effort},
         }
         return obs.copy(), r_track + r_effort, False, False, info

@@ -55,17 +55,18 @@ def env_loop(env_id: str, dt: float, steps: int) -> float:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--steps", type=int, default=20000)
-    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--repeats", type=int, default=7)
     args = ap.parse_args()
-    print(f"{'env':24s} {'env steps/s':>12s} {'raw steps/s':>12s} {'cost ratio':>10s}")
+    print(f"{'env':24s} {'env steps/s':>12s} {'raw steps/s':>12s} {'best ratio':>10s} {'median pair':>11s}")
     for env_id, dt in TRACKING.items():
         spec = gym.make(env_id).unwrapped.plant_spec
         env_rates, raw_rates = [], []
-        for _ in range(args.repeats):
+        for _ in range(args.repeats):  # interleaved pairs: both halves of a pair see the same load
             env_rates.append(env_loop(env_id, dt, args.steps))
             raw_rates.append(raw_loop(spec, dt, args.steps))
         e, r = max(env_rates), max(raw_rates)
-        print(f"{env_id:24s} {e:12.0f} {r:12.0f} {r / e:10.2f}")
+        pair = float(np.median(np.array(raw_rates) / np.array(env_rates)))
+        print(f"{env_id:24s} {e:12.0f} {r:12.0f} {r / e:10.2f} {pair:11.2f}")
 
 
 if __name__ == "__main__":

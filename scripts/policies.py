@@ -22,6 +22,7 @@ CANDIDATES: dict[str, tuple[str, str, tuple[str, ...] | None]] = {
     "AdaptiveFuzzyCTC": ("agents", "AdaptiveFuzzyCTC", ("DirectDrive2Track-v0",)),
     "SelfOrganizingFuzzy": ("agents", "SelfOrganizingFuzzy", ("ScaraTrack-v0",)),
     "FixedRuleFuzzy": ("agents", "FixedRuleFuzzy", ("ScaraTrack-v0",)),
+    "FuzzyModelBased": ("agents", "FuzzyModelBasedController", ("WireDiggerTrack-v0", "WireDiggerDig-v0")),
     "FIKM": ("agents", "FuzzyInverseKinematics", KINEMATIC),
     "PseudoInverseIK": ("baselines.ik", "PseudoInverseIK", KINEMATIC),
     "DampedLeastSquaresIK": ("baselines.ik", "DampedLeastSquaresIK", KINEMATIC),

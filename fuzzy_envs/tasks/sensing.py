@@ -64,11 +64,21 @@ class JointSensor:
         if self._res is not None and self._res.shape != (n_dof,):
             raise ValueError(f"encoder_resolution needs {n_dof} entries, got {config.encoder_resolution!r}")
         self._prev_q: Array | None = None
+        self._ideal = config.ideal
+        self._fast = (
+            self._res is not None
+            and config.velocity_estimate == "difference"
+            and config.position_noise == 0.0
+            and config.velocity_noise == 0.0
+        )
+        self._res_list = [] if self._res is None else self._res.tolist()
+        self._prev_list: list[float] = []
 
     def reset(self, q: Array, rng: np.random.Generator) -> None:
         """Start a new episode at rest at ``q`` (the difference estimate starts at zero velocity)."""
         self._prev_q = None
         self._prev_q = self._position(q, rng)
+        self._prev_list = self._prev_q.tolist()
 
     def _position(self, q: Array, rng: np.random.Generator) -> Array:
         cfg = self.config
@@ -80,8 +90,16 @@ class JointSensor:
 
     def measure(self, q: Array, qd: Array, rng: np.random.Generator) -> tuple[Array, Array]:
         """Measured position [rad] and velocity [rad/s] from the true state."""
-        if self.config.ideal:
+        if self._ideal:
             return q, qd
+        if self._fast and self._prev_q is not None:
+            # quantised encoders + backward difference without noise: on Python floats (hot path)
+            res, prev, inv_dt = self._res_list, self._prev_list, 1.0 / self.dt
+            q_l = [round(x / r) * r for x, r in zip(q.tolist(), res)]
+            qd_l = [(a - b) * inv_dt for a, b in zip(q_l, prev)]
+            self._prev_list = q_l
+            self._prev_q = q_l  # type: ignore[assignment]
+            return np.array(q_l), np.array(qd_l)
         q_m = self._position(q, rng)
         if self.config.velocity_estimate == "difference":
             prev = q_m if self._prev_q is None else self._prev_q
