@@ -6,8 +6,10 @@
 # because the zoo's YAML has no env_kwargs key: control_dt 10 ms = 20 physics steps of 0.5 ms on
 # planar2 (10 actuator-level steps of its 1 ms paper rate), 4 on direct_drive2 (2.5 ms), 10 on scara (1 ms).
 # Small networks and train_freq 8 / gradient_steps 4 (0.5 gradient steps per env step); the
-# shipped Planar2Track-v0 models use 30k steps and gradient_steps 2 (0.25 per env step) to stay
-# inside ~15 min on the shared 2-core machine they were trained on (67-390 env steps/s measured).
+# Planar2Track-v0 entry uses 30k steps and gradient_steps 2 (0.25 per env step) to stay inside
+# ~15 min on the shared 2-core machine (67-390 env steps/s measured). The shipped residual model
+# uses this entry as is; the shipped pure SAC adds -n 90000 and norm_reward=True on the command
+# line (without reward normalisation SAC learned far slower here; see models/README.md).
 
 Planar2Track-v0:
   n_timesteps: 30000
