@@ -77,7 +77,7 @@ def experiments() -> list[tuple[Condition, dict[str, object]]]:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, default=3)
-    ap.add_argument("--out", type=Path, default=HERE / "results")
+    ap.add_argument("--out", type=Path, default=HERE / "evaluation")
     args = ap.parse_args(argv)
     frames = []
     for cond, pols in experiments():

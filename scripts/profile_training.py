@@ -10,7 +10,7 @@ process, so the timed share is the env's own compute) and with the entry's ``Sub
 wrapped in :class:`TimedVecEnv`, which accumulates the wall time of ``step_async`` +
 ``step_wait`` (and ``reset``); the share is that over the wall time of ``model.learn``.
 
-Measured on the shared 2-core machine (``--steps 8192 --out models/results/profile_training.json``,
+Measured on the shared 2-core machine (``--steps 8192 --out models/evaluation/profile_training.json``,
 Planar2Track-v0 at control_dt 10 ms, 4 envs): DummyVecEnv 39.6 % (3.9 of 9.8 s, 832 steps/s),
 SubprocVecEnv 57.4 % (6.6 of 11.4 s, 716 steps/s) — far above the 5 % goal: one env step (20
 PyBullet steps of 0.5 ms plus the wrappers) costs ~0.48 ms against ~0.72 ms of PPO per-step
