@@ -1,6 +1,6 @@
 """Evaluate the shipped RL models against the fuzzy PD (seed 002) with fuzzy_envs.evaluation.evaluate.
 
-    .venv/bin/python models/evaluate.py [--seeds 3] [--out models/results]
+    .venv/bin/python models/evaluate.py [--seeds 3] [--out models/evaluation]
 
 Conditions, all at the models' control period (10 ms action repeat): Planar2Track-v0 nominal and
 with the 0.205 kg payload (unknown to every controller) on the training reference (parabolic
