@@ -80,7 +80,7 @@ class RobotTaskEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
 
     **Episode end.** Truncation after ``duration`` by gymnasium's ``TimeLimit`` (added at
     registration). Termination only on a physics failure (non-finite state or a joint velocity
-    beyond 100× its limit): the last finite observation is returned and ``info["failure"]`` says why.
+    beyond 10× its limit): the last finite observation is returned and ``info["failure"]`` says why.
 
     **Arguments** (all keyword; an unknown name raises ``TypeError`` listing the allowed ones):
     ``robot`` (id), ``trajectory`` (a name of the robot's setting — e.g. ``"parabolic_blend"``,
@@ -399,7 +399,8 @@ class RobotTaskEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         # at the limit counts as saturated, whoever clipped
         saturated = np.array([abs(a) >= s for a, s in zip(applied, self._u_sat_list)])
         if failure is not None:
-            info = {"t": self.t, "failure": failure, "applied_input": np.array(applied), "saturated": saturated}
+            info = {"t": self.t, "failure": failure, "q": np.array(ql), "error": self._ref - np.array(ql),
+                    "applied_input": np.array(applied), "saturated": saturated}
             return self._last_good_obs.copy(), -1e3, True, False, info
         self._qd_list = qd
         state = np.array((ql, qd))

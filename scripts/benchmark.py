@@ -27,7 +27,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import numpy as np
 import pandas as pd
-from policies import available_policies
+from policies import RL_MODELS, available_policies
 from repro.common import PAPERS, markdown_table, write_json_atomic, write_text_atomic
 
 import fuzzy_envs
@@ -36,6 +36,7 @@ from fuzzy_envs.evaluation import Trajectory, evaluate, write_csv_atomic
 TRACKING_METRICS = ["rms_j1", "rms_j2", "max_error_j1", "max_error_j2", "l2_deg", "peak_input_j1",
                     "peak_input_j2", "saturated_fraction_j1", "saturated_fraction_j2", "compute_mean_us"]
 CARTESIAN_METRICS = ["e_max", "e_avg", "e_ss", "time_to_tol", "compute_mean_us"]
+RL_CONTROL_DT = {"Planar2Track-v0": 0.01, "DirectDrive2Track-v0": 0.01}  # s, the shipped models' period
 TRACKING_ENVS = {  # env id → (payload of the "unknown payload" condition [kg], torque disturbance σ [N·m])
     "Planar2Track-v0": (0.205, 0.02),
     "DirectDrive2Track-v0": (0.5, 1.0),
@@ -67,6 +68,9 @@ def conditions(env_ids: list[str], quick: bool) -> list[tuple[str, str, dict[str
                 ("plant ±20 %", env_id, {"plant_perturbation": 0.2, **short}),
                 ("disturbance + noise", env_id, {"torque_disturbance": dist, "sensor_noise": 1e-3, **short}),
             ]
+            if env_id in RL_CONTROL_DT:  # the shipped RL models act every 10 ms: compare all at that rate
+                out.append((f"payload {payload} kg (unknown), 10 ms control", env_id,
+                            {"payload_kg": payload, "control_dt": RL_CONTROL_DT[env_id], **short}))
         else:
             out.append(("nominal", env_id, {}))
     return out
@@ -74,7 +78,7 @@ def conditions(env_ids: list[str], quick: bool) -> list[tuple[str, str, dict[str
 
 def run_task(task: Task) -> tuple[pd.DataFrame, Trajectory | None]:
     """Evaluate one task (in whatever process the executor chose); returns rows + seed-0 trajectory."""
-    factory = available_policies()[task.policy][0]
+    factory = available_policies()[task.policy].factory
     trajs: list[Trajectory] = []
     df = evaluate(factory, task.env_id, task.seeds, policy_name=task.policy, trajectories=trajs, **task.env_kwargs)
     df.insert(1, "condition", task.condition)
@@ -223,8 +227,9 @@ def main(argv: list[str] | None = None) -> int:
     tasks = [
         Task(name, cond, env_id, kwargs, seeds)
         for cond, env_id, kwargs in conditions(env_ids, args.quick)
-        for name, (_, envs) in policies.items()
-        if (envs is None and env_id in TRACKING_ENVS) or (envs is not None and env_id in envs)
+        for name, (_, envs, need) in policies.items()
+        if ((envs is None and env_id in TRACKING_ENVS) or (envs is not None and env_id in envs))
+        and all(kwargs.get(k) == v for k, v in need.items())
     ]
     start = time.perf_counter()
     print(f"{len(tasks)} tasks × {len(seeds)} seeds on {args.executor} ({args.workers} workers)", flush=True)
@@ -232,7 +237,7 @@ def main(argv: list[str] | None = None) -> int:
     table = pd.concat([df for df, _ in results], ignore_index=True)
     args.out.mkdir(parents=True, exist_ok=True)
     write_csv_atomic(table, args.out / "results.csv")
-    rl = {name for name in policies if name.startswith(("SAC", "PPO", "TD3", "Residual"))}
+    rl = {name for name in policies if name in RL_MODELS}
     metrics = TRACKING_METRICS + [m for m in CARTESIAN_METRICS if m in table.columns and m not in TRACKING_METRICS]
     summary = summarize(table, metrics, rl)
     write_csv_atomic(summary, args.out / "summary.csv")

@@ -9,7 +9,9 @@ from __future__ import annotations
 
 import importlib
 from collections.abc import Callable
-from typing import Any
+from functools import partial
+from pathlib import Path
+from typing import Any, NamedTuple
 
 KINEMATIC = tuple(f"{arm}{task}-v0" for task in ("Reach", "PathTrack") for arm in ("Planar2", "Planar4", "Arm7"))
 
@@ -29,15 +31,47 @@ CANDIDATES: dict[str, tuple[str, str, tuple[str, ...] | None]] = {
 }
 
 
-def available_policies() -> dict[str, tuple[Callable[[Any], Any], tuple[str, ...] | None]]:
-    """The policies whose code is present: name → (factory env → Policy, env ids or None)."""
-    out = {}
+class PolicyEntry(NamedTuple):
+    """A listed policy: its factory ``env -> Policy``, the env ids it applies to (``None``: every
+    joint-tracking env) and env kwargs it requires (a shipped RL model acts at its training period)."""
+
+    factory: Callable[[Any], Any]
+    envs: tuple[str, ...] | None
+    env_kwargs: dict[str, Any]
+
+
+ROOT = Path(__file__).resolve().parent.parent
+#: shipped SB3 models: name → (folder, base policy name or None, env ids, env kwargs they need)
+RL_MODELS: dict[str, tuple[str, str | None, tuple[str, ...], dict[str, Any]]] = {
+    "SAC": ("models/sac_planar2", None, ("Planar2Track-v0",), {"control_dt": 0.01}),
+    "ResidualSAC+FuzzyPD": ("models/residual_sac_fuzzypd_planar2", "LyapunovFuzzyPD", ("Planar2Track-v0",),
+                            {"control_dt": 0.01}),
+    "ResidualSAC+CTC": ("models/residual_sac_ctc_directdrive2", "CTC", ("DirectDrive2Track-v0",),
+                        {"control_dt": 0.01}),
+}
+
+
+def available_policies() -> dict[str, PolicyEntry]:
+    """The policies whose code (and, for RL, model files) are present, by name."""
+    out: dict[str, PolicyEntry] = {}
     for name, (module, cls, envs) in CANDIDATES.items():
         try:
             klass = getattr(importlib.import_module(module), cls)
         except (ImportError, AttributeError):
             continue
-        out[name] = (klass.from_env, envs)
+        out[name] = PolicyEntry(klass.from_env, envs, {})
+    try:
+        from baselines.residual import ResidualPolicy
+        from baselines.rl import SB3Policy
+    except ImportError:  # the RL extra is not installed
+        return out
+    for name, (folder, base, envs, need) in RL_MODELS.items():
+        path = ROOT / folder
+        if not (path / "metadata.json").is_file() or (base is not None and base not in out):
+            continue
+        factory = (partial(SB3Policy.load, path) if base is None
+                   else partial(ResidualPolicy.load, path, base=out[base].factory))
+        out[name] = PolicyEntry(factory, envs, need)
     return out
 
 
@@ -46,4 +80,4 @@ def policy_factory(name: str) -> Callable[[Any], Any]:
     avail = available_policies()
     if name not in avail:
         raise SystemExit(f"unknown policy {name!r}; available: {', '.join(sorted(avail))}")
-    return avail[name][0]
+    return avail[name].factory

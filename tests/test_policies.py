@@ -19,16 +19,17 @@ from fuzzy_envs.policy import Policy
 TRACKING = ["Planar2Track-v0", "DirectDrive2Track-v0", "ScaraTrack-v0"]
 CASES = [
     (name, env_id)
-    for name, (_, envs) in available_policies().items()
-    for env_id in (TRACKING if envs is None else envs)
+    for name, entry in available_policies().items()
+    for env_id in (TRACKING if entry.envs is None else entry.envs)
     if env_id in fuzzy_envs.ENV_IDS
 ]
 
 
 @pytest.mark.parametrize(("name", "env_id"), CASES)
 def test_policy_contract(name: str, env_id: str) -> None:
-    factory = available_policies()[name][0]
-    env = gym.make(env_id)
+    entry = available_policies()[name]
+    factory = entry.factory
+    env = gym.make(env_id, **entry.env_kwargs)
     policy = factory(env)
     assert isinstance(policy, Policy)
     obs, _ = env.reset(seed=0)
