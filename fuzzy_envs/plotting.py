@@ -31,8 +31,11 @@ def save_figure(fig: Figure, path: str | Path, dpi: int = 110) -> Path:
 
 
 def plot_tracking(curves: Mapping[str, Trajectory], path: str | Path, title: str = "", unit: str = "") -> Path:
-    """Per joint: desired vs actual position, tracking error and applied input, one line per policy."""
+    """Per joint: desired vs actual position, tracking error and applied input, one line per policy
+    (Cartesian episodes: the end-effector error norm and the joint increments instead)."""
     first = next(iter(curves.values()))
+    if first.q_ref.size == 0 and "ee_pos" in first.extra:
+        return plot_cartesian(curves, path, title)
     n = first.q.shape[1]
     fig, axes = plt.subplots(3, n, figsize=(5.2 * n, 8.0), sharex=True, squeeze=False)
     for j in range(n):
@@ -49,6 +52,25 @@ def plot_tracking(curves: Mapping[str, Trajectory], path: str | Path, title: str
         for ax in (ax_q, ax_e, ax_u):
             ax.grid(alpha=0.3)
     axes[0, 0].legend(fontsize=8)
+    if title:
+        fig.suptitle(title)
+    return save_figure(fig, path)
+
+
+def plot_cartesian(curves: Mapping[str, Trajectory], path: str | Path, title: str = "") -> Path:
+    """Cartesian episodes: ‖x_ref − x‖ [mm] on a log scale and the applied joint increments [rad]."""
+    fig, (ax_e, ax_u) = plt.subplots(2, 1, figsize=(7.0, 6.0), sharex=True)
+    for name, tr in curves.items():
+        err = np.linalg.norm(tr.extra["ee_ref"] - tr.extra["ee_pos"], axis=1)
+        ax_e.semilogy(tr.t, 1e3 * np.maximum(err, 1e-9), lw=1.0, label=name)
+        ax_u.plot(tr.t, tr.applied, lw=0.6)
+    ax_e.axhline(1.0, color="k", ls=":", lw=0.8)
+    ax_e.set_ylabel("Cartesian error [mm]")
+    ax_u.set_ylabel("Δq per step [rad]")
+    ax_u.set_xlabel("t [s]")
+    for ax in (ax_e, ax_u):
+        ax.grid(alpha=0.3)
+    ax_e.legend(fontsize=8)
     if title:
         fig.suptitle(title)
     return save_figure(fig, path)
