@@ -99,7 +99,8 @@ class KinematicArmEnv(gym.Env):
     **Starting state.**  At rest at ``start_q`` (reach default q = 0; path: on the path start, from a fixed
     DLS IK for planar arms, q = 0 for arm7).  ``target="random"``: each reset draws q ~ U(0.9·q_min,
     0.9·q_max) from ``np_random`` and uses FK(q) (≥ 5 cm from the start), so targets are always reachable.
-    A fixed target (kwarg or ``reset(options={"target": x})``) that is NaN or outside the workspace
+    ``reset(options={"target": x})`` sets the target of that episode only; a later plain reset goes back to
+    the constructor's.  A fixed target (kwarg or reset option) that is NaN or outside the workspace
     (:func:`~fuzzy_envs.tasks.cartesian.is_reachable`) raises ``ValueError``.
 
     **Episode end.**  Truncation only, by ``TimeLimit`` at registration: reach ``duration`` (1 s), path
@@ -217,6 +218,7 @@ class KinematicArmEnv(gym.Env):
         if q0.shape != (n,) or not np.all(np.isfinite(q0)) or np.any(q0 < self._q_lo) or np.any(q0 > self._q_hi):
             raise ValueError(f"start_q must be {n} finite angles inside the joint limits [rad], got {start_q!r}")
         self.q_start = np.array(q0, dtype=float)  # a private copy (the cached IK result is read-only)
+        self._default_target = self.target  # a reset option's target holds for that episode only
         self.duration = episode
         # when the reference stops [s], read by fuzzy_envs.evaluation (e_ss is taken HOLD_TIME later): the
         # path's t_f; for a reach (a step at t = 0) duration − 0.4 s, so e_ss is the error at the run's end
@@ -309,6 +311,8 @@ class KinematicArmEnv(gym.Env):
             self.target = self._check_target(options["target"])
         elif self._random_target:
             self.target = self._sample_reachable()
+        else:
+            self.target = self._default_target
         if self._random_path:
             assert self.path is not None
             self.path = line_path(self.path.start, self._sample_reachable(), self.path.duration)

@@ -264,6 +264,18 @@ def test_bad_reset_target_and_actions_raise() -> None:
     env.close()  # idempotent
 
 
+def test_reset_option_target_holds_for_one_episode_only() -> None:
+    for kwargs, default in [({}, (0.0, 1.0)), ({"target": (0.6, 0.8)}, (0.6, 0.8))]:
+        env = gym.make("Planar4Reach-v0", **kwargs)
+        lay = env.unwrapped.obs_layout
+        obs, info = env.reset(seed=0, options={"target": (0.5, 0.5)})
+        np.testing.assert_allclose(info["ee_ref"], (0.5, 0.5))
+        obs, info = env.reset(seed=0)
+        np.testing.assert_allclose(info["ee_ref"], default, atol=1e-12)
+        np.testing.assert_allclose(obs[lay["ee_ref"]], default, atol=1e-6)
+        env.close()
+
+
 def test_render_rgb_array_headless() -> None:
     env = gym.make("Arm7Reach-v0", render_mode="rgb_array")
     env.reset(seed=0)
