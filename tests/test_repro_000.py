@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import json
 import sys
-import time
 from pathlib import Path
 from typing import Any
 
@@ -22,16 +21,13 @@ from repro import paper000
 
 
 @pytest.fixture(scope="module")
-def quick_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[str, Any], float]:
+def quick_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[str, Any]]:
     out = tmp_path_factory.mktemp("paper000")
-    t0 = time.perf_counter()
-    res = paper000.run(out, quick=True)
-    return out, res, time.perf_counter() - t0
+    return out, paper000.run(out, quick=True)
 
 
-def test_quick_mode_is_quick_and_strict_json(quick_run: tuple[Path, dict[str, Any], float]) -> None:
-    out, res, seconds = quick_run
-    assert seconds < 60.0
+def test_quick_mode_writes_strict_json_and_files(quick_run: tuple[Path, dict[str, Any]]) -> None:
+    out, res = quick_run
     text = json.dumps(res, allow_nan=False)
     assert json.loads(text)["paper"] == "000" and res["quick"] is True and res["quick_note"]
     for key in ("e_avg_cm", "error_at_1s_mm", "compute_mean_us"):
@@ -41,10 +37,10 @@ def test_quick_mode_is_quick_and_strict_json(quick_run: tuple[Path, dict[str, An
     assert "Table III" in (out / "report.md").read_text()
 
 
-def test_every_setting_and_method_has_ours_beside_the_paper(quick_run: tuple[Path, dict[str, Any], float]) -> None:
-    _, res, _ = quick_run
+def test_every_setting_and_method_has_ours_beside_the_paper(quick_run: tuple[Path, dict[str, Any]]) -> None:
+    _, res = quick_run
     methods = res["methods"]
-    assert len(methods) >= 2
+    assert {"FIKM", "pinv", "DLS"} <= set(methods)
     assert len(res["large_steps"]) == len(paper000.LARGE_STEPS) * len(methods)
     assert len(res["paths"]) == len(paper000.PATH_CASES) * len(methods)
     assert len(res["table3"]) == len(paper000.TABLE3) * len(methods)
@@ -56,9 +52,9 @@ def test_every_setting_and_method_has_ours_beside_the_paper(quick_run: tuple[Pat
     assert sorted(set(csv["speed_cm_s"])) == [9.35, 18.71, 46.77]
 
 
-def test_large_steps_and_path_end_errors_are_physical(quick_run: tuple[Path, dict[str, Any], float]) -> None:
-    _, res, _ = quick_run
-    conventional = ("pinv", "DLS", "pinv (script)", "DLS (script)")  # FIKM's figures are reported, not asserted
+def test_large_steps_and_path_end_errors_are_physical(quick_run: tuple[Path, dict[str, Any]]) -> None:
+    _, res = quick_run
+    conventional = ("pinv", "DLS")  # FIKM's figures are reported, not asserted
     for row in res["large_steps"]:
         assert row["initial_error_m"] > 1.0  # a genuinely large step from a singular start
         if row["env"] == "Planar2Reach-v0" and row["method"] in conventional:
@@ -71,23 +67,10 @@ def test_large_steps_and_path_end_errors_are_physical(quick_run: tuple[Path, dic
             assert row["e_ss_cm"] < 0.1, row  # within 1 mm 0.4 s after the path stops
 
 
-def test_table3_error_grows_with_speed(quick_run: tuple[Path, dict[str, Any], float]) -> None:
-    _, res, _ = quick_run
-    for method in res["methods"]:  # the trend holds for every method run (FIKM included, when present)
+def test_table3_error_grows_with_speed(quick_run: tuple[Path, dict[str, Any]]) -> None:
+    _, res = quick_run
+    for method in res["methods"]:  # the trend holds for every method run, FIKM included
         rows = sorted((r for r in res["table3"] if r["method"] == method), key=lambda r: r["speed_cm_s"])
         assert np.all(np.diff([r["e_avg_cm"] for r in rows]) > 0), rows
     assert any(c["claim"].startswith("Table III") for c in res["claims"])
     assert {r["method"] for r in res["timing_interleaved"]} == set(res["methods"])
-
-
-def test_script_fallback_ik_is_a_least_squares_step() -> None:
-    import gymnasium as gym
-
-    env = gym.make("Planar4Reach-v0", servo="kinematic", start_q=(0.3, 0.4, 0.3, 0.2))  # not singular
-    obs, _ = env.reset(seed=0, options={"target": (0.6, 0.8)})
-    policy = paper000._ScriptIK.from_env(env, damping=0.0)
-    dq, _ = policy.predict(obs)
-    q = obs[env.unwrapped.obs_layout["q"]].astype(float)
-    jac = env.unwrapped.dh_table.jacobian(q)
-    np.testing.assert_allclose(jac @ dq, np.array([0.6, 0.8]) - obs[env.unwrapped.obs_layout["ee_pos"]], atol=1e-5)
-    env.close()

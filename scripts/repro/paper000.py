@@ -14,14 +14,12 @@ comparison) and, in the full run, ``servo="pd"`` (the PyBullet arm driven by the
 The paths' shapes are this project's reconstruction (:mod:`fuzzy_envs.tasks.cartesian`): the seed gives
 only their lengths and durations, so path-by-path numbers are comparable in magnitude, not point by point.
 
-Policies: ``agents.FuzzyInverseKinematics`` and ``baselines.ik.PseudoInverseIK`` /
-``DampedLeastSquaresIK`` when importable; otherwise the script's own minimal pinv/DLS (marked
-"(script)") and no FIKM row — the report says which were used.
+Policies: ``agents.fikm.FuzzyInverseKinematics`` and ``baselines.ik.PseudoInverseIK`` /
+``DampedLeastSquaresIK``.
 """
 
 from __future__ import annotations
 
-import importlib
 import time
 from pathlib import Path
 from typing import Any
@@ -31,6 +29,8 @@ import numpy as np
 import pandas as pd
 
 import fuzzy_envs  # noqa: F401  (registers the env ids)
+from agents.fikm import FuzzyInverseKinematics
+from baselines.ik import DampedLeastSquaresIK, PseudoInverseIK
 from fuzzy_envs import metrics
 from fuzzy_envs.evaluation import write_csv_atomic
 from fuzzy_envs.plotting import save_figure
@@ -59,66 +59,34 @@ PAPER_OPS = {"7-DOF": {"pinv": 498, "FIKM": 246}, "8-DOF": {"pinv": 561, "FIKM":
 
 
 # ------------------------------------------------------------------------------------ policies
-class _ScriptIK:
-    """Fallback pinv (``damping=0``) / DLS step Δq = Jᵀ(JJᵀ + λ²I)⁻¹(x_ref − x) (Wampler 1986)."""
-
-    def __init__(self, table: Any, layout: dict[str, slice], damping: float) -> None:
-        self.table, self.layout, self.damping = table, layout, damping
-
-    @classmethod
-    def from_env(cls, env: gym.Env, damping: float = 0.0) -> _ScriptIK:
-        base: Any = env.unwrapped
-        return cls(base.dh_table, base.obs_layout, damping)
-
-    def reset(self) -> None:
-        return None
-
-    def predict(
-        self, observation: np.ndarray, state: Any = None, episode_start: Any = None, deterministic: bool = True
-    ):
-        lay = self.layout
-        q = np.asarray(observation[lay["q"]], float)
-        dr = np.asarray(observation[lay["ee_ref"]], float) - np.asarray(observation[lay["ee_pos"]], float)
-        jac = self.table.jacobian(q)
-        if self.damping == 0.0:
-            dq = np.linalg.pinv(jac) @ dr
-        else:
-            dq = jac.T @ np.linalg.solve(jac @ jac.T + self.damping**2 * np.eye(len(dr)), dr)
-        return dq.astype(np.float32), None
-
-
-def policy_factories() -> tuple[dict[str, Any], list[str]]:
-    """Name → ``factory(env)``, and notes on what was importable."""
-    notes, out = [], {}
-    try:
-        fikm = importlib.import_module("agents.fikm")
-        out["FIKM"] = fikm.FuzzyInverseKinematics.from_env
-    except (ImportError, AttributeError) as exc:
-        notes.append(f"FIKM not importable ({exc!r}): not run")
-    try:
-        ik = importlib.import_module("baselines.ik")
-        out["pinv"] = ik.PseudoInverseIK.from_env
-        out["DLS"] = ik.DampedLeastSquaresIK.from_env
-    except (ImportError, AttributeError) as exc:
-        notes.append(f"baselines.ik not importable ({exc!r}): script pinv/DLS (λ = 0.05 m) used")
-        out["pinv (script)"] = lambda env: _ScriptIK.from_env(env, 0.0)
-        out["DLS (script)"] = lambda env: _ScriptIK.from_env(env, 0.05)
-    return out, notes
+def policy_factories() -> dict[str, Any]:
+    """Name → ``factory(env)``: FIKM, pseudo-inverse and damped least squares."""
+    return {
+        "FIKM": FuzzyInverseKinematics.from_env,
+        "pinv": PseudoInverseIK.from_env,
+        "DLS": DampedLeastSquaresIK.from_env,
+    }
 
 
 # ------------------------------------------------------------------------------------ rollouts
-_POLICIES: dict[tuple[Any, ...], Any] = {}
+#: (method name, env id, max_increment) → policy, one per run(): FIKM's rule generation runs once per arm,
+#: not once per rollout
+PolicyCache = dict[tuple[str, str, Any], Any]
 
 
-def cartesian_rollout(factory: Any, env_id: str, **kwargs: Any) -> dict[str, np.ndarray]:
+def _policy(cache: PolicyCache, name: str, factory: Any, env: gym.Env, env_id: str, max_increment: Any = None) -> Any:
+    key = (name, env_id, max_increment)
+    if key not in cache:
+        cache[key] = factory(env)
+    return cache[key]
+
+
+def cartesian_rollout(name: str, factory: Any, env_id: str, cache: PolicyCache, **kwargs: Any) -> dict[str, np.ndarray]:
     """One episode (seed 0; the tasks are deterministic): time [s], Cartesian error norm [m], end-effector
     and reference positions [m], joint angles [rad], controller compute time [s] and saturation flags."""
     env = gym.make(env_id, **kwargs)
     try:
-        key = (id(factory), env_id, kwargs.get("max_increment"))
-        if key not in _POLICIES:  # FIKM's rule generation runs once per arm, not once per rollout
-            _POLICIES[key] = factory(env)
-        policy = _POLICIES[key]
+        policy = _policy(cache, name, factory, env, env_id, kwargs.get("max_increment"))
         obs, info = env.reset(seed=0)
         policy.reset()
         keys = ("t", "err", "x", "x_ref", "q", "compute_s", "saturated", "applied", "servo_torque")
@@ -192,7 +160,7 @@ def _path_row(case: str, method: str, servo: str, rec: dict[str, np.ndarray], pa
     return row
 
 
-def interleaved_timing(factories: dict[str, Any], repeats: int) -> list[dict[str, Any]]:
+def interleaved_timing(factories: dict[str, Any], repeats: int, cache: PolicyCache) -> list[dict[str, Any]]:
     """Per-step ``predict`` time [µs] of every method on the same observation (the start of each arm's
     first path, a regular configuration), calls interleaved method by method so machine load hits all
     alike; median and p10 over ``repeats`` calls."""
@@ -201,7 +169,7 @@ def interleaved_timing(factories: dict[str, Any], repeats: int) -> list[dict[str
         env = gym.make(env_id, servo="kinematic")
         obs, _ = env.reset(seed=0)
         obs, *_ = env.step(np.zeros(env.action_space.shape, np.float32))
-        pols = {name: _POLICIES.get((id(f), env_id, None)) or f(env) for name, f in factories.items()}
+        pols = {name: _policy(cache, name, f, env, env_id) for name, f in factories.items()}
         times: dict[str, list[float]] = {name: [] for name in pols}
         for _ in range(repeats):
             for name, pol in pols.items():
@@ -257,19 +225,22 @@ def run(out: Path, quick: bool = False) -> dict[str, Any]:
     servo plant and all figures."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    factories, notes = policy_factories()
+    factories = policy_factories()
+    cache: PolicyCache = {}
     servos = ("kinematic",) if quick else ("kinematic", "pd")
     steps, paths, table3, plots = [], [], [], []
     for servo in servos:
         for env_id in LARGE_STEPS:
-            curves = {name: cartesian_rollout(f, env_id, servo=servo) for name, f in factories.items()}
+            curves = {name: cartesian_rollout(name, f, env_id, cache, servo=servo) for name, f in factories.items()}
             steps += [_step_row(name, env_id, servo, rec) for name, rec in curves.items()]
             if servo == "kinematic" or not quick:
                 tag = env_id.split("-")[0]
                 plots.append(_plot_xy(curves, out / f"step_{tag}_{servo}_xy.png", f"{env_id} ({servo})").name)
                 plots.append(_plot_err(curves, out / f"step_{tag}_{servo}_err.png", f"{env_id} ({servo})").name)
         for case, env_id, kwargs, paper in PATH_CASES:
-            curves = {name: cartesian_rollout(f, env_id, servo=servo, **kwargs) for name, f in factories.items()}
+            curves = {
+                name: cartesian_rollout(name, f, env_id, cache, servo=servo, **kwargs) for name, f in factories.items()
+            }
             paths += [_path_row(case, name, servo, rec, paper) for name, rec in curves.items()]
             if not quick:
                 tag = case.split(" (")[0].replace(" ", "_")
@@ -278,7 +249,9 @@ def run(out: Path, quick: bool = False) -> dict[str, Any]:
                 plots.append(_plot_err(curves, out / f"path_{tag}_{servo}_err.png", f"{case} ({servo})").name)
         for v_cm, (p_max, p_avg) in TABLE3.items():
             for name, f in factories.items():
-                rec = cartesian_rollout(f, "Arm7PathTrack-v0", servo=servo, path="line", path_speed=v_cm / CM)
+                rec = cartesian_rollout(
+                    name, f, "Arm7PathTrack-v0", cache, servo=servo, path="line", path_speed=v_cm / CM
+                )
                 row = _path_row(f"line {v_cm} cm/s", name, servo, rec, {"e_max": p_max, "e_avg": p_avg, "e_ss": None})
                 table3.append({"speed_cm_s": v_cm, **row})
     cost = (
@@ -288,7 +261,7 @@ def run(out: Path, quick: bool = False) -> dict[str, Any]:
         .reset_index()
         .to_dict("records")
     )
-    timing = interleaved_timing(factories, 200 if quick else 2000)
+    timing = interleaved_timing(factories, 200 if quick else 2000, cache)
     claims = _claims(steps, paths, table3)
     for name, rows in (("large_steps", steps), ("paths", paths), ("table3", table3)):
         write_csv_atomic(pd.DataFrame(rows), out / f"{name}.csv")
@@ -297,7 +270,6 @@ def run(out: Path, quick: bool = False) -> dict[str, Any]:
         "quick": quick,
         "quick_note": "quick: kinematic plant only, no path plots" if quick else "",
         "methods": list(factories),
-        "notes": notes,
         "units": {"error_at_1s_mm": "mm", "e_max_cm": "cm", "e_avg_cm": "cm", "e_ss_cm": "cm",
                   "time_to_1mm_s": "s", "compute_mean_us": "µs", "median_us": "µs", "speed_cm_s": "cm/s",
                   "servo_peak_torque_Nm": "N·m", "servo_max_lag_rad": "rad"},
@@ -369,7 +341,7 @@ def _findings(res: dict[str, Any]) -> list[str]:
 def _report(res: dict[str, Any]) -> str:
     lines = [
         "# Seed 000 — fuzzy inverse kinematic mapping: reproduction\n",
-        f"Methods: {', '.join(res['methods'])}. {' '.join(res['notes'])}\n",
+        f"Methods: {', '.join(res['methods'])}.\n",
         "Plants: `kinematic` = q ← q + Δq (the seed's simulation); `pd` = PyBullet arm under the env's joint servo.",
         "Path shapes are reconstructions with the seed's lengths and durations (see fuzzy_envs/tasks/cartesian.py).",
         "Paper values: the 4R e_max prints as '34%m' (read as 3.4 cm, Fig. 12 peaks near 3.5 cm); the 7-DOF e_ss",
