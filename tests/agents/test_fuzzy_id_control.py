@@ -30,19 +30,30 @@ def small_fuzzy(env: gym.Env) -> FuzzyInverseDynamics:
     return FuzzyInverseDynamics.fit(q, qd, qdd, tau, settings)
 
 
-def _run(env: gym.Env, ctrl: FuzzyModelBasedController) -> tuple[np.ndarray, np.ndarray]:
+def _run(env: gym.Env, ctrl: FuzzyModelBasedController) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Joint errors [rad], the commanded drum torques as received by the env (before its clamp) [N·m]
+    and the slack flags, per step."""
     obs, _ = env.reset(seed=0)
     ctrl.reset()
-    errs, tensions = [], []
+    errs, wire_cmd, slack = [], [], []
     while True:
         action, _ = ctrl.predict(obs)
         assert action.dtype == np.float32 and action.shape == (5,)
         obs, _, term, trunc, info = env.step(action)
         errs.append(info["error"])
-        tensions.append(info["tension"])
+        wire_cmd.append(info["action"][2:])
+        slack.append(info["slack"])
         if term or trunc:
             break
-    return np.asarray(errs), np.asarray(tensions)
+    return np.asarray(errs), np.asarray(wire_cmd), np.asarray(slack)
+
+
+def _assert_wires_taut(ctrl: FuzzyModelBasedController, wire_cmd: np.ndarray, slack: np.ndarray) -> None:
+    """Every wire is commanded at least the controller's pre-tension (the env would clamp a negative
+    command to 0, so this is checked before the clamp), and none goes slack despite the drum friction."""
+    geo = ctrl.geometry
+    assert np.all(wire_cmd / geo.drum_radius >= geo.t_min - 1e-4), (wire_cmd / geo.drum_radius).min(axis=0)
+    assert not slack.any()
 
 
 def test_feedback_map_realises_joint_torques_and_keeps_pretension(env: gym.Env) -> None:
@@ -59,19 +70,21 @@ def test_feedback_map_realises_joint_torques_and_keeps_pretension(env: gym.Env) 
 def test_model_supplies_most_input_and_beats_feedback_alone(env: gym.Env) -> None:
     with_model = FuzzyModelBasedController.from_env(env, model="nominal")
     alone = FuzzyModelBasedController.from_env(env, model=None)
-    e_model, t_model = _run(env, with_model)
-    e_alone, t_alone = _run(env, alone)
+    e_model, cmd_model, slack_model = _run(env, with_model)
+    e_alone, cmd_alone, slack_alone = _run(env, alone)
     assert with_model.model_share()[1] > 0.5  # joint 2 carries the arm's weight
     assert np.sqrt(np.mean(e_model**2)) < np.sqrt(np.mean(e_alone**2))
-    assert t_model.min() >= 0.0 and t_alone.min() >= 0.0  # wires never push
+    _assert_wires_taut(with_model, cmd_model, slack_model)
+    _assert_wires_taut(alone, cmd_alone, slack_alone)
 
 
 def test_actuator_space_fuzzy_model_and_adaptation(env: gym.Env, small_fuzzy: FuzzyInverseDynamics) -> None:
     ctrl = FuzzyModelBasedController.from_env(env, model=small_fuzzy, adapt_every=5, learning_rate=0.05)
     assert ctrl.actuator_model
     before = [m.weights.copy() for m in small_fuzzy.models]
-    errs, tensions = _run(env, ctrl)
-    assert np.all(np.isfinite(errs)) and tensions.min() >= 0.0
+    errs, wire_cmd, slack = _run(env, ctrl)
+    assert np.all(np.isfinite(errs))
+    _assert_wires_taut(ctrl, wire_cmd, slack)
     changed = any(not np.allclose(a.weights, b) for a, b in zip(ctrl.model.models, before, strict=True))
     assert changed  # the copy adapted ...
     for m, w in zip(small_fuzzy.models, before, strict=True):
@@ -82,7 +95,7 @@ def test_actuator_space_fuzzy_model_and_adaptation(env: gym.Env, small_fuzzy: Fu
 
 
 def test_ctc_law_runs(env: gym.Env) -> None:
-    errs, _ = _run(env, FuzzyModelBasedController.from_env(env, model="nominal", law="ctc"))
+    errs, _, _ = _run(env, FuzzyModelBasedController.from_env(env, model="nominal", law="ctc"))
     assert np.max(np.abs(errs)) < 0.2
 
 
