@@ -11,6 +11,7 @@ import pytest
 
 import fuzzy_envs  # noqa: F401
 from agents.sofc import (
+    GAIN_PRESETS,
     LABELS,
     LEVELS,
     TABLE_4_1,
@@ -73,6 +74,8 @@ def test_initial_table_is_a_pd_with_the_pd_baseline_gains() -> None:
     levels = np.arange(-3.0, 4.0)  # beyond ±3 the saturated corner rules (sat₆(c_k + c_l)) bend y
     np.testing.assert_allclose(fis.output_levels(levels, 0.0), levels, atol=1e-12)  # y = e_n at the levels
     np.testing.assert_allclose(fis.output_levels(0.0, levels), levels, atol=1e-12)
+    for robot, gains in GAIN_PRESETS.items():  # every preset is the PD baseline's
+        assert gains == PD_PRESETS[robot], robot
     env = gym.make("ScaraTrack-v0")
     for cls in (SelfOrganizingFuzzy, FixedRuleFuzzy):
         pol = cls.from_env(env)
