@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import numbers
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -29,7 +30,7 @@ REALISM = ("ideal", "paper")
 
 
 def _positive(name: str, value: Any, allow_zero: bool = False) -> float:
-    ok = isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
+    ok = isinstance(value, numbers.Real) and not isinstance(value, bool) and math.isfinite(float(value))
     if not ok or value < 0 or (value == 0 and not allow_zero):
         bound = ">= 0" if allow_zero else "> 0"
         raise ValueError(f"{name} must be a finite number {bound}, got {value!r}")
@@ -96,6 +97,13 @@ class RobotTaskEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
     ``velocity_estimate`` (``"true"``/``"difference"``), ``stribeck_ratio`` (f_s/f_c of the plant),
     ``render_mode``.
 
+    **Public attributes** (what controllers and scripts may read): ``obs_layout``, ``control_dt``
+    [s], ``physics_dt`` [s], ``n_dof``, ``robot_name``, ``base_spec`` (the robot's RobotSpec without
+    payload or perturbation), ``plant_spec`` (this episode's plant), ``nominal_model()``,
+    ``metric_t0`` [s], ``action_unit``, ``max_episode_steps``, ``reference`` (this episode's q_d(t)).
+    ``reset(options={"initial_error": [...]})`` overrides the initial error for one episode.
+    ``physics_dt`` is refused if the explicit integration of the joint damping would diverge.
+
     **Version history.** v0: initial release.
     """
 
@@ -150,7 +158,8 @@ class RobotTaskEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         self.trajectory_name = trajectory if isinstance(trajectory, str) else type(trajectory).__name__
         self.reference: JointReference = self._reference_factory(np.random.default_rng(0))
 
-        if not isinstance(payload_kg, int | float) or isinstance(payload_kg, bool) or not math.isfinite(payload_kg):
+        if (not isinstance(payload_kg, numbers.Real) or isinstance(payload_kg, bool)
+                or not math.isfinite(float(payload_kg))):
             raise ValueError(f"payload_kg must be a finite number >= 0 [kg], got {payload_kg!r}")
         if payload_kg < 0:
             raise ValueError(f"payload_kg must be >= 0 [kg], got {payload_kg!r}")
@@ -170,9 +179,10 @@ class RobotTaskEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         init = setting.initial_error if initial_error is None else initial_error
         self.initial_error = _per_joint("initial_error", init, n)
         self.random_initial_error = _positive("random_initial_error", random_initial_error, allow_zero=True)
-        if not isinstance(reference_lookahead, int) or isinstance(reference_lookahead, bool) or reference_lookahead < 0:
+        if (not isinstance(reference_lookahead, numbers.Integral) or isinstance(reference_lookahead, bool)
+                or reference_lookahead < 0):
             raise ValueError(f"reference_lookahead must be an int >= 0 (steps), got {reference_lookahead!r}")
-        self.lookahead = reference_lookahead
+        self.lookahead = int(reference_lookahead)
         self.torque_disturbance = _per_joint("torque_disturbance", torque_disturbance, n)
         if np.any(self.torque_disturbance < 0):
             raise ValueError(f"torque_disturbance must be >= 0 [N·m], got {torque_disturbance!r}")
@@ -206,6 +216,8 @@ class RobotTaskEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
 
+        self._check_integration_stability()
+
         # --- spaces and layout ------------------------------------------------------------------
         limits = self.base_spec.input_limits
         self.action_space = spaces.Box(-limits.astype(np.float32), limits.astype(np.float32), dtype=np.float32)
@@ -227,6 +239,7 @@ class RobotTaskEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         self._plant_spec: RobotSpec | None = None
         self._sensor = JointSensor(self.sensor_config, n, self.control_dt)
         self._ideal_sensing = self.sensor_config.ideal
+        self._ready = False
         self._error_scale = setting.error_scale
         self._inv_scale2 = 1.0 / setting.error_scale**2
         self._effort_weight = 0.01
@@ -244,6 +257,27 @@ class RobotTaskEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         self._load_plant(self._plant_for(np.ones(n)))
 
     # --- plant construction ---------------------------------------------------------------------
+    def _check_integration_stability(self) -> None:
+        """Refuse a ``physics_dt`` at which the explicit integration of the linear joint damping
+        (back-EMF + viscous, D) diverges: it needs λ_max(M(q)⁻¹ D)·dt < 2 for every posture, checked
+        for the lightest plant the perturbation can draw, with the payload."""
+        lightest = self.base_spec.with_link_scaling(np.full(self.n_dof, 1.0 - self.plant_perturbation))
+        spec = lightest.with_payload(self.payload_kg)
+        damping = np.diag([j.actuator.velocity_damping + j.friction.viscous for j in spec.joints])
+        if not damping.any():
+            return
+        model = analytic_model(spec, include_friction=False)
+        q = np.zeros((25, self.n_dof))
+        q[:, -1] = np.linspace(-np.pi, np.pi, 25)  # 2R arms: M depends on q2 only
+        lam = max(float(np.max(np.real(np.linalg.eigvals(np.linalg.solve(m, damping)))))
+                  for m in model.mass_matrix(q))
+        if lam * self.physics_dt >= 2.0:
+            raise ValueError(
+                f"physics_dt={self.physics_dt} s is too large for {self.robot_name}: the explicit integration of "
+                f"its joint damping (back-EMF + viscous) needs physics_dt < {2.0 / lam:.2e} s"
+            )
+
+
     def _plant_for(self, scale: Array) -> RobotSpec:
         spec = self.base_spec
         if np.any(scale != 1.0):
@@ -301,6 +335,9 @@ class RobotTaskEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
     ) -> tuple[NDArray[np.float32], dict[str, Any]]:
         super().reset(seed=seed)
         options = dict(options or {})
+        unknown = sorted(set(options) - {"initial_error"})
+        if unknown:
+            raise ValueError(f"unknown reset option(s) {unknown}; allowed: ['initial_error']")
         rng = self.np_random
         if self._random_reference or self.reference is None:
             self.reference = self._reference_factory(rng)
@@ -312,7 +349,7 @@ class RobotTaskEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         q_ref0, _, _ = self.reference(0.0)
         # A step reference starts the arm where it rests before the step, not at q_d(0).
         q_start = np.asarray(getattr(self.reference, "start_position", q_ref0), float)
-        err = np.asarray(options.get("initial_error", self.initial_error), float)
+        err = _per_joint("initial_error", options.get("initial_error", self.initial_error), self.n_dof)
         if self.random_initial_error > 0:
             err = err + rng.uniform(-self.random_initial_error, self.random_initial_error, self.n_dof)
         self._q = q_start + err
@@ -322,6 +359,13 @@ class RobotTaskEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         # The reference on the control grid, tabulated in chunks: per-step cost becomes a row
         # lookup, and t = k·Δt exactly (no accumulated rounding).
         self._tabulate_reference(0)
+        if self._ref_table.shape[1] != 3 * self.n_dof or not np.isfinite(self._ref_table).all():
+            raise ValueError(
+                f"the reference {self.trajectory_name!r} must give finite (q_d, q̇_d, q̈_d) of {self.n_dof} joints; "
+                f"got a table of shape {self._ref_table.shape} with non-finite entries="
+                f"{not np.isfinite(self._ref_table).all()}"
+            )
+        self._ready = True
         self._k = 0
         self.t = 0.0
         self._sensor.reset(self._q, rng)
@@ -370,8 +414,10 @@ class RobotTaskEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
             u = u.reshape(-1) if u.size == self.n_dof and u.ndim <= 2 else u
             if u.shape != self._action_shape:
                 raise ValueError(f"action must have shape ({self.n_dof},), got {np.shape(action)}")
+        if not self._ready:
+            raise RuntimeError("call reset() before step()")
         ul = u.tolist()
-        if not math.isfinite(math.fsum(ul)) and not all(math.isfinite(x) for x in ul):
+        if not all(map(math.isfinite, ul)):
             raise ValueError(f"action must be finite, got {ul} (allowed: {self._u_low} .. {self._u_high})")
         # The substep loop runs on Python floats: for 2–7 joints that is several times cheaper
         # than numpy's per-call overhead, and it is the env's hot path.
@@ -392,7 +438,7 @@ class RobotTaskEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         self._k += 1
         self.t = self._k * self.control_dt
         failure = None
-        if not math.isfinite(math.fsum(ql) + math.fsum(qd)):
+        if not (all(map(math.isfinite, ql)) and all(map(math.isfinite, qd))):
             failure = "non-finite joint state"
         elif any(abs(v) > lim for v, lim in zip(qd, self._vel_limit_list)):
             failure = f"joint velocity {qd} rad/s beyond 10x the limit"

@@ -89,6 +89,7 @@ def rollout(policy: Policy, env: gym.Env, seed: int, max_steps: int | None = Non
         steps += 1
         if "failure" in info:
             failure = info["failure"]
+            rew.append(reward)  # the failure penalty counts in the return
             break
         if "applied_input" not in info and "applied_action" in info:
             info = {**info, "applied_input": info["applied_action"]}
@@ -166,6 +167,9 @@ def episode_metrics(
     for name, values in per_joint.items():
         for j, v in enumerate(np.atleast_1d(values)):
             row[f"{name}_j{j + 1}"] = float(v)
+    if traj.failure is not None:  # a diverged episode has no tracking quality to average
+        keep = {"steps", "return", "failed", "compute_mean_us", "compute_p99_us"}
+        row = {k: (v if k in keep else float("nan")) for k, v in row.items()}
     return row
 
 

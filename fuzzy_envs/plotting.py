@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from collections.abc import Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -10,7 +11,8 @@ import matplotlib
 
 from fuzzy_envs.io import atomic_path
 
-matplotlib.use("Agg")
+if "MPLBACKEND" not in os.environ and not os.environ.get("DISPLAY"):
+    matplotlib.use("Agg")  # headless: never try a GUI backend; a user's own choice is left alone
 import matplotlib.pyplot as plt
 import numpy as np
 

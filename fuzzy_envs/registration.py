@@ -18,7 +18,7 @@ from fuzzy_envs.env import RobotTaskEnv
 
 ENV_IDS: list[str] = []
 
-#: env id → (entry point, fixed kwargs)
+#: env id → robot id
 TRACKING_IDS = {
     "Planar2Track-v0": "planar2",
     "DirectDrive2Track-v0": "direct_drive2",
@@ -47,6 +47,14 @@ def make_tracking_env(robot: str, **kwargs: Any) -> gym.Env:
 FAMILY_MODULES = ("fuzzy_envs.kinematic_env", "fuzzy_envs.digger_env")
 
 
+def make_tracking_id(_robot: str, **kwargs: Any) -> gym.Env:
+    """Entry point of the registered tracking ids: the robot comes from the registration, so an
+    extra ``robot=`` keyword is refused like any unknown name."""
+    env_id = next((k for k, v in TRACKING_IDS.items() if v == _robot), _robot)
+    _check_kwargs(env_id, kwargs, _TRACKING_KWARGS)
+    return make_tracking_env(_robot, **kwargs)
+
+
 def register_envs() -> None:
     """Register all ids (idempotent)."""
     import importlib
@@ -56,8 +64,8 @@ def register_envs() -> None:
         if env_id not in gym.registry:
             gym.register(
                 id=env_id,
-                entry_point="fuzzy_envs.registration:make_tracking_env",
-                kwargs={"robot": robot},
+                entry_point="fuzzy_envs.registration:make_tracking_id",
+                kwargs={"_robot": robot},
             )
         if env_id not in ENV_IDS:
             ENV_IDS.append(env_id)

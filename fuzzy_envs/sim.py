@@ -4,8 +4,10 @@ Every env owns exactly one :class:`Simulation`, which owns exactly one PyBullet 
 or GUI for ``render_mode="human"``), disconnected by :meth:`Simulation.close` (idempotent).
 The robot is loaded from the URDF generated from its spec with ``URDF_USE_INERTIA_FROM_FILE``;
 PyBullet's default velocity motors are disabled (``VELOCITY_CONTROL`` with zero force) and its
-link/joint damping is set to zero, so the only torques on the joints are the ones this project
-applies: actuator torque minus the spec's friction, plus any disturbance.
+link/joint damping is set to zero, so the torques on the joints are the ones this project
+applies — actuator torque minus the spec's friction, plus any disturbance — and, at the spec's
+joint position limits, PyBullet's hard stops (the analytic model has no limits; no task of this
+project drives an arm to its limits, but a policy can).
 """
 
 from __future__ import annotations
@@ -17,8 +19,9 @@ import numpy as np
 import pybullet as p
 from numpy.typing import NDArray
 
+from fuzzy_envs.io import atomic_path
 from fuzzy_envs.robots.spec import RobotSpec
-from fuzzy_envs.robots.urdf import write_urdf
+from fuzzy_envs.robots.urdf import robot_urdf, urdf_cache_dir
 
 Array = NDArray[np.float64]
 
@@ -63,10 +66,17 @@ class Simulation:
         cid = self._cid
         if self.body is not None:
             p.removeBody(self.body, physicsClientId=cid)
-        path = write_urdf(spec)
-        self.body = p.loadURDF(
-            str(path), useFixedBase=True, flags=p.URDF_USE_INERTIA_FROM_FILE, physicsClientId=cid
-        )
+        # PyBullet reads URDFs from files only: write one, load it, delete it (a perturbed plant per
+        # reset would otherwise grow a cache without bound).
+        target = urdf_cache_dir() / f"{spec.name}_{os.getpid()}_{id(self)}.urdf"
+        try:
+            with atomic_path(target) as tmp:
+                tmp.write_text(robot_urdf(spec))
+            self.body = p.loadURDF(
+                str(target), useFixedBase=True, flags=p.URDF_USE_INERTIA_FROM_FILE, physicsClientId=cid
+            )
+        finally:
+            target.unlink(missing_ok=True)
         self.n_dof = spec.n_dof
         self._joints = list(range(spec.n_dof))
         self._zeros = [0.0] * spec.n_dof

@@ -18,7 +18,8 @@ import pybullet as p
 import fuzzy_envs  # noqa: F401
 from fuzzy_envs.robots.urdf import write_urdf
 
-TRACKING = {"Planar2Track-v0": 1e-3, "DirectDrive2Track-v0": 2.5e-3, "ScaraTrack-v0": 1e-3}
+#: env id → physics step = control step [s] (planar2's back-EMF damping needs < 0.84 ms explicitly)
+TRACKING = {"Planar2Track-v0": 5e-4, "DirectDrive2Track-v0": 2.5e-3, "ScaraTrack-v0": 1e-3}
 
 
 def raw_loop(spec, dt: float, steps: int) -> float:

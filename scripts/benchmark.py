@@ -172,7 +172,10 @@ def plot_bars(summary: pd.DataFrame, metric: str, path: Path) -> None:
         ax.bar(np.arange(len(conds)) + k * width, means, width, yerr=err, capsize=2, label=pol)
     ax.set_xticks(np.arange(len(conds)) + 0.4 - width / 2, conds, rotation=15, fontsize=8)
     ax.set_ylabel(metric)
-    ax.set_yscale("log")
+    values = summary[metric].to_numpy(float) if metric in summary else np.array([])
+    finite = values[np.isfinite(values)]
+    if finite.size and np.all(finite > 0):  # errors span decades: log scale when possible
+        ax.set_yscale("log")
     ax.legend(fontsize=7)
     ax.grid(alpha=0.3, axis="y")
     save_figure(fig, path)
@@ -257,8 +260,9 @@ def main(argv: list[str] | None = None) -> int:
             continue
         cols = ["condition", "policy", "failed"] + [c for c in sub.columns if c in metrics or c.endswith("_iqm")]
         lines += [f"## {env_id}", "", markdown_table(sub[cols].to_dict("records")), ""]
-        key = "rms_j1" if env_id in TRACKING_ENVS else "e_avg"
-        if key in sub:
+        keys = [k for k in ("rms_j1", "e_avg") if k in sub and np.isfinite(sub[k].to_numpy(float)).any()]
+        key = keys[0] if keys else None
+        if key is not None:
             plot_bars(sub, key, args.out / "plots" / f"{env_id}_{key}_bars.png")
             lines += [f"![{key}](plots/{env_id}_{key}_bars.png)", ""]
         for cond in dict.fromkeys(sub["condition"]):

@@ -57,14 +57,18 @@ def available_policies() -> dict[str, PolicyEntry]:
     for name, (module, cls, envs) in CANDIDATES.items():
         try:
             klass = getattr(importlib.import_module(module), cls)
-        except (ImportError, AttributeError):
-            continue
+        except ModuleNotFoundError as exc:
+            if not (exc.name or "").startswith(("agents.", "baselines.")):
+                raise  # a broken dependency must fail loudly, not shrink the benchmark
+            continue  # that method's module is not in this checkout
         out[name] = PolicyEntry(klass.from_env, envs, {})
     try:
         from baselines.residual import ResidualPolicy
         from baselines.rl import SB3Policy
-    except ImportError:  # the RL extra is not installed
-        return out
+    except ModuleNotFoundError as exc:
+        if exc.name not in ("stable_baselines3", "torch"):
+            raise
+        return out  # the RL extra is not installed
     for name, (folder, base, envs, need) in RL_MODELS.items():
         path = ROOT / folder
         if not (path / "metadata.json").is_file() or (base is not None and base not in out):

@@ -209,3 +209,42 @@ def test_env_ids_are_registered() -> None:
     assert set(TRACKING) <= set(fuzzy_envs.ENV_IDS)
     for env_id in fuzzy_envs.ENV_IDS:
         assert env_id in gym.registry
+
+
+def test_bad_reset_options_and_step_before_reset() -> None:
+    env = gym.make("ScaraTrack-v0")
+    with pytest.raises(ValueError, match="unknown reset option"):
+        env.reset(seed=0, options={"initial_eror": [0.1, 0.1]})
+    with pytest.raises(ValueError, match="initial_error"):
+        env.reset(seed=0, options={"initial_error": [np.nan, 0.0]})
+    env.close()
+    raw = gym.make("ScaraTrack-v0").unwrapped
+    with pytest.raises(RuntimeError, match="reset"):
+        raw.step(np.zeros(2))
+    raw.close()
+
+
+def test_unstable_physics_step_and_robot_swap_are_refused() -> None:
+    with pytest.raises(ValueError, match=r"physics_dt=0\.001 s is too large for planar2"):
+        gym.make("Planar2Track-v0", physics_dt=1e-3, control_dt=1e-3)
+    with pytest.raises(TypeError, match=r"unknown keyword argument\(s\) \['robot'\]"):
+        gym.make("Planar2Track-v0", robot="scara")
+
+
+def test_numpy_scalars_are_accepted_and_huge_actions_clipped() -> None:
+    env = gym.make("Planar2Track-v0", payload_kg=np.float32(0.2), reference_lookahead=np.int64(2))
+    env.reset(seed=0)
+    _, _, _, _, info = env.step(np.array([1e308, -1e308]))
+    np.testing.assert_allclose(info["applied_input"], [10.0, -10.0])
+    env.close()
+
+
+def test_perturbed_resets_leave_no_urdf_files() -> None:
+    from fuzzy_envs.robots.urdf import urdf_cache_dir
+
+    before = set(urdf_cache_dir().iterdir())
+    env = gym.make("ScaraTrack-v0", plant_perturbation=0.2)
+    for seed in range(5):
+        env.reset(seed=seed)
+    env.close()
+    assert set(urdf_cache_dir().iterdir()) <= before

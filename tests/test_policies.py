@@ -11,7 +11,7 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
 
-from policies import available_policies
+from policies import CANDIDATES, RL_MODELS, available_policies
 
 import fuzzy_envs
 from fuzzy_envs.policy import Policy
@@ -23,6 +23,11 @@ CASES = [
     for env_id in (TRACKING if entry.envs is None else entry.envs)
     if env_id in fuzzy_envs.ENV_IDS
 ]
+
+
+def test_every_listed_policy_is_available() -> None:
+    """Nothing silently drops out of the benchmark: every listed method and shipped model loads."""
+    assert set(CANDIDATES) | set(RL_MODELS) <= set(available_policies())
 
 
 @pytest.mark.parametrize(("name", "env_id"), CASES)

@@ -83,4 +83,4 @@ def test_compare_writes_table_and_plots(tmp_path) -> None:
     )
     assert len(table) == 4 and set(table["policy"]) == {"PD", "CTC"}
     assert (tmp_path / "results.csv").exists() and (tmp_path / "ScaraTrack-v0_tracking.png").exists()
-    assert not list(tmp_path.glob(".*tmp"))
+    assert not list(tmp_path.glob(".*"))  # no temporary files left behind
