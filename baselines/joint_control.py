@@ -20,15 +20,15 @@ Array = NDArray[np.float64]
 FIELDS = ("q", "qd", "q_ref", "qd_ref", "qdd_ref")
 
 #: PD presets per robot: seed 002's gains (Kp [V/rad], Kd [V·s/rad]) for planar2; for the
-#: torque-driven arms, gains [N·m/rad, N·m·s/rad] chosen for a 10–20 rad/s bandwidth at the
-#: nominal inertia (no paper gives PD gains for them).
+#: torque-driven arms, gains [N·m/rad, N·m·s/rad] giving ω_n = √(K_p/M_ii) ≈ 13–20 rad/s on
+#: direct_drive2 and 25–45 rad/s on scara over the workspace (no paper gives PD gains for them).
 PD_PRESETS: dict[str, tuple[tuple[float, ...], tuple[float, ...]]] = {
     "planar2": ((40.0, 30.0), (0.01, 0.005)),
     "direct_drive2": ((400.0, 40.0), (40.0, 4.0)),
     "scara": ((1500.0, 400.0), (120.0, 30.0)),
 }
-#: Computed-torque presets per robot, Kp [1/s²], Kv [1/s] (critically damped, ω_n ≈ 39 rad/s for
-#: direct_drive2 at its 2.5 ms period; ω_n = 40 rad/s for the 1 ms arms).
+#: Computed-torque presets per robot, Kp [1/s²], Kv [1/s], critically damped: ω_n = √K_p ≈ 39 rad/s
+#: for direct_drive2 at its 2.5 ms period, 40 rad/s for scara, 20 rad/s for the ±10 V planar2.
 CTC_PRESETS: dict[str, tuple[tuple[float, ...], tuple[float, ...]]] = {
     "planar2": ((400.0, 400.0), (40.0, 40.0)),
     "direct_drive2": ((1500.0, 1500.0), (77.5, 77.5)),

@@ -8,7 +8,8 @@ torque disturbance + sensor noise) × seeds → one tidy table ``results.csv`` (
 ``summary.csv`` and ``report.md`` with the mean and a 95 % bootstrap CI over seeds (and the IQM for
 RL agents), bar plots and error curves, and each paper's reproduction table (``--no-repro`` skips
 them). The sweep runs on local processes by default, or on a Ray cluster with ``--executor ray``;
-the table is identical either way (each task is a pure function of its arguments).
+the table is identical either way (each task is a pure function of its arguments) except the
+measured compute-time columns.
 """
 
 from __future__ import annotations
@@ -36,7 +37,9 @@ from fuzzy_envs.evaluation import Trajectory, evaluate, write_csv_atomic
 TRACKING_METRICS = ["rms_j1", "rms_j2", "max_error_j1", "max_error_j2", "l2_deg", "peak_input_j1",
                     "peak_input_j2", "saturated_fraction_j1", "saturated_fraction_j2", "compute_mean_us"]
 CARTESIAN_METRICS = ["e_max", "e_avg", "e_ss", "time_to_tol", "compute_mean_us"]
-RL_CONTROL_DT = {"Planar2Track-v0": 0.01, "DirectDrive2Track-v0": 0.01}  # s, the shipped models' period
+#: env id → control period [s] the shipped RL models act at (from their listing)
+RL_CONTROL_DT = {env: need["control_dt"] for _, _, envs, need in RL_MODELS.values() for env in envs
+                 if "control_dt" in need}
 TRACKING_ENVS = {  # env id → (payload of the "unknown payload" condition [kg], torque disturbance σ [N·m])
     "Planar2Track-v0": (0.205, 0.02),
     "DirectDrive2Track-v0": (0.5, 1.0),
@@ -206,7 +209,7 @@ def reproduction_sections(out: Path, quick: bool) -> list[str]:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, default=Path("results/benchmark"))
-    ap.add_argument("--quick", action="store_true", help="fewer seeds, shortened episodes, quick reproductions")
+    ap.add_argument("--quick", action="store_true", help="shortened episodes and quick reproductions")
     ap.add_argument("--seeds", type=int, default=None, help="number of seeds (default 5; quick 5 as well)")
     ap.add_argument("--executor", default="local", help="local (processes) or ray")
     ap.add_argument("--workers", type=int, default=2, help="parallel processes / Ray CPUs")

@@ -3,9 +3,10 @@
     python3 scripts/bootstrap.py report   # venv + install + benchmark report (results/benchmark)
     python3 scripts/bootstrap.py test     # venv + install + the test suite (slow tests excluded)
 
-The venv lives in ``.venv`` (``FUZZY_ENVS_VENV`` overrides). torch is pinned to the CPU build
-that this project's machines carry (see README); the install is skipped when the venv already has
-this exact project version installed.
+The venv lives in ``.venv`` (``FUZZY_ENVS_VENV`` overrides). torch is pinned to 2.13.0, the CPU
+build this project's machines carry on disk (pip's find-links); elsewhere pip may fetch a larger
+CUDA build of the same version. The install is skipped when the venv already holds this exact
+pyproject.
 """
 
 from __future__ import annotations

@@ -45,16 +45,6 @@ def axis_rotation(axis: Array, angle: Array) -> Array:
     return np.eye(3) + s * kx + (1.0 - c) * (kx @ kx)
 
 
-def friction_torque(frictions: tuple[Friction, ...], qd: Array) -> Array:
-    """Joint friction torques [N·m] for velocities ``qd`` (..., n) [rad/s]; see :class:`Friction`."""
-    b = np.array([f.viscous for f in frictions])
-    fc = np.array([f.coulomb for f in frictions])
-    fs = np.array([f.static_level for f in frictions])
-    vs = np.array([f.stribeck_velocity for f in frictions])
-    eps = np.array([f.smoothing_velocity for f in frictions])
-    return b * qd + (fc + (fs - fc) * np.exp(-((qd / vs) ** 2))) * np.tanh(qd / eps)
-
-
 class FrictionModel:
     """Friction of a chain precomputed into arrays, for the per-step hot path."""
 
