@@ -34,8 +34,9 @@ from repro.common import PAPERS, markdown_table, write_json_atomic, write_text_a
 import fuzzy_envs
 from fuzzy_envs.evaluation import Trajectory, evaluate, write_csv_atomic
 
-TRACKING_METRICS = ["rms_j1", "rms_j2", "max_error_j1", "max_error_j2", "l2_deg", "peak_input_j1",
-                    "peak_input_j2", "saturated_fraction_j1", "saturated_fraction_j2", "compute_mean_us"]
+TRACKING_METRICS = ["rms_j1", "rms_j2", "rms_j3", "rms_j4", "max_error_j1", "max_error_j2", "l2_deg",
+                    "peak_input_j1", "peak_input_j2", "saturated_fraction_j1", "saturated_fraction_j2",
+                    "compute_mean_us"]
 CARTESIAN_METRICS = ["e_max", "e_avg", "e_ss", "time_to_tol", "compute_mean_us"]
 #: env id → control period [s] the shipped RL models act at (from their listing)
 RL_CONTROL_DT = {env: need["control_dt"] for _, _, envs, need in RL_MODELS.values() for env in envs
@@ -157,6 +158,22 @@ def summarize(table: pd.DataFrame, metrics: list[str], rl_policies: set[str]) ->
     return pd.DataFrame(rows)
 
 
+def report_rows(sub: pd.DataFrame, metrics: list[str], rl_policies: set[str]) -> list[dict[str, Any]]:
+    """Markdown rows of one env: ``mean [95 % CI]`` per metric that this env reports (all-NaN
+    columns dropped), with the IQM appended for RL agents."""
+    shown = [m for m in metrics if m in sub and np.isfinite(sub[m].to_numpy(float)).any()]
+    rows = []
+    for _, r in sub.iterrows():
+        row: dict[str, Any] = {"condition": r["condition"], "policy": r["policy"], "failed": r["failed"]}
+        for m in shown:
+            cell = f"{r[m]:.3g} {r[f'{m}_ci95']}"
+            if r["policy"] in rl_policies and f"{m}_iqm" in r:
+                cell += f" (IQM {r[f'{m}_iqm']:.3g})"
+            row[m] = cell
+        rows.append(row)
+    return rows
+
+
 def plot_bars(summary: pd.DataFrame, metric: str, path: Path) -> None:
     """One bar group per condition, a bar per policy (mean; error bars = bootstrap CI)."""
     from fuzzy_envs.plotting import plt, save_figure
@@ -261,8 +278,7 @@ def main(argv: list[str] | None = None) -> int:
         sub = summary[summary["env_id"] == env_id]
         if sub.empty:
             continue
-        cols = ["condition", "policy", "failed"] + [c for c in sub.columns if c in metrics or c.endswith("_iqm")]
-        lines += [f"## {env_id}", "", markdown_table(sub[cols].to_dict("records")), ""]
+        lines += [f"## {env_id}", "", markdown_table(report_rows(sub, metrics, rl)), ""]
         keys = [k for k in ("rms_j1", "e_avg") if k in sub and np.isfinite(sub[k].to_numpy(float)).any()]
         key = keys[0] if keys else None
         if key is not None:
