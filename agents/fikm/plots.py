@@ -12,6 +12,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from agents.fikm.generation import ElementModel
+from fuzzy_envs.plotting import save_figure
 
 __all__ = ["plot_membership_functions"]
 
@@ -35,8 +36,4 @@ def plot_membership_functions(model: ElementModel, path: str | os.PathLike[str])
     _partition(a7, model.dr_centers, "dr_i [m]  (seed Fig. 7)")
     _partition(a8, model.j_centers, "J_ij [m]  (seed Fig. 8)")
     fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path, dpi=120)

@@ -32,11 +32,18 @@ from agents.fuzzy_id import FitSettings, FuzzyInverseDynamics, nrmse
 from agents.fuzzy_id.model import candidate_names
 from agents.fuzzy_id_control import ActuatorNominalModel, FuzzyModelBasedController
 from baselines.joint_control import ComputedTorque
+from fuzzy_envs import metrics
 from fuzzy_envs.evaluation import write_csv_atomic
+from fuzzy_envs.plotting import save_figure
 from repro.common import markdown_table, write_text_atomic
 
 ACTUATORS = ("joint 1", "joint 2", "wire 1", "wire 2", "wire 3")
 NRMSE_GOAL = 0.15
+
+
+def _rms(e: np.ndarray) -> np.ndarray:
+    """RMS per column over every sample (:func:`fuzzy_envs.metrics.rms_error`, no time window)."""
+    return metrics.rms_error(np.zeros(len(e)), e)
 
 
 def _fit_settings(quick: bool) -> FitSettings:
@@ -67,7 +74,7 @@ def _rollout(env: gym.Env, ctrl: FuzzyModelBasedController, seed: int) -> dict[s
     dt = env.unwrapped.control_dt
     row: dict[str, Any] = {
         "failed": "failure" in info,
-        "rms_error_rad": np.sqrt(np.mean(e**2, axis=0)).tolist(),
+        "rms_error_rad": _rms(e).tolist(),
         "max_error_rad": np.max(np.abs(e), axis=0).tolist(),
         "min_tension_N": tn.min(axis=0).tolist(),
         "peak_tension_N": tn.max(axis=0).tolist(),
@@ -119,12 +126,11 @@ def _residual_demo(env_id: str, kwargs: dict[str, Any], seeds: list[int], val_se
     q, qd, qdd, tau = (np.concatenate([p[i] for p in parts]) for i in range(4))
     model = FuzzyInverseDynamics.fit_residual(nominal, q, qd, qdd, tau, FitSettings(m_grid=(1.5, 2.0), n_epochs=500))
     vq, vqd, vqdd, vtau = data(val_seed)
-    rms = lambda pred: np.sqrt(np.mean((vtau - pred) ** 2, axis=0)).tolist()  # noqa: E731
     return {
         "env": env_id,
         "kwargs": kwargs,
-        "rms_nominal_Nm": rms(nominal.inverse_dynamics(vq, vqd, vqdd)),
-        "rms_residual_Nm": rms(model.inverse_dynamics(vq, vqd, vqdd)),
+        "rms_nominal_Nm": _rms(vtau - nominal.inverse_dynamics(vq, vqd, vqdd)).tolist(),
+        "rms_residual_Nm": _rms(vtau - model.inverse_dynamics(vq, vqd, vqdd)).tolist(),
         "torque_std_Nm": np.std(vtau, axis=0).tolist(),
     }
 
@@ -152,8 +158,7 @@ def _plots(out: Path, reports: list, val: dict[str, np.ndarray], fuzzy_pred: np.
     axes[1].set(xlabel="fuzziness m", ylabel="tuning PI (eq. 11) [(N·m)²]", yscale="log", title="Fig. 4: PI vs m")
     axes[0].legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(out / "fig3_fig4_validity_pi.png", dpi=120)
-    plt.close(fig)
+    save_figure(fig, out / "fig3_fig4_validity_pi.png", dpi=120)
     fig, axes = plt.subplots(5, 1, figsize=(9, 10), sharex=True)
     t = np.arange(len(val["tau"])) * float(val["dt"])
     for k, ax in enumerate(axes):
@@ -165,8 +170,7 @@ def _plots(out: Path, reports: list, val: dict[str, np.ndarray], fuzzy_pred: np.
     axes[-1].set_xlabel("t [s]")
     fig.suptitle("Fig. 6: validation torques (a trajectory not used for identification)")
     fig.tight_layout()
-    fig.savefig(out / "fig6_validation_torques.png", dpi=120)
-    plt.close(fig)
+    save_figure(fig, out / "fig6_validation_torques.png", dpi=120)
 
 
 def run(out: Path, quick: bool = False) -> dict[str, Any]:
@@ -197,10 +201,7 @@ def run(out: Path, quick: bool = False) -> dict[str, Any]:
     pred_n = nominal_act.inverse_dynamics(vq, vqd, vqdd)
     err = {"fuzzy": nrmse(vtau, pred_f), "residual": nrmse(vtau, pred_r), "nominal": nrmse(vtau, pred_n)}
     val_std = np.std(vtau, axis=0)
-    rms_pct = {
-        k: 100 * np.sqrt(np.mean((vtau - p) ** 2, axis=0)) / limits
-        for k, p in (("fuzzy", pred_f), ("residual", pred_r))
-    }
+    rms_pct = {k: 100 * _rms(vtau - p) / limits for k, p in (("fuzzy", pred_f), ("residual", pred_r))}
     # the seed numbers the independent joints 1, 2, 4, 5: name the 12 candidates the same way
     names = [n[:-1] + "1245"[int(n[-1]) - 1] for n in candidate_names(4)]
     ident = [
