@@ -18,7 +18,6 @@ import argparse
 import json
 import os
 import sys
-import tempfile
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -32,6 +31,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 import fuzzy_envs  # noqa: F401  (registers the envs)
 from agents.fuzzy_id import prepare_identification_data
 from agents.fuzzy_id_control import FuzzyModelBasedController
+from fuzzy_envs.io import atomic_path
 
 Array = NDArray[np.float64]
 FORMAT = "fuzzy_envs.wire_digger_id_data/1"
@@ -61,7 +61,7 @@ class CollectArgs:
 
 def run_segment(trajectory: str, seed: int, duration: float, **env_kwargs: Any) -> dict[str, Array]:
     """One excitation run: measured q ``(N, 4)`` [rad], applied actuator torques ``(N, 5)`` [N·m],
-    true q, reference, tensions."""
+    true q, reference, tensions; ``dt`` [s] and the actuator limits ``u_high`` [N·m]."""
     env = gym.make("WireDiggerTrack-v0", trajectory=trajectory, duration=duration, **env_kwargs)
     try:
         ctrl = FuzzyModelBasedController.from_env(env, model="nominal")
@@ -81,7 +81,10 @@ def run_segment(trajectory: str, seed: int, duration: float, **env_kwargs: Any) 
             rec["tension"].append(info["tension"])
             if term or trunc:
                 break
-        return {k: np.asarray(v, float) for k, v in rec.items()} | {"dt": np.float64(env.unwrapped.control_dt)}
+        return {k: np.asarray(v, float) for k, v in rec.items()} | {
+            "dt": np.float64(env.unwrapped.control_dt),
+            "u_high": np.asarray(env.action_space.high, float),
+        }
     finally:
         env.close()
 
@@ -97,7 +100,7 @@ def collect(args: CollectArgs) -> dict[str, Array]:
     data["dt"] = parts[0]["dt"]
     if args.torque_noise > 0:
         rng = np.random.default_rng(args.seed)
-        limit = np.array([40.64, 40.64, 1.49, 1.49, 4.79])
+        limit = parts[0]["u_high"]
         data["tau"] = data["tau"] + rng.normal(0, args.torque_noise, data["tau"].shape) * limit
     meta = {"format": FORMAT, "plan": plan} | {k: str(v) for k, v in asdict(args).items()}
     data["meta"] = np.asarray(json.dumps(meta))
@@ -107,17 +110,10 @@ def collect(args: CollectArgs) -> dict[str, Array]:
 def save_npz_atomic(path: Path, data: dict[str, Array]) -> Path:
     """Write ``data`` to ``path`` through a temporary file, fsync and rename (never half-written)."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".npz")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            np.savez_compressed(fh, **data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    with atomic_path(path, suffix=".npz") as tmp, open(tmp, "wb") as fh:
+        np.savez_compressed(fh, **data)
+        fh.flush()
+        os.fsync(fh.fileno())
     return path
 
 
