@@ -96,7 +96,7 @@ def _episode(factory: Callable[[gym.Env], Any], reference: str, payload: float, 
                   payload_kg=payload, duration=duration)  # fmt: skip
     traj = trajs[0]
     row = {"reference": reference, "payload_kg": payload, "controller": name}
-    ss, rms_full = steady_state_error(traj), np.sqrt(np.mean(traj.error**2, axis=0))
+    ss, rms_full = steady_state_error(traj), metrics.rms_error(traj.t, traj.error)  # whole episode
     rec = df.iloc[0]
     for j in (1, 2):
         row[f"ss_error_j{j}"] = float(ss[j - 1])
@@ -139,7 +139,7 @@ def _trials(out: Path, reference: str, payload: float, n: int, duration: float) 
         for _ in range(n):
             traj = rollout(sofc, env, seed=0)
             failed.append(traj.failure is not None)
-            rms.append(np.sqrt(np.mean(traj.error**2, axis=0)).tolist())
+            rms.append(metrics.rms_error(traj.t, traj.error).tolist())
             ss.append(steady_state_error(traj).tolist())
     finally:
         env.close()
