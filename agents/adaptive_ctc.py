@@ -286,14 +286,17 @@ class AdaptiveFuzzyCTC:
     ) -> tuple[NDArray[np.float32], None]:
         """Torque [N·m] ``(2,)`` for one observation; adapts θ by one control period.
 
-        Call once per env step and ``reset()`` at each episode start (``evaluate`` does both);
-        ``state``, ``episode_start`` and ``deterministic`` are accepted for the SB3 signature only."""
+        Call once per env step and ``reset()`` at each episode start (``evaluate`` does both); a true
+        ``episode_start`` calls :meth:`reset` first (SB3 style, as the other stateful agents do).
+        ``state`` and ``deterministic`` are accepted for the SB3 signature only."""
         obs = observation if type(observation) is np.ndarray else np.asarray(observation)
         if obs.ndim != 1 or obs.shape[0] < self._min_dim:
             raise ValueError(
                 f"observation shape {obs.shape} not allowed: AdaptiveFuzzyCTC is stateful and drives one "
                 f"plant, so it takes one observation of shape (obs_dim,) with obs_dim >= {self._min_dim}"
             )
+        if episode_start is not None and bool(np.any(episode_start)):
+            self.reset()
         v = obs.tolist()
         iq, iqd, iqr, iqdr, iqddr = self._idx
         q1, q2, qd2 = v[iq], v[iq + 1], v[iqd + 1]

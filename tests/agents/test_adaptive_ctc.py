@@ -171,6 +171,24 @@ def test_warm_start_keeps_parameters_and_default_resets_them() -> None:
             np.testing.assert_array_equal(afc.theta_g, init_g)
 
 
+def test_episode_start_resets_first_unless_warm_start() -> None:
+    ob = _obs([0.1, 0.2], [0.3, -0.4], [0.11, 0.19], [0.2, -0.3], [1.0, 1.0])
+    fresh = _afc()
+    u_fresh, _ = fresh.predict(ob)
+    for warm in (False, True):
+        afc = _afc(warm_start=warm)
+        for _ in range(20):
+            afc.predict(ob, episode_start=np.array([False]))
+        assert not np.array_equal(afc.theta_f, fresh.theta_f)  # a false episode_start keeps learning
+        u, _ = afc.predict(ob, episode_start=np.array([True]))
+        if warm:
+            assert not np.array_equal(afc.theta_f, fresh.theta_f)
+        else:  # the same first step as a new controller's
+            np.testing.assert_array_equal(u, u_fresh)
+            np.testing.assert_array_equal(afc.theta_f, fresh.theta_f)
+            np.testing.assert_array_equal(afc.theta_g, fresh.theta_g)
+
+
 @pytest.mark.parametrize(
     ("kw", "match"),
     [
