@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import os
-import time
 import zipfile
 from pathlib import Path
 
@@ -218,19 +217,6 @@ def test_model_parts_shapes_and_consistency(fitted: FuzzyInverseDynamics, arm_da
     assert fitted.inverse_dynamics(q[0], qd[0], zero[0]).shape == (2,)
     with pytest.raises(ValueError, match="n_dof=2"):
         fitted.inverse_dynamics(np.zeros(3), np.zeros(3), np.zeros(3))
-
-
-def test_inverse_dynamics_is_fast_on_a_batch(fitted: FuzzyInverseDynamics) -> None:
-    q, qd, qdd = multisine(10_000, seed=2)
-    fitted.inverse_dynamics(q, qd, qdd)
-    best = min(_timed(fitted.inverse_dynamics, q, qd, qdd) for _ in range(5))
-    assert best < 0.05  # budget 20 ms (bench script); lenient here for shared CI machines
-
-
-def _timed(fn, *args) -> float:
-    t0 = time.perf_counter()
-    fn(*args)
-    return time.perf_counter() - t0
 
 
 def test_residual_mode_reduces_error_of_wrong_nominal(arm_data) -> None:

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import math
-import time
 from types import SimpleNamespace
 
 import numpy as np
@@ -165,13 +163,3 @@ def test_from_env_planar2_preset_and_scaling_for_other_robots() -> None:
         LyapunovFuzzyPD.from_env(_fake_env("planar2", [10.0, 10.0]), a_epp=1.0)
 
 
-def test_single_predict_costs_at_most_20_us() -> None:
-    pd = LyapunovFuzzyPD(LAYOUT)
-    obs = _random_obs(1)[0]
-    best = math.inf
-    for _ in range(5):  # best of 5 repeats: robust to a busy machine
-        t0 = time.perf_counter()
-        for _ in range(2000):
-            pd.predict(obs)
-        best = min(best, (time.perf_counter() - t0) / 2000)
-    assert best <= 20e-6, f"predict took {best * 1e6:.1f} µs per call"

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import time
 
 import gymnasium as gym
 import numpy as np
@@ -259,35 +258,6 @@ def test_fixed_rule_predict_is_stateless_and_sofc_resets_on_episode_start() -> N
     assert not np.array_equal(sofc.rule_table, sofc.initial_table)
     sofc.predict(obs, episode_start=np.array([True]))  # new episode: back to the initial table first
     assert np.abs(sofc.rule_table - sofc.initial_table).max() < 0.5
-
-
-def _time_predict(policy, obs: np.ndarray, n: int = 400, repeats: int = 5) -> float:
-    best = np.inf
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        for _ in range(n):
-            policy.predict(obs)
-        best = min(best, (time.perf_counter() - t0) / n)
-    return best * 1e6
-
-
-def test_predict_cost_is_a_small_multiple_of_pd() -> None:
-    env = gym.make("ScaraTrack-v0")
-    obs, _ = env.reset(seed=0)
-    obs[env.unwrapped.obs_layout["q"]] = [0.49, 0.499]
-    pd, sofc = PD.from_env(env), SelfOrganizingFuzzy.from_env(env)
-    env.close()
-    assert _time_predict(sofc, obs) < 10 * _time_predict(pd, obs)  # load-robust regression guard
-
-
-@pytest.mark.slow
-def test_predict_under_30_microseconds() -> None:
-    env = gym.make("ScaraTrack-v0")
-    obs, _ = env.reset(seed=0)
-    obs[env.unwrapped.obs_layout["q"]] = [0.49, 0.499]
-    sofc = SelfOrganizingFuzzy.from_env(env)
-    env.close()
-    assert _time_predict(sofc, obs, n=2000, repeats=7) <= 30.0
 
 
 @pytest.mark.slow

@@ -1,0 +1,64 @@
+"""Controller cost per step: every available policy's ``predict`` on its env, beside PD, in one run.
+
+``python scripts/bench_policies.py [--calls 2000] [--repeats 5]`` prints µs per call (best of the
+repeats, single observation) and the ratio to PD on the same env measured in the same run — ratios
+are what survive a shared, noisy machine. Goals from the issues: LyapunovFuzzyPD ≤ 20 µs,
+AdaptiveFuzzyCTC ≤ 50 µs, SelfOrganizingFuzzy ≤ 30 µs, FIKM ≤ 30 µs (7-DOF).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+import gymnasium as gym
+import numpy as np
+from policies import available_policies
+
+import fuzzy_envs
+
+
+def time_predict(policy, observations: list[np.ndarray], repeats: int) -> float:
+    """Best-of-``repeats`` mean µs per ``predict`` call over ``observations``."""
+    best = np.inf
+    for _ in range(repeats):
+        policy.reset()
+        t0 = time.perf_counter()
+        for obs in observations:
+            policy.predict(obs)
+        best = min(best, (time.perf_counter() - t0) / len(observations))
+    return 1e6 * best
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--calls", type=int, default=2000)
+    ap.add_argument("--repeats", type=int, default=5)
+    args = ap.parse_args()
+    policies = available_policies()
+    print(f"{'env':22s} {'policy':22s} {'µs/call':>9s} {'× PD':>7s}")
+    for env_id in fuzzy_envs.ENV_IDS:
+        names = [n for n, e in policies.items()
+                 if (e.envs is None and env_id.endswith("Track-v0") and "Path" not in env_id
+                     and "Wire" not in env_id) or (e.envs is not None and env_id in e.envs)]
+        if not names:
+            continue
+        reference = "PD" if "PD" in names else names[0]
+        kwargs = {k: v for n in names for k, v in policies[n].env_kwargs.items()}
+        env = gym.make(env_id, **kwargs)
+        obs, _ = env.reset(seed=0)
+        rng = np.random.default_rng(0)
+        observations = [obs + rng.normal(0, 1e-3, obs.shape).astype(obs.dtype) for _ in range(args.calls)] \
+            if isinstance(obs, np.ndarray) else [obs] * args.calls
+        costs = {n: time_predict(policies[n].factory(env), observations, args.repeats) for n in names}
+        for n, us in costs.items():
+            print(f"{env_id:22s} {n:22s} {us:9.1f} {us / costs[reference]:7.2f}")
+        env.close()
+
+
+if __name__ == "__main__":
+    main()
