@@ -60,6 +60,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from agents.sofc_io import plot_rule_table, read_rule_table, write_rule_table
+from agents.sofc_learning import modify_rules, penalty, rescaled_gains
 from agents.sofc_tables import (
     _ROW_SUM,
     _SLOPE_SUM,
@@ -67,7 +68,6 @@ from agents.sofc_tables import (
     LABELS,
     LEVELS,
     TABLE_4_1,
-    _interp5,
     initial_rule_table,
     performance_correction,
     table41_memberships,
@@ -289,14 +289,12 @@ class SelfOrganizingFuzzy:
         self._start_trial()
 
     def _update_scaling(self) -> None:
-        n, k = self.n_joints, self.scaling_step
-        peak = np.maximum(np.array(self._peak_list), 1e-12)
-        factor = np.clip(self.scaling_target / peak, 1.0 / k, k)
-        (lo, hi), (rlo, rhi) = self.scaling_bounds, self.rate_scaling_bounds
-        self.ge = np.clip(self.ge * factor[:n], self.ge0 * lo, self.ge0 * hi)
-        self.gc = np.clip(self.gc * factor[n:], self.gc0 * rlo, self.gc0 * rhi)
+        self.ge, self.gc = rescaled_gains(
+            self.ge, self.gc, self.ge0, self.gc0, self._peak_list, self.scaling_target, self.scaling_step,
+            self.scaling_bounds, self.rate_scaling_bounds,
+        )  # fmt: skip
         self._gains_list = [*self.ge.tolist(), *self.gc.tolist()]
-        self._peak_list = [0.0] * (2 * n)
+        self._peak_list = [0.0] * (2 * self.n_joints)
         self._since_scaling = 0
 
     # --- the control law ------------------------------------------------------------------------
@@ -343,18 +341,9 @@ class SelfOrganizingFuzzy:
             slot = self._steps % self._hist_len
             responsible = w if self.delay == 0 else self._w_hist[slot]
             if responsible is not None:
-                p = [self._penalty(z[j], z[n + j]) for j in range(n)]
+                p = [penalty(z[j], z[n + j], self._gate, self._gamma_corr) for j in range(n)]
                 if any(p):
-                    pcol, tmp = self._pcol, self._tmp
-                    pcol[:, 0, 0] = p
-                    np.add(table, np.multiply(responsible, pcol, out=tmp), out=table)
-                    # w >= 0, so entries move in the sign of p: only that bound can be crossed
-                    if min(p) >= 0.0:
-                        np.minimum(table, 6.0, out=table)
-                    elif max(p) <= 0.0:
-                        np.maximum(table, -6.0, out=table)
-                    else:
-                        np.clip(table, -6.0, 6.0, out=table)
+                    modify_rules(table, responsible, p, self._pcol, self._tmp)
             self._w_hist[slot] = w
         if self.adapt_scaling:
             self._since_scaling += 1
@@ -369,13 +358,6 @@ class SelfOrganizingFuzzy:
             out.append(lo if u < lo else hi if u > hi else u)
         u_arr = np.array(out, dtype=np.float32)
         return (u_arr[None] if batch else u_arr), None
-
-    def _penalty(self, e_n: float, ed_n: float) -> float:
-        """γ × the performance table's correction [levels] at the clipped normalised error ``e_n``;
-        0 while the error is already shrinking (e·ė < 0) and |e_n| exceeds ``convergence_gate``."""
-        if e_n * ed_n < 0.0 and (e_n > self._gate or -e_n > self._gate):
-            return 0.0
-        return self._gamma_corr * _interp5(e_n)
 
     def output_levels(self, e_n: ArrayLike, ed_n: ArrayLike, joint: int = 0) -> Array:
         """The controller output y [levels] of ``joint``'s current table at normalised inputs
