@@ -20,13 +20,13 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from fuzzy_envs.policy import kinematic_contract, kinematic_error
 from fuzzy_envs.robots.dh import DHTable
 
 Array = NDArray[np.float64]
 
 __all__ = ["DampedLeastSquaresIK", "PseudoInverseIK"]
 
-_OBS_KEYS = ("q", "ee_pos", "ee_ref")
 
 
 class _ResolvedRateIK:
@@ -82,12 +82,8 @@ class _ResolvedRateIK:
         if self.obs_layout is None:
             raise ValueError("predict needs obs_layout (name → slice with 'q', 'ee_pos', 'ee_ref'); "
                              f"build the policy with {type(self).__name__}.from_env(env)")
-        obs = np.asarray(observation, dtype=float)
-        batched = obs.ndim == 2
-        if batched and obs.shape[0] != 1:
-            raise ValueError(f"observation has shape {obs.shape}; pass one env's observation")
-        flat, lay = obs.reshape(-1), self.obs_layout
-        dq = self.step(flat[lay["q"]], flat[lay["ee_ref"]] - flat[lay["ee_pos"]])
+        q, dx, batched = kinematic_error(observation, self.obs_layout)
+        dq = self.step(q, dx)
         if self.action_low is not None or self.action_high is not None:
             dq = np.clip(dq, self.action_low, self.action_high)
         return (dq[None, :] if batched else dq), None
@@ -95,20 +91,9 @@ class _ResolvedRateIK:
     @classmethod
     def from_env(cls, env: Any, **overrides: Any) -> Any:
         """Build from an env whose ``unwrapped`` has ``obs_layout`` and ``dh_table``."""
-        u = getattr(env, "unwrapped", env)
-        layout, dh = getattr(u, "obs_layout", None), getattr(u, "dh_table", None)
-        if not isinstance(layout, Mapping) or not isinstance(dh, DHTable):
-            raise ValueError("env.unwrapped must provide obs_layout (mapping name → slice) and dh_table "
-                             f"(DHTable); got obs_layout={type(layout).__name__}, dh_table={type(dh).__name__}")
-        missing = [k for k in _OBS_KEYS if k not in layout]
-        if missing:
-            raise ValueError(f"env obs_layout lacks {missing}; has {sorted(layout)}; needs {list(_OBS_KEYS)}")
-        kwargs: dict[str, Any] = {"obs_layout": layout}
-        space = getattr(env, "action_space", None)
-        if space is not None and hasattr(space, "low"):
-            kwargs.update(action_low=space.low, action_high=space.high)
-        kwargs.update(overrides)
-        return cls(dh, **kwargs)
+        kwargs = kinematic_contract(env)
+        dh = kwargs.pop("dh_table")
+        return cls(dh, **{**kwargs, **overrides})
 
 
 class PseudoInverseIK(_ResolvedRateIK):

@@ -12,6 +12,7 @@ Controllers never reach into an env instance: what they need comes from the obse
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
@@ -76,3 +77,41 @@ def observation_fields(
     if missing:
         raise KeyError(f"observation layout has no field(s) {missing}; it has {list(layout)}")
     return tuple(obs[..., layout[n]] for n in names)
+
+
+#: Observation fields a resolved-rate IK policy reads on the reach / path-tracking envs.
+KINEMATIC_FIELDS = ("q", "ee_pos", "ee_ref")
+
+
+def kinematic_contract(env: Any) -> dict[str, Any]:
+    """What an IK policy may take from a kinematic env: ``obs_layout`` (with :data:`KINEMATIC_FIELDS`),
+    ``dh_table`` and the action bounds [rad per step]; a clear ``ValueError`` otherwise."""
+    from fuzzy_envs.robots.dh import DHTable
+
+    u = getattr(env, "unwrapped", env)
+    layout, dh = getattr(u, "obs_layout", None), getattr(u, "dh_table", None)
+    if not isinstance(layout, dict | Mapping) or not isinstance(dh, DHTable):
+        raise ValueError(
+            "env.unwrapped must provide obs_layout (mapping name → slice) and dh_table "
+            f"(DHTable); got obs_layout={type(layout).__name__}, dh_table={type(dh).__name__}"
+        )
+    missing = [k for k in KINEMATIC_FIELDS if k not in layout]
+    if missing:
+        raise ValueError(f"env obs_layout lacks {missing}; has {sorted(layout)}; needs {list(KINEMATIC_FIELDS)}")
+    out: dict[str, Any] = {"obs_layout": layout, "dh_table": dh}
+    space = getattr(env, "action_space", None)
+    if space is not None and hasattr(space, "low"):
+        out.update(action_low=space.low, action_high=space.high)
+    return out
+
+
+def kinematic_error(
+    observation: Any, layout: Mapping[str, slice]
+) -> tuple[NDArray[np.float64], NDArray[np.float64], bool]:
+    """(q [rad], dx = ee_ref − ee_pos [m], batched) from one flat observation, ``(dim,)`` or ``(1, dim)``."""
+    obs = np.asarray(observation, dtype=np.float64)
+    batched = obs.ndim == 2
+    if batched and obs.shape[0] != 1:
+        raise ValueError(f"observation has shape {obs.shape}; pass one env's observation")
+    flat = obs.reshape(-1)
+    return flat[layout["q"]], flat[layout["ee_ref"]] - flat[layout["ee_pos"]], batched

@@ -42,13 +42,13 @@ from numpy.typing import ArrayLike, NDArray
 from agents.fikm.gain import AdaptiveGain, GainConfig
 from agents.fikm.generation import GenerationConfig
 from agents.fikm.rulebase import FIKMRuleBase, generate_rule_base
+from fuzzy_envs.policy import kinematic_contract, kinematic_error
 from fuzzy_envs.robots.dh import DHTable
 
 Array = NDArray[np.float64]
 
 __all__ = ["FuzzyInverseKinematics"]
 
-_OBS_KEYS = ("q", "ee_pos", "ee_ref")
 _DEFAULT_GAIN = GainConfig()
 
 
@@ -187,13 +187,8 @@ class FuzzyInverseKinematics:
             )
         if episode_start is not None and bool(np.any(episode_start)):
             self.reset()
-        obs = np.asarray(observation, dtype=float)
-        batched = obs.ndim == 2
-        if batched and obs.shape[0] != 1:
-            raise ValueError(f"observation has shape {obs.shape}; FIKM is stateful, pass one env's obs")
-        flat = obs.reshape(-1)
-        lay = self.obs_layout
-        dq = self.control(flat[lay["q"]], flat[lay["ee_ref"]] - flat[lay["ee_pos"]])
+        q, dx, batched = kinematic_error(observation, self.obs_layout)  # one obs: FIKM is stateful
+        dq = self.control(q, dx)
         if self.action_low is not None or self.action_high is not None:
             dq = np.clip(dq, self.action_low, self.action_high)
         return (dq[None, :] if batched else dq), None
@@ -201,19 +196,6 @@ class FuzzyInverseKinematics:
     @classmethod
     def from_env(cls, env: Any, **overrides: Any) -> FuzzyInverseKinematics:
         """Build from an env whose ``unwrapped`` has ``obs_layout`` and ``dh_table`` (module docstring)."""
-        u = getattr(env, "unwrapped", env)
-        layout, dh = getattr(u, "obs_layout", None), getattr(u, "dh_table", None)
-        if not isinstance(layout, Mapping) or not isinstance(dh, DHTable):
-            raise ValueError(
-                "env.unwrapped must provide obs_layout (mapping name → slice) and dh_table "
-                f"(DHTable); got obs_layout={type(layout).__name__}, dh_table={type(dh).__name__}"
-            )
-        missing = [k for k in _OBS_KEYS if k not in layout]
-        if missing:
-            raise ValueError(f"env obs_layout lacks {missing}; has {sorted(layout)}; needs {list(_OBS_KEYS)}")
-        space = getattr(env, "action_space", None)
-        kwargs: dict[str, Any] = {"obs_layout": layout}
-        if space is not None and hasattr(space, "low"):
-            kwargs.update(action_low=space.low, action_high=space.high)
-        kwargs.update(overrides)
-        return cls(dh, **kwargs)
+        kwargs = kinematic_contract(env)
+        dh = kwargs.pop("dh_table")
+        return cls(dh, **{**kwargs, **overrides})
