@@ -12,6 +12,7 @@ import numpy as np
 from gymnasium import spaces
 from numpy.typing import NDArray
 
+from fuzzy_envs.policy import build_obs_layout
 from fuzzy_envs.robots import ROBOTS, analytic_model
 from fuzzy_envs.robots.dynamics import FrictionModel
 from fuzzy_envs.robots.spec import Friction, RobotSpec
@@ -225,11 +226,7 @@ class RobotTaskEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         names = [("q", n), ("qd", n), ("q_ref", n), ("qd_ref", n), ("qdd_ref", n)]
         if self.lookahead:
             names.append(("lookahead", n * self.lookahead))
-        self.obs_layout: dict[str, slice] = {}
-        start = 0
-        for name, size in names:
-            self.obs_layout[name] = slice(start, start + size)
-            start += size
+        self.obs_layout, start = build_obs_layout(names)
         self.observation_space = spaces.Box(-np.inf, np.inf, (start,), dtype=np.float32)
         self.action_unit = self.base_spec.joints[0].actuator.unit
         self._lookahead_dt = self.control_dt * np.arange(1, self.lookahead + 1)

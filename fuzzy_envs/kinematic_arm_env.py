@@ -16,6 +16,7 @@ from gymnasium import spaces
 from numpy.typing import NDArray
 
 from fuzzy_envs.kinematic_presets import DEFAULT_PATH, DH_TABLES, REACH_DEFAULTS, SERVOS, TASKS, _reachable, _start_ik
+from fuzzy_envs.policy import build_obs_layout
 from fuzzy_envs.robots import analytic_model
 from fuzzy_envs.robots.dh import DHTable
 from fuzzy_envs.robots.dh_spec import dh_to_spec
@@ -197,11 +198,7 @@ class KinematicArmEnv(gym.Env):
         dq = np.full(n, self.max_increment, dtype=np.float32)
         self.action_space = spaces.Box(-dq, dq, dtype=np.float32)
         names = [("q", n), ("qd", n), ("ee_pos", m)] + ([] if goal_conditioned else [("ee_ref", m), ("ee_ref_vel", m)])
-        self.obs_layout: dict[str, slice] = {}
-        start_idx = 0
-        for name, size in names:
-            self.obs_layout[name] = slice(start_idx, start_idx + size)
-            start_idx += size
+        self.obs_layout, start_idx = build_obs_layout(names)
         flat = spaces.Box(-np.inf, np.inf, (start_idx,), dtype=np.float32)
         if goal_conditioned:
             goal = spaces.Box(-np.inf, np.inf, (m,), dtype=np.float32)

@@ -115,3 +115,14 @@ def kinematic_error(
         raise ValueError(f"observation has shape {obs.shape}; pass one env's observation")
     flat = obs.reshape(-1)
     return flat[layout["q"]], flat[layout["ee_ref"]] - flat[layout["ee_pos"]], batched
+
+
+def build_obs_layout(fields: list[tuple[str, int]]) -> tuple[dict[str, slice], int]:
+    """The published ``obs_layout`` (ordered name → slice) of a flat observation made of ``fields``
+    (name, size) laid end to end, and its total size."""
+    layout: dict[str, slice] = {}
+    start = 0
+    for name, size in fields:
+        layout[name] = slice(start, start + size)
+        start += size
+    return layout, start

@@ -13,6 +13,7 @@ import pybullet as p
 from gymnasium import spaces
 from numpy.typing import NDArray
 
+from fuzzy_envs.policy import build_obs_layout
 from fuzzy_envs.robots.dynamics import FrictionModel
 from fuzzy_envs.robots.wire_digger import (
     SCOOP_CAPACITY_M3,
@@ -189,11 +190,7 @@ class WireDiggerEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         sizes = [("q", 4), ("qd", 4), ("q_ref", 4), ("qd_ref", 4), ("qdd_ref", 4)]
         if task == "dig":
             sizes += [("tip", 3), ("soil_mass", 1)]
-        self.obs_layout: dict[str, slice] = {}
-        start = 0
-        for name, size in sizes:
-            self.obs_layout[name] = slice(start, start + size)
-            start += size
+        self.obs_layout, start = build_obs_layout(sizes)
         self.observation_space = spaces.Box(-np.inf, np.inf, (start,), dtype=np.float32)
         self.action_names = ("joint1", "joint2", "wire1", "wire2", "wire3")
         # --- plant ---------------------------------------------------------------------------------
