@@ -75,6 +75,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from agents.adaptive_ctc_sets import centres_5, memberships, segment, vector
 from agents.fuzzy import GridRuleBase, SugenoSystem, uniform_triangular
+from fuzzy_envs.policy import check_obs_layout
 
 Array = NDArray[np.float64]
 
@@ -135,11 +136,7 @@ class AdaptiveFuzzyCTC:
         qd_centres: Sequence[float] | None = None,
         estimate: str = "G_inv",
     ) -> None:
-        if not isinstance(obs_layout, Mapping):
-            raise TypeError(f"obs_layout must be a mapping name -> slice, got {type(obs_layout).__name__}")
-        missing = [k for k in _FIELDS if k not in obs_layout]
-        if missing:
-            raise ValueError(f"obs_layout lacks {missing}; needs {list(_FIELDS)}, has {list(obs_layout)}")
+        check_obs_layout(obs_layout, _FIELDS)
         for k in _FIELDS:
             s = obs_layout[k]
             if not isinstance(s, slice) or s.stop is None or s.start is None or s.stop - s.start != 2:

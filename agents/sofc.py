@@ -72,6 +72,7 @@ from agents.sofc_tables import (
     performance_correction,
     table41_memberships,
 )
+from fuzzy_envs.policy import check_obs_layout
 
 Array = NDArray[np.float64]
 
@@ -161,14 +162,7 @@ class SelfOrganizingFuzzy:
         convergence_gate: float | None = 1.0,
         initial_table: ArrayLike | None = None,
     ) -> None:
-        if not isinstance(obs_layout, Mapping):
-            raise TypeError(f"obs_layout must be a mapping name -> slice, got {type(obs_layout).__name__}")
-        missing = [k for k in _FIELDS if k not in obs_layout]
-        if missing:
-            raise ValueError(f"obs_layout lacks {missing}; needs {list(_FIELDS)}, has {list(obs_layout)}")
-        bad = {k: obs_layout[k] for k in _FIELDS if not isinstance(obs_layout[k], slice)}
-        if bad:
-            raise TypeError(f"obs_layout entries must be slices, got {bad}")
+        check_obs_layout(obs_layout, _FIELDS)
         sizes = {k: len(range(*obs_layout[k].indices(10**9))) for k in _FIELDS}
         n = sizes["q"]
         if n == 0 or any(s != n for s in sizes.values()):

@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from fuzzy_envs.policy import DynamicsModel, observation_fields
+from fuzzy_envs.policy import DynamicsModel, check_obs_layout, observation_fields
 
 Array = NDArray[np.float64]
 FIELDS = ("q", "qd", "q_ref", "qd_ref", "qdd_ref")
@@ -53,10 +53,7 @@ class _JointController:
     """Shared plumbing: layout, action bounds, batch handling."""
 
     def __init__(self, obs_layout: Mapping[str, slice], action_low: Array, action_high: Array) -> None:
-        self.obs_layout = dict(obs_layout)
-        missing = [f for f in FIELDS if f not in self.obs_layout]
-        if missing:
-            raise KeyError(f"observation layout lacks {missing}; has {list(self.obs_layout)}")
+        self.obs_layout = check_obs_layout(obs_layout, FIELDS)
         self.low = np.asarray(action_low, float)
         self.high = np.asarray(action_high, float)
 

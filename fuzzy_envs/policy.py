@@ -126,3 +126,18 @@ def build_obs_layout(fields: list[tuple[str, int]]) -> tuple[dict[str, slice], i
         layout[name] = slice(start, start + size)
         start += size
     return layout, start
+
+
+def check_obs_layout(layout: Any, fields: tuple[str, ...]) -> dict[str, slice]:
+    """A controller's check of the ``obs_layout`` it is given: a mapping that has every one of
+    ``fields``, each a slice; returns it as a plain dict. ``TypeError`` for a non-mapping or a
+    non-slice entry, ``ValueError`` naming the missing fields and the ones present."""
+    if not isinstance(layout, Mapping):
+        raise TypeError(f"obs_layout must be a mapping name -> slice, got {type(layout).__name__}")
+    missing = [k for k in fields if k not in layout]
+    if missing:
+        raise ValueError(f"obs_layout lacks {missing}; needs {list(fields)}, has {list(layout)}")
+    bad = {k: layout[k] for k in fields if not isinstance(layout[k], slice)}
+    if bad:
+        raise TypeError(f"obs_layout entries must be slices, got {bad}")
+    return dict(layout)

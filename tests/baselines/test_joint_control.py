@@ -84,3 +84,9 @@ def test_compare_writes_table_and_plots(tmp_path) -> None:
     assert len(table) == 4 and set(table["policy"]) == {"PD", "CTC"}
     assert (tmp_path / "results.csv").exists() and (tmp_path / "ScaraTrack-v0_tracking.png").exists()
     assert not list(tmp_path.glob(".*"))  # no temporary files left behind
+
+
+def test_incomplete_layout_is_refused() -> None:
+    with pytest.raises(ValueError, match=r"obs_layout lacks \['qdd_ref'\]"):
+        ComputedTorque(None, [1, 1], [1, 1], {"q": slice(0, 2), "qd": slice(2, 4), "q_ref": slice(4, 6),
+                                              "qd_ref": slice(6, 8)}, np.full(2, -1.0), np.ones(2))
