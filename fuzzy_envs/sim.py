@@ -53,7 +53,13 @@ class Simulation:
             raise RuntimeError("could not connect to a PyBullet physics server")
         cid = self.client
         p.setGravity(*gravity, physicsClientId=cid)
-        p.setPhysicsEngineParameter(fixedTimeStep=self.physics_dt, numSubSteps=0, physicsClientId=cid)
+        # PyBullet caches a loaded file by its path within a client: a changed URDF written under the
+        # same name would load as the old model (a perturbed plant silently nominal). Caching off, and
+        # each load gets its own file name as well.
+        p.setPhysicsEngineParameter(
+            fixedTimeStep=self.physics_dt, numSubSteps=0, enableFileCaching=0, physicsClientId=cid
+        )
+        self._loads = 0
         self.body: int | None = None
         self.n_dof = 0
         self._joints: list[int] = []
@@ -68,7 +74,8 @@ class Simulation:
             p.removeBody(self.body, physicsClientId=cid)
         # PyBullet reads URDFs from files only: write one, load it, delete it (a perturbed plant per
         # reset would otherwise grow a cache without bound).
-        target = urdf_cache_dir() / f"{spec.name}_{os.getpid()}_{id(self)}.urdf"
+        self._loads += 1
+        target = urdf_cache_dir() / f"{spec.name}_{os.getpid()}_{id(self)}_{self._loads}.urdf"
         try:
             with atomic_path(target) as tmp:
                 tmp.write_text(robot_urdf(spec))
