@@ -21,6 +21,7 @@ from fuzzy_envs.tasks.joint_tracking import (
     ENCODER_RESOLUTION,
     PAPER_STRIBECK_RATIO,
     TRACKING_SETTINGS,
+    FixedReference,
     TrackingSetting,
 )
 from fuzzy_envs.tasks.references import JointReference
@@ -151,8 +152,7 @@ class RobotTaskEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
             self._reference_factory, default_duration = choice.factory, choice.duration
             self._random_reference = choice.random
         elif callable(trajectory) and getattr(trajectory, "n_dof", None) == n:
-            fixed = trajectory
-            self._reference_factory, default_duration = (lambda rng: fixed), 10.0
+            self._reference_factory, default_duration = FixedReference(trajectory), 10.0
             self._random_reference = False
         else:
             raise ValueError(f"trajectory must be a name or a JointReference with n_dof={n}, got {trajectory!r}")

@@ -1,7 +1,11 @@
 """The PyBullet wrapper: one physics client per env, torque control, fixed physics step, camera.
 
 Every env owns exactly one :class:`Simulation`, which owns exactly one PyBullet client (DIRECT,
-or GUI for ``render_mode="human"``), disconnected by :meth:`Simulation.close` (idempotent).
+or GUI for ``render_mode="human"`` where a display exists), disconnected by
+:meth:`Simulation.close` (idempotent). A copy (``copy.deepcopy``, ``pickle``) of a simulation
+connects its own new client, loads the same robot, and restores the joint state and the link
+masses changed since the load, so it continues bit for bit like the original and never shares or
+disconnects the original's client; a copy of a closed simulation is closed.
 The robot is loaded from the URDF generated from its spec with ``URDF_USE_INERTIA_FROM_FILE``;
 PyBullet's default velocity motors are disabled (``VELOCITY_CONTROL`` with zero force) and its
 link/joint damping is set to zero, so the torques on the joints are the ones this project
@@ -13,6 +17,7 @@ project drives an arm to its limits, but a policy can).
 from __future__ import annotations
 
 import os
+import warnings
 from typing import Any
 
 import numpy as np
@@ -44,15 +49,36 @@ class Simulation:
         if not (np.isfinite(physics_dt) and physics_dt > 0):
             raise ValueError(f"physics_dt must be a positive number of seconds, got {physics_dt!r}")
         self.physics_dt = float(physics_dt)
-        if render_mode == "human" and not os.environ.get("DISPLAY"):
-            # PyBullet's GUI client aborts the whole process without an X display; refuse instead.
-            raise RuntimeError("render_mode='human' needs a display (DISPLAY is not set); use 'rgb_array'")
-        mode = p.GUI if render_mode == "human" else p.DIRECT
+        self.render_mode = render_mode
+        self.gravity = tuple(float(g) for g in gravity)
+        self._connect()
+        self.body: int | None = None
+        self.n_dof = 0
+        self._joints: list[int] = []
+        self._zeros: list[float] = []
+        self._spec: RobotSpec | None = None
+        self._link_masses: dict[int, tuple[float, tuple[float, ...]]] = {}
+
+    @property
+    def gui(self) -> bool:
+        """Whether this simulation draws in a PyBullet GUI window (``render_mode="human"`` with a display)."""
+        return self.render_mode == "human" and bool(os.environ.get("DISPLAY"))
+
+    def _connect(self) -> None:
+        if self.render_mode == "human" and not self.gui:
+            # PyBullet's GUI client aborts the whole process without an X display: run DIRECT and
+            # draw nothing (gymnasium's "human" mode returns None from render() either way).
+            warnings.warn(
+                "render_mode='human' without a display (DISPLAY is not set): the simulation runs without a "
+                "window; use render_mode='rgb_array' for images",
+                stacklevel=3,
+            )
+        mode = p.GUI if self.gui else p.DIRECT
         self.client: int | None = p.connect(mode)
         if self.client < 0:
             raise RuntimeError("could not connect to a PyBullet physics server")
         cid = self.client
-        p.setGravity(*gravity, physicsClientId=cid)
+        p.setGravity(*self.gravity, physicsClientId=cid)
         # PyBullet caches a loaded file by its path within a client: a changed URDF written under the
         # same name would load as the old model (a perturbed plant silently nominal). Caching off, and
         # each load gets its own file name as well.
@@ -60,11 +86,6 @@ class Simulation:
             fixedTimeStep=self.physics_dt, numSubSteps=0, enableFileCaching=0, physicsClientId=cid
         )
         self._loads = 0
-        self.body: int | None = None
-        self.n_dof = 0
-        self._joints: list[int] = []
-        self._zeros: list[float] = []
-        self._spec: RobotSpec | None = None
 
     # --- robot ----------------------------------------------------------------------------------
     def load_robot(self, spec: RobotSpec) -> int:
@@ -95,7 +116,20 @@ class Simulation:
             self.body, self._joints, p.VELOCITY_CONTROL, forces=self._zeros, physicsClientId=cid
         )
         self._spec = spec
+        self._link_masses = {}
         return self.body
+
+    def set_link_mass(self, link: int, mass: float, inertia_diagonal: tuple[float, ...] | list[float]) -> None:
+        """Change one link's mass [kg] and principal inertia [kg·m²] (kept by copies of this simulation)."""
+        # PyBullet resets the local inertia when only the mass is given, so both are always passed.
+        inertia = tuple(float(v) for v in inertia_diagonal)
+        p.changeDynamics(self.body, link, mass=float(mass), localInertiaDiagonal=inertia, physicsClientId=self._cid)
+        self._link_masses[link] = (float(mass), inertia)
+
+    def link_dynamics(self, link: int) -> tuple[float, tuple[float, float, float]]:
+        """PyBullet's mass [kg] and principal inertia [kg·m²] of ``link`` as simulated now."""
+        info = p.getDynamicsInfo(self.body, link, physicsClientId=self._cid)
+        return float(info[0]), tuple(float(v) for v in info[2])  # type: ignore[return-value]
 
     @property
     def spec(self) -> RobotSpec:
@@ -179,6 +213,31 @@ class Simulation:
             finally:
                 self.client = None
                 self.body = None
+
+    # --- copies ---------------------------------------------------------------------------------------
+    def __getstate__(self) -> dict[str, Any]:
+        state = {k: v for k, v in self.__dict__.items() if k not in ("client", "body")}
+        state["_closed"] = self.client is None
+        state["_state"] = None
+        if self.client is not None and self.body is not None:
+            q, qd = self.joint_state()
+            state["_state"] = (q.tolist(), qd.tolist())
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        closed, joint_state = state.pop("_closed"), state.pop("_state")
+        spec, masses = state["_spec"], dict(state["_link_masses"])
+        self.__dict__.update(state)
+        self.client, self.body = None, None
+        if closed:
+            return
+        self._connect()
+        if spec is not None:
+            self.load_robot(spec)
+            for link, (mass, inertia) in masses.items():
+                self.set_link_mass(link, mass, inertia)
+            if joint_state is not None:
+                self.reset_state(*joint_state)
 
     def __del__(self) -> None:  # last resort; envs call close()
         try:

@@ -9,7 +9,6 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-import pybullet as p
 from gymnasium import spaces
 from numpy.typing import NDArray
 
@@ -250,13 +249,7 @@ class WireDiggerEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         if abs(mass - self.soil_mass) > 1e-3 or mass == 0.0:
             # the soil sits at the scoop's COM: the mass changes, the inertia about the COM does not.
             # (PyBullet resets the local inertia when only the mass is given, so pass it again.)
-            p.changeDynamics(
-                self.sim.body,
-                3,
-                mass=self._scoop_mass + mass,
-                localInertiaDiagonal=self._scoop_inertia,
-                physicsClientId=self.sim.client,
-            )
+            self.sim.set_link_mass(3, self._scoop_mass + mass, self._scoop_inertia)
         self.soil_mass = mass
 
     def _observe(self) -> NDArray[np.float32]:

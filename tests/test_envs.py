@@ -227,7 +227,7 @@ def test_bad_reset_options_and_step_before_reset() -> None:
 def test_unstable_physics_step_and_robot_swap_are_refused() -> None:
     with pytest.raises(ValueError, match=r"physics_dt=0\.001 s is too large for planar2"):
         gym.make("Planar2Track-v0", physics_dt=1e-3, control_dt=1e-3)
-    with pytest.raises(TypeError, match=r"unknown keyword argument\(s\) \['robot'\]"):
+    with pytest.raises(TypeError, match=r"Planar2Track-v0 fixes robot='planar2'"):
         gym.make("Planar2Track-v0", robot="scara")
 
 

@@ -51,8 +51,31 @@ class TrackingSetting:
     realism: str = "ideal"
 
 
+@dataclass(frozen=True)
+class FixedReference:
+    """A reference factory that always gives the same (immutable) reference; picklable."""
+
+    reference: JointReference
+
+    def __call__(self, rng: np.random.Generator) -> JointReference:
+        return self.reference
+
+
+@dataclass(frozen=True)
+class RandomSumOfSines:
+    """The random reference family: a :class:`SumOfSines` drawn from ``rng`` per joint around
+    ``center`` [rad] with amplitude ``amp`` [rad] and frequencies up to ``fmax`` [Hz]."""
+
+    center: tuple[float, ...]
+    amp: tuple[float, ...]
+    fmax: float
+
+    def __call__(self, rng: np.random.Generator) -> JointReference:
+        return SumOfSines.sample(rng, np.asarray(self.center), np.asarray(self.amp), self.fmax)
+
+
 def _random(center: tuple[float, float], amp: tuple[float, float], fmax: float) -> ReferenceFactory:
-    return lambda rng: SumOfSines.sample(rng, np.asarray(center), np.asarray(amp), fmax)
+    return RandomSumOfSines(center, amp, fmax)
 
 
 Q45 = math.pi / 4
@@ -64,9 +87,11 @@ TRACKING_SETTINGS: dict[str, TrackingSetting] = {
         control_dt=1e-3,
         physics_dt=5e-4,
         trajectories={
-            "parabolic_blend": TrajectoryChoice(lambda rng: ParabolicBlend((0.0, 0.0), (Q45, Q45), 3.42, 10.0), 10.0),
-            "cubic": TrajectoryChoice(lambda rng: Cubic((0.0, 0.0), (Q45, Q45), 10.0), 10.0),
-            "sinusoid": TrajectoryChoice(lambda rng: Sinusoid((math.pi / 9, math.pi / 6), (0.05, 0.1)), 20.0),
+            "parabolic_blend": TrajectoryChoice(
+                FixedReference(ParabolicBlend((0.0, 0.0), (Q45, Q45), 3.42, 10.0)), 10.0
+            ),
+            "cubic": TrajectoryChoice(FixedReference(Cubic((0.0, 0.0), (Q45, Q45), 10.0)), 10.0),
+            "sinusoid": TrajectoryChoice(FixedReference(Sinusoid((math.pi / 9, math.pi / 6), (0.05, 0.1))), 20.0),
             "random": TrajectoryChoice(_random((0.0, 0.0), (0.6, 0.6), 0.2), 10.0, random=True),
         },
         default_trajectory="parabolic_blend",
@@ -81,9 +106,9 @@ TRACKING_SETTINGS: dict[str, TrackingSetting] = {
         physics_dt=5e-4,
         trajectories={
             "exp_sinusoid": TrajectoryChoice(
-                lambda rng: ExpSinusoid(
+                FixedReference(ExpSinusoid(
                     b=(math.pi / 4, math.pi / 3), c=(math.pi / 9, 4 * math.pi / 9), d=(2.0, 1.8), omega=(7.5, 1.75)
-                ),
+                )),
                 10.0,
             ),
             "random": TrajectoryChoice(_random((0.0, 0.0), (0.8, 0.8), 0.5), 10.0, random=True),
@@ -100,9 +125,9 @@ TRACKING_SETTINGS: dict[str, TrackingSetting] = {
         control_dt=1e-3,
         physics_dt=5e-4,
         trajectories={
-            "step": TrajectoryChoice(lambda rng: Step((0.5, 0.5)), 2.0),
-            "ramp": TrajectoryChoice(lambda rng: Ramp((0.5, 0.5)), 2.0),
-            "sinusoid": TrajectoryChoice(lambda rng: Sinusoid((0.5, 0.5), (0.5, 0.5)), 2.0),
+            "step": TrajectoryChoice(FixedReference(Step((0.5, 0.5))), 2.0),
+            "ramp": TrajectoryChoice(FixedReference(Ramp((0.5, 0.5))), 2.0),
+            "sinusoid": TrajectoryChoice(FixedReference(Sinusoid((0.5, 0.5), (0.5, 0.5))), 2.0),
             "random": TrajectoryChoice(_random((0.0, 0.0), (0.8, 0.8), 1.0), 2.0, random=True),
         },
         default_trajectory="step",
