@@ -3,15 +3,15 @@
 from __future__ import annotations
 
 import math
-import numbers
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 from numpy.typing import NDArray
 
+from fuzzy_envs import validation as check
+from fuzzy_envs.base_env import MAX_INITIAL_ERROR, MAX_SENSOR_NOISE, ArmEnv
 from fuzzy_envs.policy import build_obs_layout
 from fuzzy_envs.robots import ROBOTS, analytic_model
 from fuzzy_envs.robots.dynamics import FrictionModel
@@ -31,24 +31,7 @@ Array = NDArray[np.float64]
 REALISM = ("ideal", "paper")
 
 
-def _positive(name: str, value: Any, allow_zero: bool = False) -> float:
-    ok = isinstance(value, numbers.Real) and not isinstance(value, bool) and math.isfinite(float(value))
-    if not ok or value < 0 or (value == 0 and not allow_zero):
-        bound = ">= 0" if allow_zero else "> 0"
-        raise ValueError(f"{name} must be a finite number {bound}, got {value!r}")
-    return float(value)
-
-
-def _per_joint(name: str, value: Any, n: int) -> Array:
-    arr = np.asarray(value, dtype=float)
-    if arr.ndim == 0:
-        arr = np.full(n, float(arr))
-    if arr.shape != (n,) or not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be a finite scalar or {n} values, got {value!r}")
-    return arr
-
-
-class RobotTaskEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
+class RobotTaskEnv(ArmEnv):
     """Joint trajectory tracking with a torque- or voltage-driven arm in PyBullet.
 
     **Description.** The arm starts at rest with an initial error from the reference and must
@@ -159,51 +142,40 @@ class RobotTaskEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         self.trajectory_name = trajectory if isinstance(trajectory, str) else type(trajectory).__name__
         self.reference: JointReference = self._reference_factory(np.random.default_rng(0))
 
-        if (not isinstance(payload_kg, numbers.Real) or isinstance(payload_kg, bool)
-                or not math.isfinite(float(payload_kg))):
-            raise ValueError(f"payload_kg must be a finite number >= 0 [kg], got {payload_kg!r}")
-        if payload_kg < 0:
-            raise ValueError(f"payload_kg must be >= 0 [kg], got {payload_kg!r}")
-        self.payload_kg = float(payload_kg)
+        self.payload_kg = check.positive("payload_kg", payload_kg, allow_zero=True, unit="kg")
 
-        self.physics_dt = _positive("physics_dt", setting.physics_dt if physics_dt is None else physics_dt)
-        self.control_dt = _positive("control_dt", setting.control_dt if control_dt is None else control_dt)
-        ratio = self.control_dt / self.physics_dt
-        if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6:
-            raise ValueError(
-                f"control_dt ({self.control_dt} s) must be a whole multiple of physics_dt ({self.physics_dt} s)"
-            )
-        self.n_substeps = round(ratio)
-        self.duration = _positive("duration", default_duration if duration is None else duration)
+        physics_dt = setting.physics_dt if physics_dt is None else physics_dt
+        control_dt = setting.control_dt if control_dt is None else control_dt
+        self.physics_dt = check.positive("physics_dt", physics_dt, unit="s")
+        self.control_dt = check.positive("control_dt", control_dt, unit="s")
+        self.n_substeps = check.substeps(self.control_dt, self.physics_dt)
+        self.duration = check.positive("duration", default_duration if duration is None else duration, unit="s")
         self.max_episode_steps = max(1, round(self.duration / self.control_dt))
         self.metric_t0 = min(setting.metric_t0, 0.5 * self.duration)
         init = setting.initial_error if initial_error is None else initial_error
-        self.initial_error = _per_joint("initial_error", init, n)
-        self.random_initial_error = _positive("random_initial_error", random_initial_error, allow_zero=True)
-        if (not isinstance(reference_lookahead, numbers.Integral) or isinstance(reference_lookahead, bool)
-                or reference_lookahead < 0):
-            raise ValueError(f"reference_lookahead must be an int >= 0 (steps), got {reference_lookahead!r}")
-        self.lookahead = int(reference_lookahead)
-        self.torque_disturbance = _per_joint("torque_disturbance", torque_disturbance, n)
-        if np.any(self.torque_disturbance < 0):
-            raise ValueError(f"torque_disturbance must be >= 0 [N·m], got {torque_disturbance!r}")
-        self.sensor_noise = _positive("sensor_noise", sensor_noise, allow_zero=True)
-        self.plant_perturbation = _positive("plant_perturbation", plant_perturbation, allow_zero=True)
-        if self.plant_perturbation >= 1:
-            raise ValueError(f"plant_perturbation must be in [0, 1), got {plant_perturbation!r}")
+        self.initial_error = self._initial_error(init)
+        self.random_initial_error = check.positive(
+            "random_initial_error", random_initial_error, allow_zero=True, hi=MAX_INITIAL_ERROR, unit="rad"
+        )
+        self.lookahead = check.integer("reference_lookahead", reference_lookahead, 0)
+        self.torque_disturbance = check.per_joint("torque_disturbance", torque_disturbance, n, 0.0, unit="N·m")
+        self.sensor_noise = check.positive(
+            "sensor_noise", sensor_noise, allow_zero=True, hi=MAX_SENSOR_NOISE, unit="rad"
+        )
+        self.plant_perturbation = check.real_number("plant_perturbation", plant_perturbation, 0.0, 1.0, hi_open=True)
 
         # --- realism: sensing and friction beyond the nominal model -----------------------------
         self.realism = setting.realism if realism is None else realism
-        if self.realism not in REALISM:
-            raise ValueError(f"realism must be one of {REALISM}, got {realism!r}")
+        check.choice("realism", self.realism, REALISM)
         paper = self.realism == "paper"
         if encoder_resolution is None and paper:
             encoder_resolution = ENCODER_RESOLUTION.get(robot)
         if velocity_estimate is None:
             velocity_estimate = "difference" if paper else "true"
-        if velocity_estimate not in VELOCITY_ESTIMATES:
-            raise ValueError(f"velocity_estimate must be one of {VELOCITY_ESTIMATES}, got {velocity_estimate!r}")
-        res = None if encoder_resolution is None else tuple(_per_joint("encoder_resolution", encoder_resolution, n))
+        check.choice("velocity_estimate", velocity_estimate, VELOCITY_ESTIMATES)
+        res = None if encoder_resolution is None else tuple(
+            check.per_joint("encoder_resolution", encoder_resolution, n, 0.0, lo_open=True, unit="rad/count")
+        )
         self.sensor_config = SensorConfig(
             encoder_resolution=res,
             velocity_estimate=velocity_estimate,
@@ -212,10 +184,8 @@ class RobotTaskEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         )
         if stribeck_ratio is None:
             stribeck_ratio = PAPER_STRIBECK_RATIO.get(robot, 1.0) if paper else 1.0
-        self.stribeck_ratio = _positive("stribeck_ratio", stribeck_ratio)
-        self.render_mode = render_mode
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
+        self.stribeck_ratio = check.positive("stribeck_ratio", stribeck_ratio)
+        self.render_mode = check.render_mode(render_mode, self.metadata)
 
         self._check_integration_stability()
 
@@ -254,6 +224,10 @@ class RobotTaskEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         self._load_plant(self._plant_for(np.ones(n)))
 
     # --- plant construction ---------------------------------------------------------------------
+    def _initial_error(self, value: Any) -> Array:
+        """An initial error: a scalar or one value per joint, each at most half a turn [rad]."""
+        return check.per_joint("initial_error", value, self.n_dof, -MAX_INITIAL_ERROR, MAX_INITIAL_ERROR, unit="rad")
+
     def _check_integration_stability(self) -> None:
         """Refuse a ``physics_dt`` at which the explicit integration of the linear joint damping
         (back-EMF + viscous, D) diverges: it needs λ_max(M(q)⁻¹ D)·dt < 2 for every posture, checked
@@ -330,11 +304,10 @@ class RobotTaskEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
     def reset(
         self, *, seed: int | None = None, options: Mapping[str, Any] | None = None
     ) -> tuple[NDArray[np.float32], dict[str, Any]]:
+        self._begin_reset()
+        options = check.reset_options(options, ("initial_error",))
+        err = self._initial_error(options["initial_error"]) if "initial_error" in options else self.initial_error
         super().reset(seed=seed)
-        options = dict(options or {})
-        unknown = sorted(set(options) - {"initial_error"})
-        if unknown:
-            raise ValueError(f"unknown reset option(s) {unknown}; allowed: ['initial_error']")
         rng = self.np_random
         if self._random_reference or self.reference is None:
             self.reference = self._reference_factory(rng)
@@ -346,7 +319,6 @@ class RobotTaskEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         q_ref0, _, _ = self.reference(0.0)
         # A step reference starts the arm where it rests before the step, not at q_d(0).
         q_start = np.asarray(getattr(self.reference, "start_position", q_ref0), float)
-        err = _per_joint("initial_error", options.get("initial_error", self.initial_error), self.n_dof)
         if self.random_initial_error > 0:
             err = err + rng.uniform(-self.random_initial_error, self.random_initial_error, self.n_dof)
         self._q = q_start + err
@@ -412,7 +384,7 @@ class RobotTaskEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
             if u.shape != self._action_shape:
                 raise ValueError(f"action must have shape ({self.n_dof},), got {np.shape(action)}")
         if not self._ready:
-            raise RuntimeError("call reset() before step()")
+            self._check_ready()
         ul = u.tolist()
         if not all(map(math.isfinite, ul)):
             raise ValueError(f"action must be finite, got {ul} (allowed: {self._u_low} .. {self._u_high})")
@@ -495,5 +467,3 @@ class RobotTaskEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
             return self.sim.render(target=(0.0, 0.0, base_z), distance=2.8 * reach, yaw=90.0, pitch=0.0)
         return self.sim.render(target=(0.0, 0.0, base_z), distance=2.8 * reach, yaw=0.0, pitch=-89.0)
 
-    def close(self) -> None:
-        self.sim.close()

@@ -1,20 +1,20 @@
 """``KinematicArmEnv``: seed 000's inverse-kinematics tasks (large-step reach, Cartesian path tracking)
 on the DH arms ``planar2r_kin``, ``planar4r_kin``, ``arm7``, and its goal-conditioned variant
 ``GoalKinematicArmEnv`` (presets in :mod:`fuzzy_envs.kinematic_presets`; registered by
-:mod:`fuzzy_envs.kinematic_env`)."""
+:mod:`fuzzy_envs.registration`)."""
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping, Sequence
 from dataclasses import replace
 from typing import Any
 
-import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 from numpy.typing import NDArray
 
+from fuzzy_envs import validation as check
+from fuzzy_envs.base_env import ArmEnv
 from fuzzy_envs.kinematic_presets import DEFAULT_PATH, DH_TABLES, REACH_DEFAULTS, SERVOS, TASKS, _reachable, _start_ik
 from fuzzy_envs.policy import build_obs_layout
 from fuzzy_envs.robots import analytic_model
@@ -26,13 +26,7 @@ from fuzzy_envs.tasks.cartesian import HOLD_TIME, CartesianPath, line_path, seed
 Array = NDArray[np.float64]
 
 
-def _number(name: str, value: Any, low: float = 0.0) -> float:
-    if not (isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value) and value > low):
-        raise ValueError(f"{name} must be a finite number > {low}, got {value!r}")
-    return float(value)
-
-
-class KinematicArmEnv(gym.Env):
+class KinematicArmEnv(ArmEnv):
     """Move a DH arm's end effector by joint-angle increments (seed 000, FIKM; SPEC §2 "large-step reach",
     "path tracking").
 
@@ -114,14 +108,10 @@ class KinematicArmEnv(gym.Env):
         physics_dt: float = 0.001,
         render_mode: str | None = None,
     ) -> None:
-        if robot not in DH_TABLES:
-            raise ValueError(f"unknown robot {robot!r}; allowed: {sorted(DH_TABLES)}")
-        if task not in TASKS:
-            raise ValueError(f"unknown task {task!r}; allowed: {TASKS}")
-        if servo not in SERVOS:
-            raise ValueError(f"unknown servo {servo!r}; allowed: {SERVOS}")
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
+        check.choice("robot", robot, DH_TABLES)
+        check.choice("task", task, TASKS)
+        check.choice("servo", servo, SERVOS)
+        check.render_mode(render_mode, self.metadata)
         if goal_conditioned and not isinstance(self, GoalKinematicArmEnv):
             raise ValueError("goal_conditioned=True: build GoalKinematicArmEnv (gym.make does this)")
         if goal_conditioned and task != "reach":
@@ -130,15 +120,12 @@ class KinematicArmEnv(gym.Env):
         self.dh_table: DHTable = DH_TABLES[robot]()
         n, m = self.dh_table.n_joints, self.dh_table.task_dim
         self.n_dof, self.task_dim = n, m
-        self.control_dt = _number("control_dt", control_dt)
-        self.physics_dt = _number("physics_dt", physics_dt)
-        ratio = self.control_dt / self.physics_dt
-        if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6:
-            raise ValueError(f"control_dt ({control_dt} s) must be a whole multiple of physics_dt ({physics_dt} s)")
-        self.n_substeps = round(ratio)
-        self.max_increment = _number("max_increment", max_increment)
-        self.servo_bandwidth = _number("servo_bandwidth", servo_bandwidth)
-        self.action_cost = float(action_cost) if action_cost == 0 else _number("action_cost", action_cost)
+        self.control_dt = check.positive("control_dt", control_dt, unit="s")
+        self.physics_dt = check.positive("physics_dt", physics_dt, unit="s")
+        self.n_substeps = check.substeps(self.control_dt, self.physics_dt)
+        self.max_increment = check.positive("max_increment", max_increment, unit="rad")
+        self.servo_bandwidth = check.positive("servo_bandwidth", servo_bandwidth, unit="rad/s")
+        self.action_cost = check.positive("action_cost", action_cost, allow_zero=True)
         self.goal_conditioned = bool(goal_conditioned)
         self._q_lo, self._q_hi = np.asarray(self.dh_table.q_min), np.asarray(self.dh_table.q_max)
 
@@ -155,7 +142,7 @@ class KinematicArmEnv(gym.Env):
                 self._random_target = True
                 target = default_target
             self.target = self._check_target(default_target if target is None else target)
-            episode = 1.0 if duration is None else _number("duration", duration)
+            episode = 1.0 if duration is None else check.positive("duration", duration, unit="s")
         else:
             if target is not None:
                 raise ValueError("target applies to task='reach' only; use path=... for task='path'")
@@ -183,7 +170,9 @@ class KinematicArmEnv(gym.Env):
                 if res > 1e-6:
                     raise ValueError(f"path start {start.tolist()} is not reachable by {robot} (residual {res:.2e} m)")
             self.target = start
-            episode = self.path.duration + HOLD_TIME if duration is None else _number("duration", duration)
+            episode = (
+                self.path.duration + HOLD_TIME if duration is None else check.positive("duration", duration, unit="s")
+            )
         if q0.shape != (n,) or not np.all(np.isfinite(q0)) or np.any(q0 < self._q_lo) or np.any(q0 > self._q_hi):
             raise ValueError(f"start_q must be {n} finite angles inside the joint limits [rad], got {start_q!r}")
         self.q_start = np.array(q0, dtype=float)  # a private copy (the cached IK result is read-only)
@@ -268,8 +257,9 @@ class KinematicArmEnv(gym.Env):
 
     # --- gymnasium API ----------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: Mapping[str, Any] | None = None) -> tuple[Any, dict]:
+        self._begin_reset()
+        options = check.reset_options(options, ("target",))
         super().reset(seed=seed)
-        options = dict(options or {})
         if "target" in options:
             if self.task != "reach":
                 raise ValueError("reset option 'target' applies to task='reach' only")
@@ -284,6 +274,7 @@ class KinematicArmEnv(gym.Env):
         self._q, self._qd = self.q_start.copy(), np.zeros(self.n_dof)
         self.sim.reset_state(self._q, self._qd)
         self.t = 0.0
+        self._ready = True
         obs = self._observe()
         ref, _ = self.reference(0.0)
         err = ref - self._x
@@ -296,6 +287,7 @@ class KinematicArmEnv(gym.Env):
         }
 
     def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
+        self._check_ready()
         u = np.asarray(action, dtype=float).reshape(-1)
         if u.shape != (self.n_dof,):
             raise ValueError(f"action must have shape ({self.n_dof},) [rad], got {np.shape(action)}")
@@ -371,10 +363,6 @@ class KinematicArmEnv(gym.Env):
         if self.dh_table.is_planar:
             return self.sim.render(target=(0.0, 0.0, 0.0), distance=2.2 * reach, yaw=0.0, pitch=-89.0)
         return self.sim.render(target=(0.3, -0.3, 0.3), distance=2.0 * reach, yaw=45.0, pitch=-30.0)
-
-    def close(self) -> None:
-        self.sim.close()
-
 
 class GoalKinematicArmEnv(KinematicArmEnv):
     """The goal-conditioned (``Dict``) reach variant of :class:`KinematicArmEnv`, for HER; made by

@@ -7,11 +7,12 @@ import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 from numpy.typing import NDArray
 
+from fuzzy_envs import validation as check
+from fuzzy_envs.base_env import MAX_INITIAL_ERROR, MAX_SENSOR_NOISE, ArmEnv
 from fuzzy_envs.policy import build_obs_layout
 from fuzzy_envs.robots.dynamics import FrictionModel
 from fuzzy_envs.robots.wire_digger import (
@@ -44,14 +45,7 @@ ENCODER_RESOLUTION = (
 TOOL_WIDTH = 0.08  # m, scoop width
 
 
-def _number(name: str, value: Any, lo: float = 0.0, allow_lo: bool = True) -> float:
-    ok = isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
-    if not ok or value < lo or (value == lo and not allow_lo):
-        raise ValueError(f"{name} must be a finite number {'>=' if allow_lo else '>'} {lo}, got {value!r}")
-    return float(value)
-
-
-class WireDiggerEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
+class WireDiggerEnv(ArmEnv):
     """The seed-001 wire-actuated 4-DOF digging arm: joint tracking in free space or digging.
 
     **Description.** Joints q1 (azimuth), q2 (shoulder) are driven by geared motors; the passive
@@ -114,7 +108,7 @@ class WireDiggerEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         if task not in TASKS:
             raise ValueError(f"task must be one of {sorted(TASKS)}, got {task!r}")
         self.task, self.robot_name, self.n_dof = task, "wire_digger", 4
-        self.payload_kg = _number("payload_kg", payload_kg)
+        self.payload_kg = check.positive("payload_kg", payload_kg, allow_zero=True, unit="kg")
         self.base_spec = wire_digger_spec()
         self.kin = WireDiggerKinematics(self.base_spec)
         self.wires = self.kin.wires
@@ -129,7 +123,10 @@ class WireDiggerEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         if task == "dig":
             if trajectory not in (None, "dig"):
                 raise ValueError(f"trajectory for task 'dig' must be None or 'dig', got {trajectory!r}")
-            self.reference: Any = DigCycle(_number("depth", depth), _number("azimuth", azimuth, -math.pi / 2))
+            self.reference: Any = DigCycle(
+                check.positive("depth", depth, allow_zero=True, unit="m"),
+                check.real_number("azimuth", azimuth, -math.pi / 2, unit="rad"),
+            )
             default_duration = n_cycles * self.reference.period
         elif trajectory in (None, "harmonic"):
             self.reference, default_duration = harmonic_excitation(), 20.0
@@ -148,36 +145,24 @@ class WireDiggerEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         if not isinstance(soil, SoilParams):
             raise ValueError(f"soil must be one of {list(SoilParams.PRESETS)} or a SoilParams, got {soil!r}")
         self.soil_nominal = self.soil = soil
-        self.soil_spread = _number("soil_spread", soil_spread)
+        self.soil_spread = check.positive("soil_spread", soil_spread, allow_zero=True)
         # --- timing ------------------------------------------------------------------------------
-        self.control_dt = _number("control_dt", control_dt, 0.0, allow_lo=False)
+        self.control_dt = check.positive("control_dt", control_dt, unit="s")
         default_physics = 5e-4 if task == "dig" else 1e-3
-        self.physics_dt = _number("physics_dt", default_physics if physics_dt is None else physics_dt, 0.0, False)
-        ratio = self.control_dt / self.physics_dt
-        if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
-            raise ValueError(f"control_dt={control_dt} must be a whole multiple of physics_dt={physics_dt}")
-        self.n_substeps = round(ratio)
-        self.duration = _number("duration", default_duration if duration is None else duration, 0.0, False)
+        self.physics_dt = check.positive("physics_dt", default_physics if physics_dt is None else physics_dt, unit="s")
+        self.n_substeps = check.substeps(self.control_dt, self.physics_dt)
+        self.duration = check.positive("duration", default_duration if duration is None else duration, unit="s")
         self.max_episode_steps = max(1, round(self.duration / self.control_dt))
         self.metric_t0 = 0.0
-        err = np.broadcast_to(np.asarray(initial_error, float), (4,)) if np.size(initial_error) in (1, 4) else None
-        if err is None or not np.all(np.isfinite(err)):
-            raise ValueError(f"initial_error must be a finite scalar or 4 values [rad], got {initial_error!r}")
-        self.initial_error = err.copy()
-        if velocity_estimate not in VELOCITY_ESTIMATES:
-            raise ValueError(f"velocity_estimate must be one of {VELOCITY_ESTIMATES}, got {velocity_estimate!r}")
+        self.initial_error = self._initial_error(initial_error)
+        check.choice("velocity_estimate", velocity_estimate, VELOCITY_ESTIMATES)
         res = None
         if encoder_resolution is not None:
-            res = np.broadcast_to(np.asarray(encoder_resolution, float), (4,))
-            if not np.all(res > 0):
-                raise ValueError(f"encoder_resolution must be None or > 0 [rad/count], got {encoder_resolution!r}")
-            res = tuple(float(r) for r in res)
-        noise = _number("sensor_noise", sensor_noise)
+            res = tuple(check.per_joint("encoder_resolution", encoder_resolution, 4, 0.0, lo_open=True).tolist())
+        noise = check.positive("sensor_noise", sensor_noise, allow_zero=True, hi=MAX_SENSOR_NOISE, unit="rad")
         self.sensor_config = SensorConfig(res, velocity_estimate, noise, 0.0)
-        self.min_tension = _number("min_tension", min_tension)
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
-        self.render_mode = render_mode
+        self.min_tension = check.positive("min_tension", min_tension, allow_zero=True, unit="N")
+        self.render_mode = check.render_mode(render_mode, self.metadata)
         # --- spaces --------------------------------------------------------------------------------
         j_lim = np.array([j.actuator.input_limit for j in self.base_spec.joints[:2]])
         w_lim = np.array([w.torque_limit for w in self.wires])
@@ -208,6 +193,10 @@ class WireDiggerEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         self._reset_stats()
 
     # --- models ------------------------------------------------------------------------------------
+    def _initial_error(self, value: Any) -> Array:
+        """An initial error: a scalar or one value per joint, each at most half a turn [rad]."""
+        return check.per_joint("initial_error", value, 4, -MAX_INITIAL_ERROR, MAX_INITIAL_ERROR, unit="rad")
+
     def nominal_model(self, include_payload: bool = False, include_friction: bool = True) -> WireDiggerModel:
         """The analytic :class:`WireDiggerModel` (joint DynamicsModel + wire Jacobian) without the
         payload (unless ``include_payload``), without drum friction and without the soil."""
@@ -225,6 +214,9 @@ class WireDiggerEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
     def reset(
         self, *, seed: int | None = None, options: Mapping[str, Any] | None = None
     ) -> tuple[NDArray[np.float32], dict[str, Any]]:
+        self._begin_reset()
+        options = check.reset_options(options, ("initial_error",))
+        err = self._initial_error(options["initial_error"]) if "initial_error" in options else self.initial_error
         super().reset(seed=seed)
         rng = self.np_random
         if self._random_reference:
@@ -235,13 +227,13 @@ class WireDiggerEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         self._reset_stats()
         self._set_soil_payload(0.0)
         q_ref, qd_ref, _ = self.reference(0.0)
-        err = np.asarray((options or {}).get("initial_error", self.initial_error), float)
         # start on the reference's velocity too: the excitation sines do not start at rest
         self._q, self._qd = q_ref + err, np.asarray(qd_ref, float).copy()
         self.sim.reset_state(self._q, self._qd)
         self.t = 0.0
         self._tip = self.kin.tip_position(self._q)
         self._sensor.reset(self._q, rng)
+        self._ready = True
         self._last_obs = self._observe()
         return self._last_obs.copy(), {"t": 0.0, "q_ref": q_ref, "error": q_ref - self._q}
 
@@ -286,6 +278,7 @@ class WireDiggerEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         return force
 
     def step(self, action: Any) -> tuple[NDArray[np.float32], float, bool, bool, dict[str, Any]]:
+        self._check_ready()
         u = np.asarray(action, dtype=float).reshape(-1)
         if u.shape != (5,):
             raise ValueError(f"action must have shape (5,), got {np.shape(action)}")
@@ -366,6 +359,3 @@ class WireDiggerEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         if self.render_mode != "rgb_array":
             return None
         return self.sim.render(target=(0.5, 0.0, 0.2), distance=2.0, yaw=0.0, pitch=-5.0)
-
-    def close(self) -> None:
-        self.sim.close()

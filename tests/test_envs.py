@@ -152,7 +152,7 @@ def test_out_of_range_action_is_clipped_and_reported() -> None:
     ("kwargs", "match"),
     [
         ({"trajectory": "zigzag"}, "unknown trajectory 'zigzag'.*allowed"),
-        ({"payload_kg": -1.0}, "payload_kg must be >= 0"),
+        ({"payload_kg": -1.0}, r"payload_kg must be a finite number >= 0 \[kg\], got -1.0"),
         ({"payload_kg": float("nan")}, "payload_kg must be a finite"),
         ({"control_dt": 0.0013}, "whole multiple of physics_dt"),
         ({"realism": "hyper"}, "realism must be one of"),

@@ -234,7 +234,7 @@ def test_goal_env_compute_reward_matches_step_and_is_vectorised() -> None:
         ("Planar2PathTrack-v0", {"goal_conditioned": True}, ValueError, "needs task='reach'"),
         ("Planar2PathTrack-v0", {"path": "zigzag"}, ValueError, "allowed robot/path pairs"),
         ("Arm7PathTrack-v0", {"path_speed": -1.0}, ValueError, "speed must be a finite number > 0"),
-        ("Planar4Reach-v0", {"servo": "magic"}, ValueError, "allowed: \\('pd', 'kinematic'\\)"),
+        ("Planar4Reach-v0", {"servo": "magic"}, ValueError, r"servo must be one of \['kinematic', 'pd'\], got 'magic'"),
         ("Planar4Reach-v0", {"control_dt": 0.0155}, ValueError, "whole multiple"),
         ("Planar4Reach-v0", {"start_q": [0.0, 0.0]}, ValueError, "start_q must be 4"),
         (
