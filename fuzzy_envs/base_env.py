@@ -1,0 +1,55 @@
+"""What every arm env of this project shares: the simulation's lifetime, the reset/step order and
+the checks that keep a non-finite number out of an observation or a reward.
+
+Subclasses own one :class:`~fuzzy_envs.sim.Simulation` as ``self.sim`` and call
+:meth:`ArmEnv._begin_reset` at the top of ``reset`` and :meth:`ArmEnv._check_ready` in ``step``.
+Copies (``copy.deepcopy``, ``pickle``) get their own PyBullet client through the simulation's own
+copy protocol and continue identically (same state, same random generator).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+#: Initial errors are bounded by half a turn per joint [rad]: enough for any task here, and it
+#: keeps a typo such as ``1e300`` from producing an infinite observation.
+MAX_INITIAL_ERROR = math.pi
+#: Position-noise standard deviations are bounded [rad]: above this a measurement carries no information.
+MAX_SENSOR_NOISE = 1.0
+
+
+class ArmEnv(gym.Env):
+    """Base of the tracking, kinematic and digger envs (lifecycle and numeric guards only)."""
+
+    sim: Any
+    _ready: bool = False
+
+    def _begin_reset(self) -> None:
+        """Refuse a reset after :meth:`close` with a clear error (a closed client cannot be stepped)."""
+        if not self.sim.connected:
+            raise RuntimeError(f"{type(self).__name__}: reset() after close(); make a new env")
+
+    def _check_ready(self) -> None:
+        if not self._ready:
+            raise RuntimeError(f"{type(self).__name__}: call reset() before step()")
+        if not self.sim.connected:
+            raise RuntimeError(f"{type(self).__name__}: step() after close(); make a new env")
+
+    @staticmethod
+    def _non_finite_output(obs: Any, reward: float) -> str | None:
+        """Why an observation (array or dict of arrays, float32) or reward is not finite, or ``None``."""
+        parts = obs.values() if isinstance(obs, dict) else (obs,)
+        if not all(bool(np.isfinite(p).all()) for p in parts):
+            return "non-finite observation (state beyond float32 range)"
+        if not math.isfinite(reward):
+            return f"non-finite reward {reward}"
+        return None
+
+    def close(self) -> None:
+        """Disconnect the simulation (safe to call more than once)."""
+        self._ready = False
+        self.sim.close()
