@@ -34,10 +34,10 @@ class ArmEnv(gym.Env):
             raise RuntimeError(f"{type(self).__name__}: reset() after close(); make a new env")
 
     def _check_ready(self) -> None:
-        if not self._ready:
-            raise RuntimeError(f"{type(self).__name__}: call reset() before step()")
         if not self.sim.connected:
             raise RuntimeError(f"{type(self).__name__}: step() after close(); make a new env")
+        if not self._ready:
+            raise RuntimeError(f"{type(self).__name__}: call reset() before step()")
 
     @staticmethod
     def _non_finite_output(obs: Any, reward: float) -> str | None:
