@@ -87,7 +87,14 @@ class RobotTaskEnv(ArmEnv):
     payload or perturbation), ``plant_spec`` (this episode's plant), ``nominal_model()``,
     ``metric_t0`` [s], ``action_unit``, ``max_episode_steps``, ``reference`` (this episode's q_d(t)).
     ``reset(options={"initial_error": [...]})`` overrides the initial error for one episode.
-    ``physics_dt`` is refused if the explicit integration of the joint damping would diverge.
+    ``physics_dt`` is refused if the explicit integration of the joint damping would diverge, or if a
+    control step would need more than 10 000 physics steps. Bounds: ``initial_error`` and
+    ``random_initial_error`` at most π rad per joint, ``sensor_noise`` at most 1 rad,
+    ``plant_perturbation`` in [0, 1); numbers may be Python or numpy scalars; a bad value raises
+    ``ValueError`` naming it and what is allowed.
+
+    **Copies.** ``copy.deepcopy`` and ``pickle`` give an independent env with its own PyBullet client
+    that continues identically (state, RNG); ``gym.make(env.spec)`` rebuilds the same env.
 
     **Version history.** v0: initial release.
     """
