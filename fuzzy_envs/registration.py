@@ -24,9 +24,9 @@ from typing import Any
 import gymnasium as gym
 from gymnasium.wrappers import TimeLimit
 
-from fuzzy_envs.env import RobotTaskEnv
-from fuzzy_envs.kinematic_arm_env import GoalKinematicArmEnv, KinematicArmEnv
-from fuzzy_envs.wire_digger_env import WireDiggerEnv
+from fuzzy_envs.envs.digger import WireDiggerEnv
+from fuzzy_envs.envs.kinematic import GoalKinematicArmEnv, KinematicArmEnv
+from fuzzy_envs.envs.tracking import RobotTaskEnv
 
 ENV_IDS: list[str] = []
 

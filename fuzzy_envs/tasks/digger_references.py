@@ -1,4 +1,4 @@
-"""Joint references of the wire-digger tasks (:mod:`fuzzy_envs.digger_env`): seed 001's harmonic
+"""Joint references of the wire-digger tasks (:mod:`fuzzy_envs.envs.digger`): seed 001's harmonic
 identification excitation and the periodic digging cycle through the soil."""
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """Seed 000 reproduction: fuzzy inverse kinematic mapping (FIKM) vs pseudo-inverse vs damped least squares.
 
-Settings (seed §IV, SPEC §2; envs of :mod:`fuzzy_envs.kinematic_env`, 50 Hz, action = Δq per step):
+Settings (seed §IV, SPEC §2; envs of :mod:`fuzzy_envs.envs.kinematic`, 50 Hz, action = Δq per step):
 
 * large steps (Figs. 9–10): ``Planar2Reach-v0`` (1.5, 0) → (0, 1.5) m and ``Planar4Reach-v0`` (1.5, 0) →
   (0, 1.0) m, 1 s; figures: error after 1 s and the time after which the error stays below 1 mm / 0.1 mm;

@@ -11,7 +11,7 @@ from gymnasium import spaces
 from numpy.typing import NDArray
 
 from fuzzy_envs import validation as check
-from fuzzy_envs.base_env import MAX_INITIAL_ERROR, MAX_SENSOR_NOISE, ArmEnv
+from fuzzy_envs.envs.base import MAX_INITIAL_ERROR, MAX_SENSOR_NOISE, ArmEnv
 from fuzzy_envs.policy import build_obs_layout
 from fuzzy_envs.robots import ROBOTS, analytic_model
 from fuzzy_envs.robots.dynamics import FrictionModel

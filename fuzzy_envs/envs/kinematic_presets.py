@@ -1,4 +1,4 @@
-"""Seed-000 presets of :class:`~fuzzy_envs.kinematic_arm_env.KinematicArmEnv`: the DH arms by name, the
+"""Seed-000 presets of :class:`~fuzzy_envs.envs.kinematic.KinematicArmEnv`: the DH arms by name, the
 tasks and servos, the reach start/target and default path per arm, and cached workspace / IK look-ups."""
 
 from __future__ import annotations

@@ -1,5 +1,5 @@
 """The gymnasium env class of ``WireDiggerTrack-v0`` and ``WireDiggerDig-v0``: :class:`WireDiggerEnv`
-(registered by :mod:`fuzzy_envs.digger_env`; references in :mod:`fuzzy_envs.tasks.digger_references`)."""
+(registered by :mod:`fuzzy_envs.registration`; references in :mod:`fuzzy_envs.tasks.digger_references`)."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ from gymnasium import spaces
 from numpy.typing import NDArray
 
 from fuzzy_envs import validation as check
-from fuzzy_envs.base_env import MAX_INITIAL_ERROR, MAX_SENSOR_NOISE, ArmEnv
+from fuzzy_envs.envs.base import MAX_INITIAL_ERROR, MAX_SENSOR_NOISE, ArmEnv
 from fuzzy_envs.policy import build_obs_layout
 from fuzzy_envs.robots.dynamics import FrictionModel
 from fuzzy_envs.robots.wire_digger import (

@@ -14,8 +14,16 @@ from gymnasium import spaces
 from numpy.typing import NDArray
 
 from fuzzy_envs import validation as check
-from fuzzy_envs.base_env import ArmEnv
-from fuzzy_envs.kinematic_presets import DEFAULT_PATH, DH_TABLES, REACH_DEFAULTS, SERVOS, TASKS, _reachable, _start_ik
+from fuzzy_envs.envs.base import ArmEnv
+from fuzzy_envs.envs.kinematic_presets import (
+    DEFAULT_PATH,
+    DH_TABLES,
+    REACH_DEFAULTS,
+    SERVOS,
+    TASKS,
+    _reachable,
+    _start_ik,
+)
 from fuzzy_envs.policy import build_obs_layout
 from fuzzy_envs.robots import analytic_model
 from fuzzy_envs.robots.dh import DHTable
