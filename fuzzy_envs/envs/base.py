@@ -14,6 +14,11 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
+from gymnasium import spaces
+
+from fuzzy_envs import validation as check
+from fuzzy_envs.policy import build_obs_layout
+from fuzzy_envs.sim import Simulation
 
 #: Initial errors are bounded by half a turn per joint [rad]: enough for any task here, and it
 #: keeps a typo such as ``1e300`` from producing an infinite observation.
@@ -27,6 +32,37 @@ class ArmEnv(gym.Env):
 
     sim: Any
     _ready: bool = False
+    control_dt: float
+    physics_dt: float
+    n_substeps: int
+    duration: float
+    max_episode_steps: int
+    obs_layout: dict[str, slice]
+
+    # --- construction helpers (each family's __init__ calls them in this order) ------------------
+    def _init_timing(self, control_dt: Any, physics_dt: Any) -> None:
+        """Control period [s], physics step [s] and the whole number of physics steps per control step."""
+        self.control_dt = check.positive("control_dt", control_dt, unit="s")
+        self.physics_dt = check.positive("physics_dt", physics_dt, unit="s")
+        self.n_substeps = check.substeps(self.control_dt, self.physics_dt)
+
+    def _init_episode(self, duration: float) -> None:
+        """Episode length [s] and the number of control steps the registered ``TimeLimit`` allows."""
+        self.duration = duration
+        self.max_episode_steps = max(1, round(duration / self.control_dt))
+
+    def _init_render_mode(self, render_mode: str | None) -> None:
+        self.render_mode = check.render_mode(render_mode, self.metadata)
+
+    def _publish_layout(self, names: list[tuple[str, int]]) -> spaces.Box:
+        """Publish ``obs_layout`` (ordered name → slice) and return the flat float32 observation box."""
+        self.obs_layout, size = build_obs_layout(names)
+        return spaces.Box(-np.inf, np.inf, (size,), dtype=np.float32)
+
+    def _init_simulation(self, gravity: tuple[float, float, float]) -> Simulation:
+        """The env's one simulation (its own PyBullet client), at ``physics_dt`` in this render mode."""
+        self.sim = Simulation(self.physics_dt, render_mode=self.render_mode, gravity=gravity)
+        return self.sim
 
     def _begin_reset(self) -> None:
         """Refuse a reset after :meth:`close` with a clear error (a closed client cannot be stepped)."""

@@ -13,7 +13,6 @@ from numpy.typing import NDArray
 
 from fuzzy_envs import validation as check
 from fuzzy_envs.envs.base import MAX_INITIAL_ERROR, MAX_SENSOR_NOISE, ArmEnv
-from fuzzy_envs.policy import build_obs_layout
 from fuzzy_envs.robots.dynamics import FrictionModel
 from fuzzy_envs.robots.wire_digger import (
     SCOOP_CAPACITY_M3,
@@ -21,7 +20,6 @@ from fuzzy_envs.robots.wire_digger import (
     WireDiggerModel,
     wire_digger_spec,
 )
-from fuzzy_envs.sim import Simulation
 from fuzzy_envs.tasks.digger_references import (
     EXCITATION_AMPLITUDE,
     EXCITATION_CENTER,
@@ -147,12 +145,10 @@ class WireDiggerEnv(ArmEnv):
         self.soil_nominal = self.soil = soil
         self.soil_spread = check.positive("soil_spread", soil_spread, allow_zero=True)
         # --- timing ------------------------------------------------------------------------------
-        self.control_dt = check.positive("control_dt", control_dt, unit="s")
+
         default_physics = 5e-4 if task == "dig" else 1e-3
-        self.physics_dt = check.positive("physics_dt", default_physics if physics_dt is None else physics_dt, unit="s")
-        self.n_substeps = check.substeps(self.control_dt, self.physics_dt)
-        self.duration = check.positive("duration", default_duration if duration is None else duration, unit="s")
-        self.max_episode_steps = max(1, round(self.duration / self.control_dt))
+        self._init_timing(control_dt, default_physics if physics_dt is None else physics_dt)
+        self._init_episode(check.positive("duration", default_duration if duration is None else duration, unit="s"))
         self.metric_t0 = 0.0
         self.initial_error = self._initial_error(initial_error)
         check.choice("velocity_estimate", velocity_estimate, VELOCITY_ESTIMATES)
@@ -162,7 +158,7 @@ class WireDiggerEnv(ArmEnv):
         noise = check.positive("sensor_noise", sensor_noise, allow_zero=True, hi=MAX_SENSOR_NOISE, unit="rad")
         self.sensor_config = SensorConfig(res, velocity_estimate, noise, 0.0)
         self.min_tension = check.positive("min_tension", min_tension, allow_zero=True, unit="N")
-        self.render_mode = check.render_mode(render_mode, self.metadata)
+        self._init_render_mode(render_mode)
         # --- spaces --------------------------------------------------------------------------------
         j_lim = np.array([j.actuator.input_limit for j in self.base_spec.joints[:2]])
         w_lim = np.array([w.torque_limit for w in self.wires])
@@ -174,12 +170,12 @@ class WireDiggerEnv(ArmEnv):
         sizes = [("q", 4), ("qd", 4), ("q_ref", 4), ("qd_ref", 4), ("qdd_ref", 4)]
         if task == "dig":
             sizes += [("tip", 3), ("soil_mass", 1)]
-        self.obs_layout, start = build_obs_layout(sizes)
-        self.observation_space = spaces.Box(-np.inf, np.inf, (start,), dtype=np.float32)
+        self.observation_space = self._publish_layout(sizes)
+        start = self.observation_space.shape[0]
         self.action_names = ("joint1", "joint2", "wire1", "wire2", "wire3")
         # --- plant ---------------------------------------------------------------------------------
         self.plant_spec = wire_digger_spec(self.payload_kg)
-        self.sim = Simulation(self.physics_dt, render_mode=render_mode, gravity=self.base_spec.gravity)
+        self._init_simulation(self.base_spec.gravity)
         self.sim.load_robot(self.plant_spec)
         scoop = self.plant_spec.links[3].inertial
         self._scoop_mass, self._scoop_inertia = scoop.mass, list(np.diag(scoop.tensor))

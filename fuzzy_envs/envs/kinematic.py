@@ -24,11 +24,9 @@ from fuzzy_envs.envs.kinematic_presets import (
     _reachable,
     _start_ik,
 )
-from fuzzy_envs.policy import build_obs_layout
 from fuzzy_envs.robots import analytic_model
 from fuzzy_envs.robots.dh import DHTable
 from fuzzy_envs.robots.dh_spec import dh_to_spec
-from fuzzy_envs.sim import Simulation
 from fuzzy_envs.tasks.cartesian import HOLD_TIME, CartesianPath, line_path, seed000_path
 
 Array = NDArray[np.float64]
@@ -119,18 +117,16 @@ class KinematicArmEnv(ArmEnv):
         check.choice("robot", robot, DH_TABLES)
         check.choice("task", task, TASKS)
         check.choice("servo", servo, SERVOS)
-        check.render_mode(render_mode, self.metadata)
+        self._init_render_mode(render_mode)
         if goal_conditioned and not isinstance(self, GoalKinematicArmEnv):
             raise ValueError("goal_conditioned=True: build GoalKinematicArmEnv (gym.make does this)")
         if goal_conditioned and task != "reach":
             raise ValueError("goal_conditioned=True needs task='reach' (a path has no single goal)")
-        self.robot_name, self.task, self.servo, self.render_mode = robot, task, servo, render_mode
+        self.robot_name, self.task, self.servo = robot, task, servo
         self.dh_table: DHTable = DH_TABLES[robot]()
         n, m = self.dh_table.n_joints, self.dh_table.task_dim
         self.n_dof, self.task_dim = n, m
-        self.control_dt = check.positive("control_dt", control_dt, unit="s")
-        self.physics_dt = check.positive("physics_dt", physics_dt, unit="s")
-        self.n_substeps = check.substeps(self.control_dt, self.physics_dt)
+        self._init_timing(control_dt, physics_dt)
         self.max_increment = check.positive("max_increment", max_increment, unit="rad")
         self.servo_bandwidth = check.positive("servo_bandwidth", servo_bandwidth, unit="rad/s")
         self.action_cost = check.positive("action_cost", action_cost, allow_zero=True)
@@ -185,18 +181,16 @@ class KinematicArmEnv(ArmEnv):
             raise ValueError(f"start_q must be {n} finite angles inside the joint limits [rad], got {start_q!r}")
         self.q_start = np.array(q0, dtype=float)  # a private copy (the cached IK result is read-only)
         self._default_target = self.target  # a reset option's target holds for that episode only
-        self.duration = episode
+        self._init_episode(episode)
         # when the reference stops [s], read by fuzzy_envs.evaluation (e_ss is taken HOLD_TIME later): the
         # path's t_f; for a reach (a step at t = 0) duration − 0.4 s, so e_ss is the error at the run's end
         self.motion_end_time = self.path.duration if self.path is not None else max(0.0, episode - HOLD_TIME)
-        self.max_episode_steps = max(1, round(episode / self.control_dt))
 
         # --- spaces ---------------------------------------------------------------------------------
         dq = np.full(n, self.max_increment, dtype=np.float32)
         self.action_space = spaces.Box(-dq, dq, dtype=np.float32)
         names = [("q", n), ("qd", n), ("ee_pos", m)] + ([] if goal_conditioned else [("ee_ref", m), ("ee_ref_vel", m)])
-        self.obs_layout, start_idx = build_obs_layout(names)
-        flat = spaces.Box(-np.inf, np.inf, (start_idx,), dtype=np.float32)
+        flat = self._publish_layout(names)
         if goal_conditioned:
             goal = spaces.Box(-np.inf, np.inf, (m,), dtype=np.float32)
             self.observation_space = spaces.Dict({"observation": flat, "achieved_goal": goal, "desired_goal": goal})
@@ -207,7 +201,7 @@ class KinematicArmEnv(ArmEnv):
         self.base_spec = replace(dh_to_spec(self.dh_table), gravity=(0.0, 0.0, 0.0))
         self._tau_max = self.base_spec.input_limits
         self._tool = self.base_spec.tool_offset
-        self.sim = Simulation(self.physics_dt, render_mode=render_mode, gravity=(0.0, 0.0, 0.0))
+        self._init_simulation((0.0, 0.0, 0.0))
         self.sim.load_robot(self.base_spec)
         self._zeros = np.zeros(n)
         self.t = 0.0

@@ -12,11 +12,9 @@ from numpy.typing import NDArray
 
 from fuzzy_envs import validation as check
 from fuzzy_envs.envs.base import MAX_INITIAL_ERROR, MAX_SENSOR_NOISE, ArmEnv
-from fuzzy_envs.policy import build_obs_layout
 from fuzzy_envs.robots import ROBOTS, analytic_model
 from fuzzy_envs.robots.dynamics import FrictionModel
 from fuzzy_envs.robots.spec import Friction, RobotSpec
-from fuzzy_envs.sim import Simulation
 from fuzzy_envs.tasks.joint_tracking import (
     ENCODER_RESOLUTION,
     PAPER_STRIBECK_RATIO,
@@ -153,11 +151,8 @@ class RobotTaskEnv(ArmEnv):
 
         physics_dt = setting.physics_dt if physics_dt is None else physics_dt
         control_dt = setting.control_dt if control_dt is None else control_dt
-        self.physics_dt = check.positive("physics_dt", physics_dt, unit="s")
-        self.control_dt = check.positive("control_dt", control_dt, unit="s")
-        self.n_substeps = check.substeps(self.control_dt, self.physics_dt)
-        self.duration = check.positive("duration", default_duration if duration is None else duration, unit="s")
-        self.max_episode_steps = max(1, round(self.duration / self.control_dt))
+        self._init_timing(control_dt, physics_dt)
+        self._init_episode(check.positive("duration", default_duration if duration is None else duration, unit="s"))
         self.metric_t0 = min(setting.metric_t0, 0.5 * self.duration)
         init = setting.initial_error if initial_error is None else initial_error
         self.initial_error = self._initial_error(init)
@@ -192,7 +187,7 @@ class RobotTaskEnv(ArmEnv):
         if stribeck_ratio is None:
             stribeck_ratio = PAPER_STRIBECK_RATIO.get(robot, 1.0) if paper else 1.0
         self.stribeck_ratio = check.positive("stribeck_ratio", stribeck_ratio)
-        self.render_mode = check.render_mode(render_mode, self.metadata)
+        self._init_render_mode(render_mode)
 
         self._check_integration_stability()
 
@@ -203,13 +198,13 @@ class RobotTaskEnv(ArmEnv):
         names = [("q", n), ("qd", n), ("q_ref", n), ("qd_ref", n), ("qdd_ref", n)]
         if self.lookahead:
             names.append(("lookahead", n * self.lookahead))
-        self.obs_layout, start = build_obs_layout(names)
-        self.observation_space = spaces.Box(-np.inf, np.inf, (start,), dtype=np.float32)
+        self.observation_space = self._publish_layout(names)
+        start = self.observation_space.shape[0]
         self.action_unit = self.base_spec.joints[0].actuator.unit
         self._lookahead_dt = self.control_dt * np.arange(1, self.lookahead + 1)
 
         # --- plant ------------------------------------------------------------------------------
-        self.sim = Simulation(self.physics_dt, render_mode=render_mode, gravity=self.base_spec.gravity)
+        self._init_simulation(self.base_spec.gravity)
         self._plant_spec: RobotSpec | None = None
         self._sensor = JointSensor(self.sensor_config, n, self.control_dt)
         self._ideal_sensing = self.sensor_config.ideal
