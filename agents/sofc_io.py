@@ -5,8 +5,10 @@ File format (JSON, UTF-8, one object): ``format`` = ``"fuzzy_envs.sofc_rule_tabl
 (n_joints × 7 × 7 consequent levels on the normalised universe [−6, 6]; row = error set, column =
 error-change set), ``ge`` [1/rad], ``gc`` [s/rad], ``gu`` [N·m or V per level] (the scaling
 factors when saved), ``trials`` (completed trials) and ``sha256`` over the canonical JSON of those
-fields. A file of another format/version, another joint count, a wrong shape, values outside
-[−6, 6], non-finite numbers or a checksum mismatch raises ``ValueError``. Writes go to a temporary
+fields. A file of another format/version, missing or unknown fields, another joint count, a wrong
+shape or nesting (checked before the checksum or numpy recurse into it; JSON nested too deeply to
+parse is refused too), values outside [−6, 6], non-finite numbers or a checksum mismatch raises
+``ValueError`` naming the file and the field. Writes go to a temporary
 file in the target directory, are fsync'ed and renamed over the target (never half-written).
 """
 
@@ -61,11 +63,45 @@ def write_rule_table(
     return path
 
 
+def _is_number(v: Any) -> bool:
+    return isinstance(v, int | float) and not isinstance(v, bool)
+
+
+def _check_structure(path: Path, payload: dict[str, Any], m: int) -> None:
+    """Types and nesting of the checked fields, before anything recurses into them (checksum, numpy):
+    a table nested deeper than n_joints × m × m is refused here, not by a RecursionError."""
+    n = payload["n_joints"]
+    if not isinstance(n, int) or isinstance(n, bool) or n < 1:
+        raise ValueError(f"{path}: n_joints={n!r} must be an int >= 1")
+    labels = payload["labels"]
+    if not isinstance(labels, list) or not all(isinstance(x, str) for x in labels):
+        raise ValueError(f"{path}: labels must be a list of {m} strings, got {type(labels).__name__}")
+    table = payload["rule_table"]
+    rows_ok = isinstance(table, list) and len(table) == n and all(
+        isinstance(t, list) and len(t) == m and all(isinstance(r, list) and len(r) == m for r in t) for t in table
+    )
+    if not rows_ok or not all(_is_number(v) for t in table for r in t for v in r):
+        raise ValueError(
+            f"{path}: rule_table must be a list of n_joints={n} tables of {m} × {m} numbers "
+            "(nested exactly 3 deep)"
+        )
+    for k in ("ge", "gc", "gu"):
+        g = payload[k]
+        if not isinstance(g, list) or len(g) != n or not all(_is_number(v) for v in g):
+            raise ValueError(f"{path}: {k} must be a list of n_joints={n} numbers, got {str(g)[:80]}")
+    trials = payload["trials"]
+    if not isinstance(trials, int) or isinstance(trials, bool) or trials < 0:
+        raise ValueError(f"{path}: trials={trials!r} must be an int >= 0")
+    if not isinstance(payload["sha256"], str):
+        raise ValueError(f"{path}: sha256 must be a hex string, got {type(payload['sha256']).__name__}")
+
+
 def read_rule_table(path: str | Path, n_joints: int, labels: tuple[str, ...]) -> dict[str, Any]:
     """Read and validate a file written by :func:`write_rule_table`.
 
     Returns ``{"rule_table": (n, 7, 7), "ge", "gc", "gu": (n,), "trials": int}``; raises
-    ``ValueError`` naming what is wrong (``FileNotFoundError`` if the file is missing).
+    ``ValueError`` naming the file and what is wrong — also for unknown fields and for JSON nested
+    too deeply to parse (``FileNotFoundError`` if the file is missing).
     """
     path = Path(path)
     try:
@@ -74,28 +110,36 @@ def read_rule_table(path: str | Path, n_joints: int, labels: tuple[str, ...]) ->
         raise
     except (UnicodeDecodeError, json.JSONDecodeError, OSError) as exc:
         raise ValueError(f"{path}: not a readable SOFC rule-table JSON file ({exc})") from exc
+    except (RecursionError, ValueError) as exc:  # nesting beyond the parser's depth; oversized integers
+        raise ValueError(
+            f"{path}: not a readable SOFC rule-table JSON file ({type(exc).__name__}: {str(exc)[:120]}; "
+            "nested too deeply or a number too large — expected rule_table nested n_joints × 7 × 7)"
+        ) from exc
     if not isinstance(payload, dict):
         raise ValueError(f"{path}: expected a JSON object, got {type(payload).__name__}")
     if payload.get("format") != FORMAT_NAME:
-        raise ValueError(f"{path}: format {payload.get('format')!r} is not {FORMAT_NAME!r}")
+        raise ValueError(f"{path}: format {str(payload.get('format'))[:80]!r} is not {FORMAT_NAME!r}")
     if payload.get("format_version") != FORMAT_VERSION:
         raise ValueError(
-            f"{path}: format_version {payload.get('format_version')!r} not supported; allowed: {FORMAT_VERSION}"
+            f"{path}: format_version {str(payload.get('format_version'))[:80]!r} not supported; "
+            f"allowed: {FORMAT_VERSION}"
         )
-    missing = [k for k in (*_CHECKED, "sha256") if k not in payload]
-    if missing:
-        raise ValueError(f"{path}: missing field(s) {missing}")
+    known = {"format", "format_version", *_CHECKED, "sha256"}
+    missing, extra = sorted(known - set(payload)), sorted(set(payload) - known)
+    if missing or extra:
+        raise ValueError(f"{path}: missing field(s) {missing}, unexpected field(s) {extra}")
+    m = len(labels)
+    _check_structure(path, payload, m)
     if payload["n_joints"] != n_joints:
         raise ValueError(f"{path}: file has n_joints={payload['n_joints']!r}, the controller has {n_joints}")
     if list(payload["labels"]) != list(labels):
         raise ValueError(f"{path}: labels {payload['labels']!r} differ from {list(labels)}")
     if payload["sha256"] != _digest(payload):
         raise ValueError(f"{path}: checksum mismatch (file corrupted or edited)")
-    m = len(labels)
     try:
         table = np.asarray(payload["rule_table"], dtype=np.float64)
         gains = {k: np.asarray(payload[k], dtype=np.float64) for k in ("ge", "gc", "gu")}
-    except (TypeError, ValueError) as exc:
+    except (TypeError, ValueError, OverflowError) as exc:
         raise ValueError(f"{path}: rule_table/ge/gc/gu are not numeric arrays ({exc})") from exc
     if table.shape != (n_joints, m, m):
         raise ValueError(f"{path}: rule_table has shape {table.shape}, expected {(n_joints, m, m)}")
@@ -104,10 +148,7 @@ def read_rule_table(path: str | Path, n_joints: int, labels: tuple[str, ...]) ->
     for k, g in gains.items():
         if g.shape != (n_joints,) or not np.all(np.isfinite(g)) or np.any(g <= 0):
             raise ValueError(f"{path}: {k}={payload[k]!r} must be {n_joints} finite values > 0")
-    trials = payload["trials"]
-    if not isinstance(trials, int) or trials < 0:
-        raise ValueError(f"{path}: trials={trials!r} must be an int >= 0")
-    return {"rule_table": table, **gains, "trials": trials}
+    return {"rule_table": table, **gains, "trials": payload["trials"]}
 
 
 def plot_rule_table(

@@ -14,7 +14,8 @@ switches off-policy algorithms to ``HerReplayBuffer`` (``n_sampled_goal=4``, ``f
 the entry sets ``replay_buffer_kwargs``) and the policy to ``MultiInputPolicy``.
 
 A model folder holds ``model.zip``, ``vecnormalize.pkl`` (if used), ``metadata.json`` (written
-last: a folder with it is complete) and ``command.txt``.
+last: a folder with it is complete; its ``file_sha256`` records the SHA-256 of ``model.zip`` and
+``vecnormalize.pkl``, which :class:`SB3Policy` checks on load) and ``command.txt``.
 """
 
 from __future__ import annotations
@@ -44,9 +45,9 @@ from baselines.rl_config import (
     chain_wrappers,
     is_goal_space,
 )
-from baselines.rl_policy import SB3Policy, read_metadata
+from baselines.rl_policy import MODEL_FILES, SB3Policy, file_sha256, read_metadata
 
-__all__ = ["ResidualSpec", "SB3Policy", "TrainSpec", "read_metadata", "train"]
+__all__ = ["ResidualSpec", "SB3Policy", "TrainSpec", "read_metadata", "record_file_hashes", "train"]
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
 METADATA_VERSION = 1
@@ -217,7 +218,29 @@ def _save_folder(folder: Path, model: Any, meta: Mapping[str, Any], command: str
     if vn is not None:
         atomic_file(folder / "vecnormalize.pkl", lambda tmp: vn.save(str(tmp)))
     atomic_file(folder / "command.txt", lambda tmp: tmp.write_text(command + "\n"))
+    hashes = {name: file_sha256(folder / name) for name in MODEL_FILES if (folder / name).is_file()}
+    _write_metadata(folder, {**meta, "file_sha256": hashes})
+
+
+def _write_metadata(folder: Path, meta: Mapping[str, Any]) -> None:
     atomic_file(folder / "metadata.json", lambda tmp: tmp.write_text(json.dumps(_jsonable(meta), indent=2)))
+
+
+def record_file_hashes(path: str | Path) -> dict[str, str]:
+    """Add ``file_sha256`` (SHA-256 of the folder's ``model.zip`` and ``vecnormalize.pkl``) to the
+    ``metadata.json`` of a model folder saved before the hashes were recorded; returns the hashes.
+
+    Only for files you trust: from then on :class:`SB3Policy` refuses any other ``model.zip`` or
+    ``vecnormalize.pkl``. A folder that already records hashes is refused (``ValueError``).
+    """
+    folder, meta = read_metadata(path)
+    if "file_sha256" in meta:
+        raise ValueError(f"{folder / 'metadata.json'} already records file_sha256; refusing to overwrite it")
+    if not (folder / "model.zip").is_file():
+        raise FileNotFoundError(f"{folder / 'model.zip'} does not exist")
+    hashes = {name: file_sha256(folder / name) for name in MODEL_FILES if (folder / name).is_file()}
+    _write_metadata(folder, {**meta, "file_sha256": hashes})
+    return hashes
 
 
 def train(spec: TrainSpec) -> Path:

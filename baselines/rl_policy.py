@@ -1,11 +1,14 @@
 """The :class:`SB3Policy` adapter: a saved SB3 model folder as a deterministic Policy in physical units.
 
 Re-exported by :mod:`baselines.rl`. A model folder (written by :func:`baselines.rl.train`) holds
-``model.zip``, ``vecnormalize.pkl`` (if used), ``metadata.json`` and ``command.txt``.
+``model.zip``, ``vecnormalize.pkl`` (if used), ``metadata.json`` and ``command.txt``. The metadata's
+``file_sha256`` maps ``model.zip`` (and ``vecnormalize.pkl``) to their SHA-256; :meth:`SB3Policy.load`
+checks both before unpickling anything, so a file swapped in from another model folder is refused.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import pickle
 from collections.abc import Mapping
@@ -38,6 +41,51 @@ def read_metadata(path: str | Path) -> tuple[Path, dict[str, Any]]:
     return folder, meta
 
 
+MODEL_FILES = ("model.zip", "vecnormalize.pkl")
+
+
+def file_sha256(path: str | Path) -> str:
+    """SHA-256 (hex) of the file's bytes, read in 1 MiB chunks."""
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for chunk in iter(lambda: fh.read(1 << 20), b""):
+            h.update(chunk)
+    return h.hexdigest()
+
+
+def check_file_hashes(folder: Path, meta: Mapping[str, Any]) -> None:
+    """Refuse (``ValueError``) a ``model.zip``/``vecnormalize.pkl`` whose SHA-256 is not the one
+    ``metadata.json`` records in ``file_sha256`` (the vecnormalize entry is needed when
+    ``normalize`` is set)."""
+    meta_path = folder / "metadata.json"
+    hashes = meta.get("file_sha256")
+    if hashes is None:
+        raise ValueError(
+            f"{meta_path}: metadata lacks 'file_sha256' (SHA-256 of {' and '.join(MODEL_FILES)}), so the model "
+            "files cannot be checked against it; if you trust them, add it with "
+            "baselines.rl.record_file_hashes(folder)"
+        )
+    needed = ["model.zip"] + (["vecnormalize.pkl"] if meta.get("normalize") else [])
+    if not isinstance(hashes, Mapping) or any(
+        not (isinstance(hashes.get(n), str) and len(hashes[n]) == 64) for n in needed
+    ):
+        raise ValueError(
+            f"{meta_path}: 'file_sha256' = {str(hashes)[:200]}; expected {{name: 64 hex digits}} for {needed}"
+        )
+    for name in needed:
+        path = folder / name
+        try:
+            actual = file_sha256(path)
+        except OSError as exc:
+            raise ValueError(f"{path}: missing or unreadable ({exc}); metadata.json expects it") from exc
+        if actual != hashes[name]:
+            what = "corrupt or unreadable SB3 model" if name == "model.zip" else "corrupt VecNormalize statistics"
+            raise ValueError(
+                f"{path}: {what}, or a file swapped in from another model folder: its SHA-256 is {actual}, "
+                f"metadata.json 'file_sha256' expects {hashes[name]}"
+            )
+
+
 class SB3Policy:
     """A saved SB3 model as a deterministic :class:`~fuzzy_envs.policy.Policy` in physical units.
 
@@ -57,7 +105,8 @@ class SB3Policy:
     @classmethod
     def load(cls, path: str | Path, env: gym.Env, residual: bool = False) -> SB3Policy:
         """Load the model folder ``path`` for ``env``; refuse another env id, observation layout,
-        control period or action bounds (``ValueError``), a corrupt model (``ValueError``)."""
+        control period or action bounds (``ValueError``), a corrupt model or a ``model.zip`` /
+        ``vecnormalize.pkl`` whose SHA-256 differs from the metadata's ``file_sha256`` (``ValueError``)."""
         folder, meta = read_metadata(path)
         spec_id = getattr(getattr(env, "spec", None), "id", None) or getattr(env.unwrapped.spec, "id", None)
         if spec_id is not None and spec_id != meta["env_id"]:
@@ -87,6 +136,7 @@ class SB3Policy:
                 else "not a residual model (use SB3Policy)"
             )
             raise ValueError(f"{folder}: {kind}")
+        check_file_hashes(folder, meta)  # before SB3/pickle read anything from the files
         custom: dict[str, Any] = {}
         if meta["algo"] in OFF_POLICY:  # inference only: no replay memory, no HER (it needs an env)
             from stable_baselines3.common.buffers import DictReplayBuffer, ReplayBuffer
