@@ -23,27 +23,11 @@ from numpy.typing import NDArray
 from fuzzy_envs import metrics
 from fuzzy_envs.io import atomic_path
 from fuzzy_envs.policy import Policy
+from fuzzy_envs.trajectory import Trajectory
 
 Array = NDArray[np.float64]
 #: A policy, or a factory building one for a given env (so presets can follow the env).
 PolicyLike = Policy | Callable[[gym.Env], Policy]
-
-
-@dataclass
-class Trajectory:
-    """One recorded episode; joint arrays have shape (T, n)."""
-
-    t: Array
-    q: Array
-    q_ref: Array
-    error: Array
-    action: Array
-    applied: Array
-    saturated: Array
-    compute_s: Array
-    rewards: Array
-    failure: str | None = None
-    extra: dict[str, Array] = field(default_factory=dict)
 
 
 def _as_env(env_or_id: gym.Env | str, env_kwargs: Mapping[str, Any]) -> tuple[gym.Env, bool]:
@@ -244,7 +228,7 @@ def compare(
     so each policy gets the preset for that env). With ``out_dir``: writes ``results.csv`` and,
     if ``plot``, ``<condition>_tracking.png`` overlaying every policy's first-seed episode.
     """
-    from fuzzy_envs.plotting import plot_tracking  # matplotlib only when needed
+    from fuzzy_envs.plotting import plot_tracking  # matplotlib only when needed (not a cycle)
 
     seeds = list(seeds)
     conds = [c if isinstance(c, Condition) else Condition(c, c) for c in conditions]

@@ -19,7 +19,7 @@ import numpy as np
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-    from fuzzy_envs.evaluation import Trajectory
+    from fuzzy_envs.trajectory import Trajectory
 
 
 def save_figure(fig: Figure, path: str | Path, dpi: int = 110) -> Path:
