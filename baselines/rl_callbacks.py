@@ -12,6 +12,8 @@ from typing import Any
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 
+from fuzzy_envs.io import atomic_path
+
 #: TensorBoard names of the per-episode tracking metrics (units in the names).
 TRACKING_SCALARS = (
     "tracking/rms_error_rad",
@@ -102,16 +104,10 @@ def atomic_dir(final: Path, fill: Callable[[Path], None]) -> Path:
 
 
 def atomic_file(path: Path, write: Callable[[Path], object]) -> None:
-    """Write file ``path`` through a temporary sibling and ``os.replace``."""
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    os.close(fd)
-    try:
-        write(Path(tmp))
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    """Write file ``path`` through :func:`fuzzy_envs.io.atomic_path` (a temporary sibling renamed into
+    place; the mode a plain write would give): ``write(tmp)`` fills the temporary file."""
+    with atomic_path(path) as tmp:
+        write(tmp)
 
 
 class AtomicCheckpointCallback(BaseCallback):
