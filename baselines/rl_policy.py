@@ -20,6 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from baselines.rl_config import OFF_POLICY, algo_class, as_box
+from fuzzy_envs.validation import finite_observation
 
 
 def read_metadata(path: str | Path) -> tuple[Path, dict[str, Any]]:
@@ -183,9 +184,11 @@ class SB3Policy:
         self, observation: Any, state: Any = None, episode_start: Any = None, deterministic: bool = True
     ) -> tuple[NDArray[np.float32], Any]:
         if isinstance(observation, Mapping):
+            for key, value in observation.items():
+                finite_observation(value, f"SB3Policy (observation[{key!r}])")
             obs: Any = {k: np.asarray(v, np.float32) for k, v in observation.items()}
         else:
-            obs = np.asarray(observation, np.float32)
+            obs = finite_observation(observation, "SB3Policy").astype(np.float32)
         if self.normalizer is not None:
             obs = self.normalizer.normalize_obs(obs)
         if not isinstance(obs, Mapping):
