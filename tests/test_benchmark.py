@@ -54,3 +54,79 @@ def test_unknown_names_are_refused(tmp_path: Path) -> None:
         benchmark.main(["--envs", "NoSuchEnv-v0", "--out", str(tmp_path)])
     with pytest.raises(SystemExit, match="unknown executor"):
         benchmark.execute(_tasks(), "dask", 1)
+
+
+# --- seeds are samples (issue 11) ---------------------------------------------------------------------------------
+
+#: a short episode per env, long enough for each condition's draw to act (the digging cycle enters the soil
+#: about 3 s in, halfway through its penetrate phase)
+_SHORT = {"WireDiggerDig-v0": 4.0}
+_CHEAP_POLICY = {"Reach": "DampedLeastSquaresIK", "PathTrack": "DampedLeastSquaresIK", "WireDigger": "FuzzyModelBased"}
+
+
+def _cheap_policy(env_id: str) -> str:
+    return next((name for key, name in _CHEAP_POLICY.items() if key in env_id), "PD")
+
+
+def test_every_multi_seed_condition_draws_per_seed() -> None:
+    """Each multi-seed condition of the benchmark gives a different episode per seed (checked on short
+    episodes of a cheap policy): a condition that silently became deterministic fails here."""
+    import fuzzy_envs
+
+    settings = benchmark.conditions(list(fuzzy_envs.ENV_IDS), quick=True)
+    assert {s.env_id for s in settings} == set(fuzzy_envs.ENV_IDS)
+    multi = [s for s in settings if s.multi_seed]
+    assert {s.env_id for s in multi} == set(fuzzy_envs.ENV_IDS), "every env has a condition with a spread"
+    for env_id in fuzzy_envs.ENV_IDS:  # and one single-episode paper reference
+        assert [s.name for s in settings if s.env_id == env_id and not s.multi_seed] == [benchmark.PAPER_REFERENCE]
+    tasks = [benchmark.Task(_cheap_policy(s.env_id), s.name, s.env_id,
+                            {**s.env_kwargs, "duration": _SHORT.get(s.env_id, 0.1)}, (0, 1)) for s in multi]
+    table = pd.concat([df for df, _ in benchmark.execute(tasks, "local", 2)], ignore_index=True)
+    assert benchmark.identical_seed_groups(table) == []
+    benchmark.check_seeds_differ(table)  # does not raise
+
+
+def test_deterministic_multi_seed_condition_is_refused(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A multi-seed condition that draws nothing (the old "nominal × 5 seeds") is caught and the report refused."""
+    deterministic = benchmark.Setting("nominal × 2", "ScaraTrack-v0", {"duration": 0.05}, "claims to draw")
+    table = pd.concat([df for df, _ in benchmark.execute(
+        [benchmark.Task("PD", deterministic.name, deterministic.env_id, deterministic.env_kwargs, (0, 1))],
+        "local", 1)], ignore_index=True)
+    assert benchmark.identical_seed_groups(table) == [("ScaraTrack-v0", "nominal × 2", "PD", 2)]
+    with pytest.raises(SystemExit, match="identical episodes"):
+        benchmark.check_seeds_differ(table)
+    monkeypatch.setattr(benchmark, "conditions", lambda env_ids, quick: [deterministic])
+    with pytest.raises(SystemExit, match="nominal × 2 / PD"):
+        benchmark.main(["--envs", "ScaraTrack-v0", "--policies", "PD", "--seeds", "2", "--workers", "1",
+                        "--no-repro", "--out", str(tmp_path)])
+    assert (tmp_path / "results.csv").is_file() and not (tmp_path / "report.md").exists()
+
+
+def test_perturbed_plant_differs_from_nominal_and_between_seeds() -> None:
+    """±20 % plant rows are really perturbed (they equalled nominal while PyBullet cached the URDF)."""
+    kw = {"duration": 0.5}
+    (nominal, _), (perturbed, _) = benchmark.execute([
+        benchmark.Task("PD", "nominal", "DirectDrive2Track-v0", kw, (0,)),
+        benchmark.Task("PD", "plant ±20 %", "DirectDrive2Track-v0", {"plant_perturbation": 0.2, **kw}, (0, 1)),
+    ], "local", 1)
+    rms = perturbed["rms_j1"].to_numpy()
+    assert rms[0] != pytest.approx(nominal["rms_j1"].iloc[0], rel=1e-3)
+    assert rms[1] != pytest.approx(nominal["rms_j1"].iloc[0], rel=1e-3)
+    assert rms[0] != pytest.approx(rms[1], rel=1e-3)
+
+
+def test_ci_only_over_distinct_episodes() -> None:
+    """A one-episode cell (or one whose episodes are identical) gets its value and no CI, in the summary and
+    in the report; a CI needs ≥ 2 distinct episodes."""
+    rows = [("one", 0, 1.0), ("two", 0, 1.0), ("two", 1, 2.0), ("same", 0, 3.0), ("same", 1, 3.0)]
+    table = pd.DataFrame([{"policy": "PD", "condition": c, "env_id": "E", "seed": s, "failed": False,
+                           "rms_j1": v, "compute_mean_us": 10.0 + s} for c, s, v in rows])
+    summary = benchmark.summarize(table, ["rms_j1", "compute_mean_us"], {"PD"}).set_index("condition")
+    assert summary.loc["one", "rms_j1_ci95"] == "" and summary.loc["same", "rms_j1_ci95"] == ""
+    assert summary.loc["two", "rms_j1_ci95"].startswith("[")
+    assert summary["distinct_episodes"].to_dict() == {"one": 1, "two": 2, "same": 1}
+    cells = {r["condition"]: r["rms_j1"] for r in benchmark.report_rows(summary.reset_index(), ["rms_j1"], {"PD"})}
+    assert cells == {"one": "1", "two": "1.5 [1, 2] (IQM 1.5)", "same": "3"}
+    # a real but narrow spread gets the digits that show it, not a zero-width-looking "[0.0244, 0.0244]"
+    assert benchmark.format_ci(0.0243953, 0.0243966) == "[0.024395, 0.024397]"
+    assert benchmark.format_ci(1.0, 2.0) == "[1, 2]"
