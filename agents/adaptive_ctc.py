@@ -76,6 +76,7 @@ from numpy.typing import ArrayLike, NDArray
 from agents.adaptive_ctc_sets import centres_5, memberships, segment, vector
 from agents.fuzzy import GridRuleBase, SugenoSystem, uniform_triangular
 from fuzzy_envs.policy import check_obs_layout
+from fuzzy_envs.validation import finite_observation
 
 Array = NDArray[np.float64]
 
@@ -285,22 +286,23 @@ class AdaptiveFuzzyCTC:
 
         Call once per env step and ``reset()`` at each episode start (``evaluate`` does both); a true
         ``episode_start`` calls :meth:`reset` first (SB3 style, as the other stateful agents do).
-        ``state`` and ``deterministic`` are accepted for the SB3 signature only."""
+        ``state`` and ``deterministic`` are accepted for the SB3 signature only. ``ValueError`` naming
+        the entries if any observation entry is NaN or inf, and if the law overflows (θ unchanged then)."""
         obs = observation if type(observation) is np.ndarray else np.asarray(observation)
         if obs.ndim != 1 or obs.shape[0] < self._min_dim:
             raise ValueError(
                 f"observation shape {obs.shape} not allowed: AdaptiveFuzzyCTC is stateful and drives one "
                 f"plant, so it takes one observation of shape (obs_dim,) with obs_dim >= {self._min_dim}"
             )
+        v = obs.tolist()
+        if not math.isfinite(sum(v)):  # a sum of finite floats is finite unless it overflows
+            finite_observation(obs, "AdaptiveFuzzyCTC.predict")  # raises, naming the entries
         if episode_start is not None and bool(np.any(episode_start)):
             self.reset()
-        v = obs.tolist()
         iq, iqd, iqr, iqdr, iqddr = self._idx
         q1, q2, qd2 = v[iq], v[iq + 1], v[iqd + 1]
         e1, e2 = v[iqr] - q1, v[iqr + 1] - q2
         de1, de2 = v[iqdr] - v[iqd], v[iqdr + 1] - qd2
-        if not math.isfinite(e1 + e2 + de1 + de2 + v[iqddr] + v[iqddr + 1]):
-            raise ValueError(f"observation contains non-finite values: {v}")
         # active rules: F̂ on (q1, q2), Ĝ⁻¹ on (q2, q̇2); weights of the four firing rules
         k1, a1 = segment(q1, self._cq)
         k2, a2 = segment(q2, self._cq)
@@ -323,14 +325,20 @@ class AdaptiveFuzzyCTC:
         else:
             m11, m12, m22 = g11, g12, g22
         tau1, tau2 = m11 * w1 + m12 * w2, m12 * w1 + m22 * w2
+        s1, s2 = self.epsilon * e1 + de1, self.epsilon * e2 + de2
+        if not math.isfinite(tau1 + tau2 + s1 + s2) and not all(map(math.isfinite, (tau1, tau2, s1, s2))):
+            raise ValueError(  # before any adaptation: θ stays as it was
+                f"AdaptiveFuzzyCTC.predict: torque ({tau1}, {tau2}) or sliding variable ({s1}, {s2}) is not "
+                "finite although the observation is; the errors overflowed (observation far outside the "
+                "robot's range?)"
+            )
         lo1, lo2, hi1, hi2 = self._bounds
         u1 = lo1 if tau1 < lo1 else hi1 if tau1 > hi1 else tau1
         u2 = lo2 if tau2 < lo2 else hi2 if tau2 > hi2 else tau2
         self._last = (f1, f2, m11, m12, m22)
         if not (self.freeze_on_saturation and (u1 != tau1 or u2 != tau2)):
-            eps = self.epsilon
             r1, r2 = (tau1, tau2) if self._inverse else (w1, w2)  # regressor of the G law
-            self._update(idx_f, idx_g, wf, wg, tf, tg, eps * e1 + de1, eps * e2 + de2, r1, r2)
+            self._update(idx_f, idx_g, wf, wg, tf, tg, s1, s2, r1, r2)
         return np.array((u1, u2), dtype=np.float32), None
 
     def _update(

@@ -34,6 +34,7 @@ bandwidth), Λ = 10 1/s, K_s = 2 % of each joint's nominal gravity-plus-inertia 
 from __future__ import annotations
 
 import copy
+import math
 from collections.abc import Mapping
 from typing import Any
 
@@ -42,6 +43,7 @@ from numpy.typing import NDArray
 
 from fuzzy_envs.policy import observation_fields
 from fuzzy_envs.robots.wire_digger import WireDiggerModel, wire_torque_map
+from fuzzy_envs.validation import finite_observation
 
 Array = NDArray[np.float64]
 FIELDS = ("q", "qd", "q_ref", "qd_ref", "qdd_ref")
@@ -78,6 +80,14 @@ class ActuatorNominalModel:
     def inverse_dynamics(self, q: Array, qd: Array, qdd: Array) -> Array:
         """Actuator torques ``(..., 5)`` [N·m] for states ``(..., 4)``."""
         return self.geometry.actuator_inverse_dynamics(q, qd, qdd)
+
+
+def _all_finite(x: NDArray[Any]) -> bool:
+    """Whether every entry of ``x`` is finite (a Python sum of finite floats is finite unless it
+    overflows, then numpy decides; ~0.3 µs against ~2 µs for ``np.isfinite`` on one observation)."""
+    if x.ndim == 1 and math.isfinite(sum(x.tolist())):
+        return True
+    return bool(np.isfinite(x).all())
 
 
 def _vec(name: str, value: Any, n: int) -> Array:
@@ -209,20 +219,39 @@ class FuzzyModelBasedController:
     def predict(
         self, observation: Any, state: Any = None, episode_start: Any = None, deterministic: bool = True
     ) -> tuple[NDArray[np.float32], Any]:
-        q, qd, q_ref, qd_ref, qdd_ref = observation_fields(observation, self.obs_layout, FIELDS)
-        if q.ndim != 1:
+        """Actuator torques ``(5,)`` [N·m] (joints 1, 2, wire drums 1–3) for one observation ``(obs_dim,)``.
+
+        ``ValueError`` if the observation is not 1-D, has a NaN or inf entry (named), or if the law or
+        the model overflows on it; nothing is recorded or adapted then."""
+        obs = np.asarray(observation, dtype=np.float64)
+        if obs.ndim != 1:
             raise ValueError(f"predict takes one observation (1-D), got shape {np.shape(observation)}")
+        if not _all_finite(obs):
+            finite_observation(obs, f"{type(self).__name__}.predict")  # raises, naming the entries
+        q, qd, q_ref, qd_ref, qdd_ref = observation_fields(obs, self.obs_layout, FIELDS)
         e, de = q_ref - q, qd_ref - qd
-        if self.law == "ctc":
-            v = qdd_ref + self.ctc_kv * de + self.ctc_kp * e
-            u_model = self._model_actuators(q, qd, v)
-            u, _ = self._to_actuators(q, u_model, np.zeros(4))
-        else:
-            u_model = self._model_actuators(q_ref, qd_ref, qdd_ref)
-            s = de + self.lam * e
-            tau_fb = self.kp * e + self.kd * de + self.ks * np.tanh(s / self.boundary)
-            u, _ = self._to_actuators(q, u_model, tau_fb)
-        u = np.clip(u, self.low, self.high)
+        try:
+            if self.law == "ctc":
+                v = qdd_ref + self.ctc_kv * de + self.ctc_kp * e
+                u_model = self._model_actuators(q, qd, v)
+                u, _ = self._to_actuators(q, u_model, np.zeros(4))
+            else:
+                u_model = self._model_actuators(q_ref, qd_ref, qdd_ref)
+                s = de + self.lam * e
+                tau_fb = self.kp * e + self.kd * de + self.ks * np.tanh(s / self.boundary)
+                u, _ = self._to_actuators(q, u_model, tau_fb)
+        except (ValueError, ArithmeticError) as exc:  # e.g. math.cos(inf) once an angle sum overflows
+            raise ValueError(
+                f"{type(self).__name__}.predict: the model or the tension distribution failed ({exc}) although "
+                "the observation is finite (observation far outside the digger's workspace?)"
+            ) from exc
+        u = u.clip(self.low, self.high)  # the method: same ufunc, ~0.9 µs less than np.clip
+        if not (_all_finite(u) and _all_finite(u_model)):
+            raise ValueError(
+                f"{type(self).__name__}.predict: the model part {u_model.tolist()} or the action {u.tolist()} "
+                "is not finite although the observation is; the model or the tension distribution "
+                "overflowed (observation far outside the digger's workspace?)"
+            )
         self.abs_model += np.abs(u_model)
         self.abs_feedback += np.abs(u - u_model)
         self.steps += 1

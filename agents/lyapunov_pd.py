@@ -48,6 +48,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from agents.fuzzy import FuzzyVariable, Gaussian, GridRuleBase, SugenoSystem
+from fuzzy_envs.validation import finite_observation
 
 Array = NDArray[np.float64]
 
@@ -243,25 +244,33 @@ class LyapunovFuzzyPD:
         """Voltages [V]: one observation ``(obs_dim,)`` → ``(n,)``; a batch ``(N, obs_dim)`` → ``(N, n)``.
 
         Returns a new float32 array each call (callers may keep it) and ``None`` as the state.
+        ``ValueError`` naming the entries if any observation entry is NaN or inf.
         """
         obs = observation if type(observation) is np.ndarray else np.asarray(observation)
         if obs.ndim == 1 and self.form == "closed" and obs.shape[0] >= self._min_obs_dim:
             v = obs.tolist()
+            # a sum of finite floats is finite unless it overflows: then the shared check decides
+            if not math.isfinite(sum(v)):
+                finite_observation(obs, "LyapunovFuzzyPD.predict")
             tanh = math.tanh
             out = []
             for iq, iqd, iqr, iqdr, a_ep, a_ev, a_u, lo, hi in self._rows:
+                # finite v: an overflowing error gives tanh(±inf) = ±1, so u is always finite here
                 u = a_u * (tanh(a_ep * (v[iqr] - v[iq])) + tanh(a_ev * (v[iqdr] - v[iqd])))
                 out.append(lo if u < lo else hi if u > hi else u)
-            if not math.isfinite(sum(out)):
-                raise ValueError(f"observation contains non-finite values: {v}")
             return np.array(out, dtype=np.float32), None
         if obs.ndim == 1 and obs.shape[0] >= self._min_obs_dim:
             v = obs.tolist()
+            if not math.isfinite(sum(v)):
+                finite_observation(obs, "LyapunovFuzzyPD.predict")
             out = []
             for (iq, iqd, iqr, iqdr, *_, lo, hi), fis in zip(self._rows, self.rule_systems, strict=True):
                 e_p, e_v = v[iqr] - v[iq], v[iqdr] - v[iqd]
-                if not math.isfinite(e_p + e_v):
-                    raise ValueError(f"observation contains non-finite values: {v}")
+                if not (math.isfinite(e_p) and math.isfinite(e_v)):
+                    raise ValueError(
+                        f"LyapunovFuzzyPD.predict: the errors (e_p, e_v) = ({e_p}, {e_v}) overflow although "
+                        "the observation is finite (observation far outside the robot's range?)"
+                    )
                 u = fis(np.array((e_p, e_v)))
                 out.append(lo if u < lo else hi if u > hi else u)
             return np.array(out, dtype=np.float32), None
@@ -273,9 +282,7 @@ class LyapunovFuzzyPD:
                 f"observation shape {obs.shape} not allowed; expected (obs_dim,) or (N, obs_dim) "
                 f"with obs_dim >= {self._min_obs_dim} (from obs_layout)"
             )
-        o = np.asarray(obs, dtype=np.float64)
-        if not np.all(np.isfinite(o)):
-            raise ValueError("observation contains non-finite values")
+        o = finite_observation(obs, "LyapunovFuzzyPD.predict")
         e_p = o[..., self._idx["q_ref"]] - o[..., self._idx["q"]]
         e_v = o[..., self._idx["qd_ref"]] - o[..., self._idx["qd"]]
         if self.form == "closed":

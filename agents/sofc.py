@@ -73,6 +73,7 @@ from agents.sofc_tables import (
     table41_memberships,
 )
 from fuzzy_envs.policy import check_obs_layout
+from fuzzy_envs.validation import finite_observation
 
 Array = NDArray[np.float64]
 
@@ -299,6 +300,7 @@ class SelfOrganizingFuzzy:
 
         A true ``episode_start`` after steps of this trial calls :meth:`reset` first (SB3 style).
         Python handles the 2n scalar inputs; the 49 rules per joint are evaluated with numpy.
+        ``ValueError`` naming the entries if any observation entry is NaN or inf (nothing learned then).
         """
         obs = observation if type(observation) is np.ndarray else np.asarray(observation, dtype=np.float64)
         batch = obs.ndim == 2
@@ -308,15 +310,21 @@ class SelfOrganizingFuzzy:
             obs = obs[0]
         if obs.ndim != 1 or obs.shape[0] < self._min_dim:
             raise ValueError(f"observation shape {np.shape(observation)} not allowed; expected ({self._min_dim},+)")
+        v = obs.tolist()
+        if not math.isfinite(sum(v)):  # a sum of finite floats is finite unless it overflows
+            finite_observation(observation, f"{type(self).__name__}.predict")  # raises, naming the entries
         if episode_start is not None and self._steps > 0 and bool(np.any(episode_start)):
             self.reset()
-        n, v, gains, peak = self.n_joints, obs.tolist(), self._gains_list, self._peak_list
+        n, gains, peak = self.n_joints, self._gains_list, self._peak_list
         hat = np.zeros((2 * n, 13))  # linear-interpolation weights on the 13 levels, normalised below
         z = []
         for k, (ir, im) in enumerate(self._pairs):
             x = (v[ir] - v[im]) * gains[k]
-            if not math.isfinite(x):
-                raise ValueError(f"observation contains non-finite values: {v}")
+            if not math.isfinite(x):  # the observation is finite: the scaled error overflowed
+                raise ValueError(
+                    f"{type(self).__name__}.predict: scaled input {k} = (reference − measured) × gain "
+                    f"{gains[k]} overflows although the observation is finite (far outside the robot's range?)"
+                )
             ax = x if x >= 0 else -x
             if ax > peak[k]:
                 peak[k] = ax

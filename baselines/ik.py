@@ -22,6 +22,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from fuzzy_envs.policy import kinematic_contract, kinematic_error
 from fuzzy_envs.robots.dh import DHTable
+from fuzzy_envs.validation import finite_observation
 
 Array = NDArray[np.float64]
 
@@ -78,14 +79,21 @@ class _ResolvedRateIK:
         episode_start: Any = None,
         deterministic: bool = True,
     ) -> tuple[Array, None]:
-        """SB3-style ``predict``: dq [rad] from a flat observation through ``obs_layout``."""
+        """SB3-style ``predict``: dq [rad] from one flat observation ``(obs_dim,)`` or ``(1, obs_dim)``
+        through ``obs_layout``; ``ValueError`` naming the entries if any observation entry is NaN or inf."""
         if self.obs_layout is None:
             raise ValueError("predict needs obs_layout (name → slice with 'q', 'ee_pos', 'ee_ref'); "
                              f"build the policy with {type(self).__name__}.from_env(env)")
-        q, dx, batched = kinematic_error(observation, self.obs_layout)
+        obs = np.asarray(observation, dtype=np.float64)
+        if not math.isfinite(sum(obs.ravel().tolist())):  # finite floats sum to a finite value unless it overflows
+            finite_observation(obs, f"{type(self).__name__}.predict")  # raises, naming the entries
+        q, dx, batched = kinematic_error(obs, self.obs_layout)
         dq = self.step(q, dx)
         if self.action_low is not None or self.action_high is not None:
             dq = np.clip(dq, self.action_low, self.action_high)
+        if not all(map(math.isfinite, dq.tolist())):
+            raise ValueError(f"{type(self).__name__}.predict: joint increments {dq.tolist()} are not finite "
+                             "although the observation is (ill-conditioned Jacobian?)")
         return (dq[None, :] if batched else dq), None
 
     @classmethod

@@ -8,6 +8,7 @@ nominal model, a mismatched one, or a fitted fuzzy inverse dynamics) — never t
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -15,6 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from fuzzy_envs.policy import DynamicsModel, check_obs_layout, observation_fields
+from fuzzy_envs.validation import finite_observation
 
 Array = NDArray[np.float64]
 FIELDS = ("q", "qd", "q_ref", "qd_ref", "qdd_ref")
@@ -45,12 +47,20 @@ def _gains(name: str, value: Sequence[float] | float | Array, n: int | None = No
     return arr
 
 
+def _all_finite(x: NDArray[Any]) -> bool:
+    """Whether every entry of ``x`` is finite. A Python sum of finite floats is finite unless it
+    overflows (numpy then decides): ~0.3 µs for one observation against ~2 µs for ``np.isfinite``."""
+    if x.ndim == 1 and math.isfinite(sum(x.tolist())):
+        return True
+    return bool(np.isfinite(x).all())
+
+
 def _robot(env: Any) -> str:
     return str(getattr(env.unwrapped, "robot_name", ""))
 
 
 class _JointController:
-    """Shared plumbing: layout, action bounds, batch handling."""
+    """Shared plumbing: layout, action bounds, batch handling, finiteness of observation and action."""
 
     def __init__(self, obs_layout: Mapping[str, slice], action_low: Array, action_high: Array) -> None:
         self.obs_layout = check_obs_layout(obs_layout, FIELDS)
@@ -58,10 +68,24 @@ class _JointController:
         self.high = np.asarray(action_high, float)
 
     def _fields(self, observation: Any) -> tuple[Array, ...]:
-        return observation_fields(observation, self.obs_layout, FIELDS)
+        """(q, q̇, q_d, q̇_d, q̈_d) of one observation ``(obs_dim,)`` or a batch ``(N, obs_dim)``;
+        ``ValueError`` naming the entries if any is NaN or inf."""
+        obs = np.asarray(observation, dtype=np.float64)
+        if not _all_finite(obs):
+            finite_observation(obs, f"{type(self).__name__}.predict")  # raises, naming the entries
+        return observation_fields(obs, self.obs_layout, FIELDS)
 
     def _out(self, u: Array) -> NDArray[np.float32]:
-        return np.clip(u, self.low, self.high).astype(np.float32)
+        """``u`` clipped to the action bounds as float32; ``ValueError`` if it is NaN (an overflow
+        inside the law or the model — the observation itself was finite)."""
+        u = np.asarray(u).clip(self.low, self.high)  # the method: same ufunc, ~0.9 µs less than np.clip
+        if not _all_finite(u):
+            raise ValueError(
+                f"{type(self).__name__}.predict: the action is not finite ({u.tolist()}) although the "
+                "observation is; the control law or the model overflowed (observation far outside the "
+                "robot's range?)"
+            )
+        return u.astype(np.float32)
 
     def reset(self) -> None:
         """Stateless: nothing to reset."""

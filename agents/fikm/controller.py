@@ -44,6 +44,7 @@ from agents.fikm.generation import GenerationConfig
 from agents.fikm.rulebase import FIKMRuleBase, generate_rule_base
 from fuzzy_envs.policy import kinematic_contract, kinematic_error
 from fuzzy_envs.robots.dh import DHTable
+from fuzzy_envs.validation import finite_observation
 
 Array = NDArray[np.float64]
 
@@ -179,18 +180,25 @@ class FuzzyInverseKinematics:
         episode_start: Any = None,
         deterministic: bool = True,
     ) -> tuple[Array, None]:
-        """SB3-style ``predict``: joint increments dq [rad] for one flat observation (module docstring)."""
+        """SB3-style ``predict``: joint increments dq [rad] for one flat observation (module docstring);
+        ``ValueError`` naming the entries if any observation entry is NaN or inf (the gain state unchanged)."""
         if self.obs_layout is None:
             raise ValueError(
                 "predict needs obs_layout (name → slice with 'q', 'ee_pos', 'ee_ref'); "
                 "build the policy with FuzzyInverseKinematics.from_env(env)"
             )
+        obs = np.asarray(observation, dtype=np.float64)
+        if not math.isfinite(sum(obs.ravel().tolist())):  # finite floats sum to a finite value unless it overflows
+            finite_observation(obs, "FuzzyInverseKinematics.predict")  # raises, naming the entries
         if episode_start is not None and bool(np.any(episode_start)):
             self.reset()
-        q, dx, batched = kinematic_error(observation, self.obs_layout)  # one obs: FIKM is stateful
+        q, dx, batched = kinematic_error(obs, self.obs_layout)  # one obs: FIKM is stateful
         dq = self.control(q, dx)
         if self.action_low is not None or self.action_high is not None:
             dq = np.clip(dq, self.action_low, self.action_high)
+        if not all(map(math.isfinite, dq.tolist())):
+            raise ValueError(f"FuzzyInverseKinematics.predict: joint increments {dq.tolist()} are not finite "
+                             "although the observation is (a Jacobian row or column sum underflowed?)")
         return (dq[None, :] if batched else dq), None
 
     @classmethod

@@ -1,0 +1,152 @@
+"""Every policy refuses a NaN or inf observation with a ``ValueError`` naming the bad entries (issue 11,
+part 4) instead of turning it into a NaN action, and gives a finite action for a finite one."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import Any, NamedTuple
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
+
+from policies import available_policies
+
+import fuzzy_envs
+
+#: a policy that lists its envs gets its first one, the joint controllers (envs None) all three arms
+TRACKING = ("Planar2Track-v0", "DirectDrive2Track-v0", "ScaraTrack-v0")
+AVAILABLE = available_policies()
+CASES = [
+    (name, env_id)
+    for name, entry in AVAILABLE.items()
+    for env_id in (TRACKING if entry.envs is None else entry.envs[:1])
+    if env_id in fuzzy_envs.ENV_IDS
+]
+#: the digger's Dig env has extra fields (tip, soil mass) the controller does not read: a NaN there counts too
+CASES += [("FuzzyModelBased", "WireDiggerDig-v0")] if "FuzzyModelBased" in AVAILABLE else []
+#: batch sizes each policy accepts: the stateless joint controllers take (N, obs_dim); the stateful or
+#: single-plant ones take (1, obs_dim) at most (AdaptiveFuzzyCTC and the digger controller only (obs_dim,))
+BATCH = {"PD": 3, "PD+g": 3, "CTC": 3, "LyapunovFuzzyPD": 3, "SelfOrganizingFuzzy": 1, "FixedRuleFuzzy": 1,
+         "FIKM": 1, "PseudoInverseIK": 1, "DampedLeastSquaresIK": 1, "SAC": 3, "ResidualSAC+FuzzyPD": 3,
+         "ResidualSAC+CTC": 3}
+
+
+class Case(NamedTuple):
+    policy: Any
+    obs: np.ndarray  # a finite observation of the env (after reset(seed=0)), float64
+    shape: Any  # the action shape (a tuple of ints)
+    layout: dict[str, slice]  # the env's obs_layout
+
+
+Built = dict[tuple[str, str], Case]
+
+
+@pytest.fixture(scope="module")
+def built() -> Built:
+    """Every (policy, env) case, built once."""
+    out = {}
+    for name, env_id in CASES:
+        entry = AVAILABLE[name]
+        env = gym.make(env_id, **entry.env_kwargs)
+        obs, _ = env.reset(seed=0)
+        out[name, env_id] = Case(entry.factory(env), np.asarray(obs, dtype=np.float64),
+                                 env.action_space.shape, dict(env.unwrapped.obs_layout))  # type: ignore[attr-defined]
+        env.close()
+    return out
+
+
+CASE_PARAMS = [pytest.param(n, e, id=f"{n}-{e}") for n, e in CASES]
+
+
+@pytest.mark.parametrize(("name", "env_id"), CASE_PARAMS)
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf], ids=["nan", "inf", "-inf"])
+def test_non_finite_observation_raises(built: Built, name: str, env_id: str, bad: float) -> None:
+    policy, obs, *_ = built[name, env_id]
+    for index in (0, obs.shape[0] - 1):  # a field every policy reads (q) and the last, often unread one
+        observation = obs.copy()
+        observation[index] = bad
+        policy.reset()
+        with pytest.raises(ValueError, match=rf"finite.*\({index},\)"):
+            policy.predict(observation, deterministic=True)
+        with pytest.raises(ValueError, match="finite"):  # a list, as SB3 allows
+            policy.predict(observation.tolist(), deterministic=True)
+    # a refused observation leaves the policy usable: the next finite one gives a finite action
+    policy.reset()
+    assert np.all(np.isfinite(policy.predict(obs, deterministic=True)[0]))
+
+
+@pytest.mark.parametrize(("name", "env_id"), CASE_PARAMS)
+def test_finite_observation_gives_finite_action(built: Built, name: str, env_id: str) -> None:
+    policy, obs, shape, _ = built[name, env_id]
+    policy.reset()
+    for observation in (obs, obs.astype(np.float32), obs.tolist()):
+        action, state = policy.predict(observation, deterministic=True)
+        action = np.asarray(action)
+        assert state is None
+        assert action.shape == shape
+        assert np.all(np.isfinite(action))
+
+
+@pytest.mark.parametrize(("name", "env_id"), [c for c in CASE_PARAMS if c.values[0] in BATCH])
+def test_finite_batch_gives_finite_actions(built: Built, name: str, env_id: str) -> None:
+    policy, obs, shape, _ = built[name, env_id]
+    n = BATCH[name]
+    policy.reset()
+    action = np.asarray(policy.predict(np.tile(obs, (n, 1)), deterministic=True)[0])
+    assert action.shape == (n, *shape)
+    assert np.all(np.isfinite(action))
+
+
+@pytest.mark.parametrize(("name", "env_id"), [c for c in CASE_PARAMS if c.values[0] in BATCH])
+def test_non_finite_batch_raises(built: Built, name: str, env_id: str) -> None:
+    policy, obs, *_ = built[name, env_id]
+    n = BATCH[name]
+    batch = np.tile(obs, (n, 1))
+    row = n - 1
+    for bad in (np.nan, np.inf):
+        batch[row, 0] = bad
+        policy.reset()
+        with pytest.raises(ValueError, match=rf"finite.*\({row}, 0\)"):
+            policy.predict(batch, deterministic=True)
+
+
+@pytest.mark.parametrize(("name", "env_id"), [c for c in CASE_PARAMS if c.values[0] not in BATCH])
+def test_single_plant_policies_refuse_batches(built: Built, name: str, env_id: str) -> None:
+    policy, obs, *_ = built[name, env_id]
+    with pytest.raises(ValueError, match="shape"):
+        policy.predict(obs[None, :], deterministic=True)
+
+
+@pytest.mark.parametrize("name", [n for n in ("PD", "PD+g", "CTC") if n in AVAILABLE])
+def test_overflow_inside_the_law_raises_not_nan(built: Built, name: str) -> None:
+    """A finite but absurd observation whose errors overflow to inf − inf inside the law raises."""
+    policy, obs, _, layout = built[name, "Planar2Track-v0"]
+    absurd = obs.copy()
+    absurd[layout["q"]], absurd[layout["q_ref"]] = -1e308, 1e308  # e = +inf
+    absurd[layout["qd"]], absurd[layout["qd_ref"]] = 1e308, -1e308  # ė = −inf
+    with np.errstate(all="ignore"), pytest.raises(ValueError, match="action is not finite"):
+        policy.predict(absurd, deterministic=True)
+
+
+@pytest.mark.parametrize(("name", "env_id"), CASE_PARAMS)
+def test_absurd_finite_observation_never_gives_a_non_finite_action(built: Built, name: str, env_id: str) -> None:
+    """Errors that overflow float64 either saturate to a finite action or raise ``ValueError``."""
+    policy, obs, shape, layout = built[name, env_id]
+    pairs = [("q", "q_ref"), ("qd", "qd_ref")] if "q_ref" in layout else [("ee_pos", "ee_ref")]
+    for sign in (1.0, -1.0):
+        absurd = obs.copy()
+        for k, (measured, reference) in enumerate(pairs):
+            flip = sign * (-1.0) ** k  # position and velocity errors of opposite signs: inf − inf inside
+            absurd[layout[measured]], absurd[layout[reference]] = -flip * 1e308, flip * 1e308
+        policy.reset()
+        with np.errstate(all="ignore"):
+            try:
+                action, _ = policy.predict(absurd, deterministic=True)
+            except ValueError:
+                continue
+        assert np.shape(action) == shape
+        assert np.all(np.isfinite(action)), (name, action)
