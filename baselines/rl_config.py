@@ -36,8 +36,7 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-
-from baselines.rl_yaml import load_yaml
+import yaml  # type: ignore[import-untyped]  # PyYAML (rl extra), the zoo's reader
 
 #: algorithm name → (module, class) in stable-baselines3
 ALGO_CLASSES: dict[str, str] = {"ppo": "PPO", "sac": "SAC", "td3": "TD3", "a2c": "A2C", "ddpg": "DDPG"}
@@ -143,7 +142,7 @@ def read_entry(conf_file: str | Path, env_id: str) -> dict[str, Any]:
     path = Path(conf_file)
     if not path.is_file():
         raise FileNotFoundError(f"hyperparameter file {str(path)!r} does not exist")
-    data = load_yaml(path)
+    data = yaml.safe_load(path.read_text(encoding="utf-8"))  # the zoo's reader
     if not isinstance(data, dict):
         raise ValueError(f"{path}: top level must map env ids to hyperparameters, got {type(data).__name__}")
     if env_id not in data:

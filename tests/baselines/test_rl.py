@@ -11,15 +11,18 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 import pytest
+import yaml  # type: ignore[import-untyped]
 
 import fuzzy_envs
 from baselines import rl_callbacks
 from baselines.rl import SB3Policy, TrainSpec, read_metadata, train
 from baselines.rl_config import algo_class, parse_wrappers, preprocess, read_entry
-from baselines.rl_yaml import parse_yaml, scalar
 from fuzzy_envs.evaluation import evaluate
 
 ROOT = Path(__file__).resolve().parents[2]
+#: what the shipped hyperparams/*.yml parsed to with the project's own YAML reader (baselines/rl_yaml.py,
+#: deleted in favour of yaml.safe_load; recorded with its parse_yaml before the deletion)
+EXPECTED_YAML = Path(__file__).with_name("hyperparams_expected.json")
 FAST_KW = {"control_dt": 0.01, "duration": 0.5}
 RESCALE = [{"gymnasium.wrappers.RescaleAction": {"min_action": -1.0, "max_action": 1.0}}]
 TRACKING_IDS = ("Planar2Track-v0", "DirectDrive2Track-v0", "ScaraTrack-v0")
@@ -54,7 +57,7 @@ def sac_model(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 # --- YAML and zoo semantics --------------------------------------------------------------------
-def test_yaml_subset_matches_pyyaml_rules() -> None:
+def test_pyyaml_reads_zoo_scalars_as_the_zoo_does() -> None:
     text = """
 # comment
 Env-v0:
@@ -70,24 +73,27 @@ Env-v0:
     - c.D:
         k: -1.0
 """
-    got = parse_yaml(text)
-    assert got == {"Env-v0": {"n_timesteps": 20000.0, "lr": "1e-3", "gamma": 0.98, "flag": True, "none": None,
-                              "name": "MlpPolicy", "freq": [1, "episode"],
-                              "env_wrapper": ["a.B", {"c.D": {"k": -1.0}}]}}
-    assert scalar("1.0e-3") == 1e-3 and scalar("12") == 12 and scalar("~") is None
-    with pytest.raises(ValueError, match="anchors"):
-        parse_yaml("a: &x 1\n")
-    with pytest.raises(ValueError, match="tabs"):
-        parse_yaml("a:\n\tb: 1\n")
-    with pytest.raises(ValueError, match="duplicate"):
-        parse_yaml("a: 1\na: 2\n")
+    # YAML 1.1: 1e-3 without a dot is a string, which is why the zoo's files write !!float 1e-3
+    assert yaml.safe_load(text) == {"Env-v0": {"n_timesteps": 20000.0, "lr": "1e-3", "gamma": 0.98, "flag": True,
+                                               "none": None, "name": "MlpPolicy", "freq": [1, "episode"],
+                                               "env_wrapper": ["a.B", {"c.D": {"k": -1.0}}]}}
+
+
+@pytest.mark.parametrize("algo", ["ppo", "sac", "td3"])
+def test_shipped_yaml_loads_as_with_the_old_reader(algo: str) -> None:
+    """yaml.safe_load gives the dicts the deleted own reader gave: same keys in the same order, same values
+    and the same types (json.dumps tells 1 from 1.0 and True from 1)."""
+    expected = json.loads(EXPECTED_YAML.read_text())[f"{algo}.yml"]
+    path = ROOT / "hyperparams" / f"{algo}.yml"
+    got = yaml.safe_load(path.read_text(encoding="utf-8"))
+    assert json.dumps(got) == json.dumps(expected)
+    for env_id, entry in expected.items():
+        assert json.dumps(read_entry(path, env_id)) == json.dumps(entry)
 
 
 @pytest.mark.parametrize("algo", ["ppo", "sac", "td3"])
 def test_every_yaml_entry_is_a_registered_id(algo: str) -> None:
-    from baselines.rl_yaml import load_yaml
-
-    entries = load_yaml(ROOT / "hyperparams" / f"{algo}.yml")
+    entries = yaml.safe_load((ROOT / "hyperparams" / f"{algo}.yml").read_text(encoding="utf-8"))
     assert set(TRACKING_IDS) <= set(entries)
     for env_id, entry in entries.items():
         assert env_id in gym.registry, f"{algo}.yml has an entry for unregistered {env_id}"
@@ -262,13 +268,6 @@ def test_sb3_policy_refusals(sac_model: Path, tmp_path: Path) -> None:
         SB3Policy.from_env(env)
     meta = json.loads((sac_model / "metadata.json").read_text())
     assert meta["residual"] is None
-
-
-@pytest.mark.parametrize("algo", ["ppo", "sac", "td3"])
-def test_own_yaml_reader_agrees_with_pyyaml(algo: str) -> None:
-    yaml = pytest.importorskip("yaml")  # PyYAML is in the rl/dev extras; the zoo reads with safe_load
-    path = ROOT / "hyperparams" / f"{algo}.yml"
-    assert parse_yaml(path.read_text()) == yaml.safe_load(path.read_text())
 
 
 def test_zoo_cli_accepts_the_files(tmp_path: Path) -> None:
