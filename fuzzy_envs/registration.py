@@ -45,6 +45,13 @@ ENV_TABLE: dict[str, tuple[type[gym.Env], dict[str, Any]]] = {
     "WireDiggerDig-v0": (WireDiggerEnv, {"task": "dig"}),
 }
 
+#: env id → ``vector_entry_point`` of the ids that have a batched numpy env (``fuzzy_envs.vector``; a string, so
+#: importing fuzzy_envs does not import it): ``gym.make_vec(id, num_envs=N, vectorization_mode="vector_entry_point")``
+VECTOR_ENTRY_POINTS: dict[str, str] = {
+    env_id: "fuzzy_envs.vector:make_vector_" + env_id.replace("-", "_")
+    for env_id in ("Planar2Track-v0", "DirectDrive2Track-v0", "ScaraTrack-v0")
+}
+
 #: env id → robot id, for the joint-tracking ids
 TRACKING_IDS = {k: v[1]["robot"] for k, v in ENV_TABLE.items() if v[0] is RobotTaskEnv}
 #: env id → (robot, task), for the seed-000 kinematic ids
@@ -132,6 +139,10 @@ def register_envs() -> None:
     """Register every id of :data:`ENV_TABLE` (idempotent) and list it in :data:`ENV_IDS`."""
     for env_id in ENV_TABLE:
         if env_id not in gym.registry:
-            gym.register(id=env_id, entry_point=f"{__name__}:{_maker_name(env_id)}")
+            gym.register(
+                id=env_id,
+                entry_point=f"{__name__}:{_maker_name(env_id)}",
+                vector_entry_point=VECTOR_ENTRY_POINTS.get(env_id),
+            )
         if env_id not in ENV_IDS:
             ENV_IDS.append(env_id)

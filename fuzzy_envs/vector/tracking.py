@@ -1,0 +1,454 @@
+"""``TrackingVectorEnv``: N joint-tracking arms (Planar2Track, DirectDrive2Track, ScaraTrack) stepped as arrays.
+
+``gym.make_vec("Planar2Track-v0", num_envs=N, vectorization_mode="vector_entry_point", **kwargs)`` builds it
+with the single env's keyword arguments. Env i is the PyBullet env :class:`~fuzzy_envs.envs.tracking.RobotTaskEnv`
+(``gym.make(id, **kwargs)``) reset with seed s + i, to round-off: same observation layout (``obs_layout``),
+action bounds and units (voltage actuators: input gain and back-EMF damping), reward and its terms, info,
+time limit, and every random draw from env i's own generator in the single env's order (reference,
+plant perturbation, initial error, sensor noise at reset; torque disturbance then sensor noise per step).
+
+**Physics.** :class:`~fuzzy_envs.vector.dynamics.TwoLinkPlant`: the 2R closed form of the episode's plant
+(payload and perturbation per arm) integrated the way PyBullet integrates the env's multibody —
+semi-implicit Euler, PyBullet's ±100 rad/s velocity clamp and its joint-limit rows (URDF limits, solved as
+PyBullet's projected Gauss–Seidel does). Measured against the PyBullet env, see ``tests/test_vector_tracking.py``.
+
+**Autoreset.** ``metadata["autoreset_mode"]`` is ``AutoresetMode.NEXT_STEP`` by default (gymnasium's
+``SyncVectorEnv`` default): the step after an episode ends resets that env, ignores its action and returns
+the first observation with reward 0. ``autoreset_mode=AutoresetMode.SAME_STEP`` resets in the step that ends
+the episode and puts the last observation in ``info["final_obs"]`` and its info in ``info["final_info"]``
+(what :class:`~fuzzy_envs.vector.sb3.SB3VecEnv` uses). An autoreset draws from the env's generator as
+``RobotTaskEnv.reset()`` without a seed does, so env i replays the single env's later episodes too.
+
+**Seeding.** ``reset(seed=s)`` seeds env i with s + i (``SyncVectorEnv``'s rule), a list gives one seed
+per env, ``None`` keeps the generators (random entropy at the first reset). ``options`` take
+``initial_error`` (per joint, or (N, n)) and ``reset_mask`` (N,) bool (reset only those envs).
+
+**Info** (gymnasium's vector convention: an array per key with a ``_key`` mask): ``t``, ``q``, ``q_ref``,
+``error``, ``action``, ``applied_input``, ``saturated``, ``joint_torque``, ``reward_terms`` (``tracking``,
+``effort``), ``failure`` (a string where a physics failure ended the episode, ``None`` elsewhere); after a
+reset ``t``, ``q_ref``, ``error`` and ``link_scale``.
+
+**Extension.** ``payload_kg=(lo, hi)`` draws each episode's payload per env from U(lo, hi) [kg] with a second
+per-env generator (``SeedSequence(s + i).spawn(1)[0]``), so every other draw still equals the single env
+with that env's payload (``vec.payload_kg[i]``).
+
+**Differences from the PyBullet env** (all measured by the tests):
+
+* round-off: the closed-form M⁻¹ instead of Featherstone's recursion (≈1e-16 rad per step; ≤1e-9 rad over
+  10 s in the tests). Round-off is amplified where a joint rests on a limit (Baumgarte term 0.2/h per step
+  of contact): repeated limit contacts drift apart by up to ~1e-4 rad in a 3 s bang-bang test. No paper task
+  reaches a limit (a tracking controller stays within 0.6 rad of limits that are ±2.5–3 rad); RL exploration can;
+* the single env tabulates the reference in 50 000-row chunks, this one in one table per episode (same
+  values); ``render_mode`` must be ``None`` (no camera); ``nominal_model()`` is the single env's;
+* a physics failure (non-finite state, |q̇| > 10× the limit) returns the last finite observation and
+  reward −1000 and terminates, as the single env does; the arm's arrays are set back to the last finite
+  state until the autoreset (the single env's PyBullet body keeps the non-finite one).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+from numpy.typing import NDArray
+
+from fuzzy_envs import registration
+from fuzzy_envs.envs.tracking import RobotTaskEnv
+from fuzzy_envs.tasks.joint_tracking import RandomSumOfSines
+from fuzzy_envs.vector.dynamics import JointFriction, TwoLinkBatch, TwoLinkPlant
+from fuzzy_envs.vector.references import FixedReferenceTable, SumOfSinesBatch
+from fuzzy_envs.vector.sensing import BatchJointSensor
+from fuzzy_envs.vector.streams import NormalStreams
+
+Array = NDArray[np.float64]
+FAILURE_REWARD = -1e3
+
+
+class TrackingVectorEnv(VectorEnv):
+    """N copies of a joint-tracking env id as one :class:`gymnasium.vector.VectorEnv` (module docstring).
+
+    Args:
+        env_id: ``Planar2Track-v0``, ``DirectDrive2Track-v0`` or ``ScaraTrack-v0``.
+        num_envs: N ≥ 1.
+        autoreset_mode: ``AutoresetMode.NEXT_STEP`` (default) or ``AutoresetMode.SAME_STEP`` (or their values).
+        payload_kg: [kg] a value (as the single env) or a (lo, hi) range drawn per env and episode.
+        **kwargs: the single env's keyword arguments (``gym.make(env_id, **kwargs)``), checked by it.
+    """
+
+    def __init__(
+        self,
+        env_id: str,
+        num_envs: int = 1,
+        autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
+        payload_kg: float | Sequence[float] = 0.0,
+        **kwargs: Any,
+    ) -> None:
+        if env_id not in registration.TRACKING_IDS:
+            raise ValueError(f"TrackingVectorEnv covers {sorted(registration.TRACKING_IDS)}, not {env_id!r}")
+        if not (isinstance(num_envs, int | np.integer) and num_envs >= 1):
+            raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
+        mode = AutoresetMode(autoreset_mode)
+        if mode not in (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP):
+            raise ValueError(f"autoreset_mode must be NEXT_STEP or SAME_STEP, got {mode}")
+        if kwargs.get("render_mode") is not None:
+            raise ValueError("the batched env has no camera: render_mode must be None (use gym.make for images)")
+        self._payload_range = _payload_range(payload_kg)
+        lo = self._payload_range[0] if self._payload_range else float(payload_kg)  # type: ignore[arg-type]
+        template = registration.make(env_id, payload_kg=lo, **kwargs).unwrapped
+        assert isinstance(template, RobotTaskEnv)
+        template.close()  # only its validated configuration is used, never its PyBullet client
+        self.template = template
+        self.env_id = env_id
+        self.num_envs = n_envs = int(num_envs)
+        self.metadata = {"autoreset_mode": mode, "render_modes": [], "render_fps": 30}
+        self.render_mode = None
+        self.autoreset_mode = mode
+
+        # --- the single env's public configuration ------------------------------------------------------------
+        t = template
+        self.robot_name, self.n_dof, self.base_spec = t.robot_name, t.n_dof, t.base_spec
+        self.control_dt, self.physics_dt, self.n_substeps = t.control_dt, t.physics_dt, t.n_substeps
+        self.max_episode_steps, self.duration, self.metric_t0 = t.max_episode_steps, t.duration, t.metric_t0
+        self.obs_layout, self.action_unit, self.lookahead = dict(t.obs_layout), t.action_unit, t.lookahead
+        self.single_observation_space, self.single_action_space = t.observation_space, t.action_space
+        self.observation_space = batch_space(t.observation_space, n_envs)
+        self.action_space = batch_space(t.action_space, n_envs)
+        n = self.n_dof
+
+        # --- plant -------------------------------------------------------------------------------------------
+        plant0 = t.plant_spec  # base spec + this realism's friction (+ the fixed payload)
+        self._friction = JointFriction.from_spec(plant0)
+        acts = [j.actuator for j in plant0.joints]
+        self._gain = np.array([a.input_gain for a in acts])
+        self._emf = np.array([a.velocity_damping for a in acts])
+        self._u_high = t.base_spec.input_limits
+        self._u_sat = self._u_high * (1.0 - 1e-6)
+        self._inv_u2 = 1.0 / (n * self._u_high**2)
+        self._vel_limit = 10.0 * np.array([j.velocity_limit for j in plant0.joints])
+        self._lower = np.array([j.lower for j in plant0.joints])
+        self._upper = np.array([j.upper for j in plant0.joints])
+        self._inv_scale2 = 1.0 / t.setting.error_scale**2
+        self._effort_weight = float(getattr(t, "_effort_weight", 0.01))
+        self.payload_kg = np.full(n_envs, lo)
+        self.link_scale = np.ones((n_envs, n))
+        self._plant = TwoLinkPlant(self._params(), self._friction, self._lower, self._upper, self.physics_dt)
+
+        # --- task ----------------------------------------------------------------------------------------------
+        self._random_reference = bool(t._random_reference)
+        factory = t._reference_factory
+        if self._random_reference:
+            assert isinstance(factory, RandomSumOfSines)
+            self._references: FixedReferenceTable | SumOfSinesBatch = SumOfSinesBatch(
+                n_envs, n, 3, self.control_dt, self.lookahead
+            )
+        else:
+            self._references = FixedReferenceTable(t.reference, self.control_dt, self.max_episode_steps, self.lookahead)
+        self._factory = factory
+        start = getattr(t.reference, "start_position", None)
+        self._fixed_start = None if self._random_reference or start is None else np.asarray(start, float)
+        self._sensor = BatchJointSensor(t.sensor_config, n_envs, n, self.control_dt)
+        self._n_disturb = n if bool(np.any(t.torque_disturbance)) else 0
+        self._disturbance = np.asarray(t.torque_disturbance, float)
+        self._noisy = self._n_disturb + self._sensor.normals_per_measure + self._sensor.normals_per_reset > 0
+
+        # --- state (joint-major for the integrator) ------------------------------------------------------------
+        self._rngs: list[np.random.Generator | None] = [None] * n_envs
+        self._payload_rngs: list[np.random.Generator | None] = [None] * n_envs
+        self._streams = NormalStreams(self._rngs, block=max(1024, 4 * (2 * n + self._n_disturb)))  # type: ignore[arg-type]
+        self._q = np.zeros((n, n_envs))
+        self._qd = np.zeros((n, n_envs))
+        self._k = np.zeros(n_envs, dtype=np.intp)
+        self._obs = np.zeros((n_envs, self.single_observation_space.shape[0]), dtype=np.float32)
+        self._ref = np.zeros((n_envs, n))
+        self._autoreset = np.zeros(n_envs, dtype=bool)
+        self._ready = False
+        self.closed = False
+
+    # --- plant parameters ------------------------------------------------------------------------------------
+    def _params(self) -> TwoLinkBatch:
+        return TwoLinkBatch.from_spec(self.base_spec, self.link_scale, self.payload_kg)
+
+    def nominal_model(self, include_payload: bool = False, include_friction: bool = True) -> Any:
+        """The single env's :meth:`~fuzzy_envs.envs.tracking.RobotTaskEnv.nominal_model` (the payload is the
+        fixed one, or the range's lower end)."""
+        return self.template.nominal_model(include_payload=include_payload, include_friction=include_friction)
+
+    def plant_spec(self, i: int) -> Any:
+        """Env ``i``'s plant this episode as a :class:`~fuzzy_envs.robots.spec.RobotSpec` — what the single env's
+        ``plant_spec`` is after the same draws (link scaling, then the realism's friction, then the payload)."""
+        t = self.template
+        if self.payload_kg[i] == t.payload_kg:
+            return t._plant_for(self.link_scale[i])
+        scale = self.link_scale[i]
+        spec = t.base_spec.with_link_scaling(scale) if np.any(scale != 1.0) else t.base_spec
+        friction = tuple(j.friction for j in t._plant_for(np.ones(self.n_dof)).joints)
+        return spec.with_friction(friction).with_payload(float(self.payload_kg[i]))
+
+    # --- gymnasium API ---------------------------------------------------------------------------------------
+    def reset(
+        self, *, seed: int | Sequence[int | None] | None = None, options: Mapping[str, Any] | None = None
+    ) -> tuple[NDArray[np.float32], dict[str, Any]]:
+        if self.closed:
+            raise RuntimeError("TrackingVectorEnv: reset() after close(); make a new env")
+        n_envs = self.num_envs
+        opts = dict(options or {})
+        mask = opts.pop("reset_mask", None)
+        if mask is None:
+            mask = np.ones(n_envs, dtype=bool)
+        elif not (isinstance(mask, np.ndarray) and mask.dtype == np.bool_ and mask.shape == (n_envs,) and mask.any()):
+            raise ValueError(f"options['reset_mask'] must be a bool array of shape ({n_envs},) with a True entry")
+        unknown = sorted(set(opts) - {"initial_error"})
+        if unknown:
+            raise ValueError(f"unknown reset option(s) {unknown}; allowed: ['initial_error', 'reset_mask']")
+        seeds = _seeds(seed, n_envs)
+        err = None
+        if "initial_error" in opts:
+            err = np.broadcast_to(np.asarray(opts["initial_error"], float), (n_envs, self.n_dof))
+            for row in np.unique(err, axis=0):
+                self.template._initial_error(row)  # the single env's bounds and message
+        for i in np.flatnonzero(mask).tolist():
+            if seeds[i] is not None:
+                self._streams.rewind(i)
+                self._rngs[i], _ = seeding.np_random(seeds[i])
+                self._payload_rngs[i] = _payload_rng(seeds[i])
+        idx = np.flatnonzero(mask)
+        obs, info = self._reset_envs(idx, err)
+        self._autoreset[idx] = False
+        self._ready = True
+        return obs.copy(), info
+
+    def _rng(self, i: int) -> np.random.Generator:
+        rng = self._rngs[i]
+        if rng is None:
+            rng, _ = seeding.np_random()
+            self._rngs[i] = rng
+            self._payload_rngs[i] = _payload_rng(None)
+        return rng
+
+    def _reset_envs(self, idx: NDArray[np.intp], err: Array | None) -> tuple[NDArray[np.float32], dict[str, Any]]:
+        """Reset the envs ``idx``: the single env's draws per env (Python per reset env, not per step)."""
+        n, t = self.n_dof, self.template
+        p = t.plant_perturbation
+        e_rand = t.random_initial_error
+        q0 = np.empty((len(idx), n))
+        for r, i in enumerate(idx.tolist()):
+            self._streams.rewind(i)
+            rng = self._rng(i)
+            if self._random_reference:
+                self._references.set(i, self._factory(rng))  # type: ignore[union-attr]
+            self.link_scale[i] = rng.uniform(1 - p, 1 + p, n) if p > 0 else 1.0
+            e = t.initial_error if err is None else err[i]
+            if e_rand > 0:
+                e = e + rng.uniform(-e_rand, e_rand, n)
+            q0[r] = e
+            if self._payload_range is not None:
+                self.payload_kg[i] = self._payload_rngs[i].uniform(*self._payload_range)  # type: ignore[union-attr]
+        self._plant.params = self._params() if (p > 0 or self._payload_range) else self._plant.params
+        self._k[idx] = 0
+        row, ahead = self._references.rows(self._k[idx])
+        start = row[:, :n] if self._fixed_start is None else self._fixed_start
+        q_ref0 = row[:, :n]
+        q = start + q0
+        self._q[:, idx] = q.T
+        self._qd[:, idx] = 0.0
+        k_reset = self._sensor.normals_per_reset
+        z = self._streams.take(k_reset + self._sensor.normals_per_measure, _mask(idx, self.num_envs))[idx]
+        self._sensor.reset(idx, q, z[:, :k_reset] if k_reset else None)
+        q_m, qd_m = self._sensor.measure(idx, q, np.zeros((len(idx), n)), z[:, k_reset:] if self._noisy else None)
+        self._write_obs(idx, q_m, qd_m, row, ahead)
+        self._ref[idx] = q_ref0
+        scale = self.link_scale[idx].copy()
+        info = {"t": np.zeros(len(idx)), "q_ref": q_ref0, "error": q_ref0 - q, "link_scale": scale}
+        return self._obs, _scatter(info, idx, self.num_envs)
+
+    def _write_obs(self, idx: Any, q: Array, qd: Array, row: Array, ahead: Array | None) -> None:
+        n, obs = self.n_dof, self._obs
+        obs[idx, :n] = q
+        obs[idx, n : 2 * n] = qd
+        obs[idx, 2 * n : 5 * n] = row
+        if ahead is not None:
+            obs[idx, 5 * n :] = ahead
+
+    def step(
+        self, actions: Any
+    ) -> tuple[NDArray[np.float32], Array, NDArray[np.bool_], NDArray[np.bool_], dict[str, Any]]:
+        if self.closed:
+            raise RuntimeError("TrackingVectorEnv: step() after close(); make a new env")
+        if not self._ready:
+            raise RuntimeError("TrackingVectorEnv: call reset() before step()")
+        n, n_envs = self.n_dof, self.num_envs
+        u = np.asarray(actions, dtype=float)
+        if u.shape != (n_envs, n):
+            u = u.reshape(n_envs, n) if u.size == n_envs * n else u
+            if u.shape != (n_envs, n):
+                raise ValueError(f"actions must have shape ({n_envs}, {n}), got {np.shape(actions)}")
+        if not np.isfinite(u).all():
+            raise ValueError(f"actions must be finite (allowed: {-self._u_high} .. {self._u_high})")
+        resetting = self._autoreset.copy() if self.autoreset_mode == AutoresetMode.NEXT_STEP else None
+        stepping = None if resetting is None or not resetting.any() else ~resetting
+        applied = np.clip(u, -self._u_high, self._u_high)
+        drive = (self._gain * applied).T.copy()
+        if self._n_disturb:
+            drive += (self._streams.take(n, stepping) * self._disturbance).T
+        q_prev, qd_prev = self._q.copy(), self._qd.copy()
+        with np.errstate(all="ignore"):
+            for _ in range(self.n_substeps):
+                self._plant.step(self._q, self._qd, drive)
+        q, qd = self._q.T, self._qd.T
+        finite = np.isfinite(q).all(axis=1) & np.isfinite(qd).all(axis=1)
+        with np.errstate(invalid="ignore"):
+            fast = (np.abs(qd) > self._vel_limit).any(axis=1) & finite
+        failed = ~finite | fast
+        if stepping is not None:
+            failed &= stepping
+        self._k += 1
+        ok = ~failed if stepping is None else (~failed & stepping)
+        okidx = np.flatnonzero(ok)
+        all_ok = len(okidx) == n_envs
+        z = self._streams.take(self._sensor.normals_per_measure, None if all_ok else ok) if self._noisy else None
+        sel: Any = slice(None) if all_ok else okidx
+        row, ahead = self._references.rows(self._k[sel])
+        q_ok, qd_ok = q[sel], qd[sel]
+        q_m, qd_m = self._sensor.measure(sel, q_ok, qd_ok, None if z is None else z[sel])
+        self._write_obs(sel, q_m, qd_m, row, ahead)
+        self._ref[sel] = row[:, :n]
+        err = self._ref - q
+        r_track = -np.sum(err * err, axis=1) * self._inv_scale2
+        r_effort = -self._effort_weight * np.sum(applied * applied * self._inv_u2, axis=1)
+        reward = r_track + r_effort
+        terminated = failed.copy()
+        truncated = self._k >= self.max_episode_steps
+        info: dict[str, Any] = {
+            "t": self._k * self.control_dt,
+            "q": q.copy(),
+            "q_ref": self._ref.copy(),
+            "error": err,
+            "action": u,
+            "applied_input": applied,
+            "saturated": np.abs(applied) >= self._u_sat,
+            "joint_torque": drive.T - self._emf * qd,
+            "reward_terms": {"tracking": r_track, "effort": r_effort},
+        }
+        info = _masked(info, n_envs)
+        if failed.any():
+            reward[failed] = FAILURE_REWARD
+            reasons = np.full(n_envs, None, dtype=object)
+            reasons[failed & ~finite] = "non-finite joint state"
+            reasons[failed & finite] = "joint velocity beyond 10x the limit"
+            info["failure"], info["_failure"] = reasons, failed.copy()
+            for key in ("q_ref", "action", "joint_torque", "reward_terms"):  # not in the single env's failure info
+                info[f"_{key}"] = ~failed
+            self._q[:, failed], self._qd[:, failed] = q_prev[:, failed], qd_prev[:, failed]  # last good state
+        if resetting is not None and resetting.any():
+            ridx = np.flatnonzero(resetting)
+            _, reset_info = self._reset_envs(ridx, None)
+            reward[ridx] = 0.0
+            terminated[ridx] = truncated[ridx] = False
+            info = _merge_reset(info, reset_info, resetting)
+        done = terminated | truncated
+        if self.autoreset_mode == AutoresetMode.SAME_STEP and done.any():
+            didx = np.flatnonzero(done)
+            final_obs = np.full(n_envs, None, dtype=object)
+            for i in didx.tolist():
+                final_obs[i] = self._obs[i].copy()
+            final_info = _select(info, done)
+            _, reset_info = self._reset_envs(didx, None)
+            info = _merge_reset(info, reset_info, done)
+            info["final_obs"], info["_final_obs"] = final_obs, done.copy()
+            info["final_info"], info["_final_info"] = final_info, done.copy()
+        else:
+            self._autoreset = done
+        return self._obs.copy(), reward, terminated, truncated, info
+
+    def close_extras(self, **kwargs: Any) -> None:
+        self._ready = False
+
+
+# --- helpers ---------------------------------------------------------------------------------------------------
+def _payload_range(value: Any) -> tuple[float, float] | None:
+    if isinstance(value, Sequence | np.ndarray) and not isinstance(value, str):
+        lo, hi = (float(v) for v in value)
+        if not (np.isfinite(lo) and np.isfinite(hi) and 0.0 <= lo <= hi):
+            raise ValueError(f"payload_kg range must be (lo, hi) with 0 <= lo <= hi [kg], got {value!r}")
+        return lo, hi
+    return None
+
+
+def _payload_rng(seed: int | None) -> np.random.Generator:
+    """The per-env payload generator: a child of the env's seed sequence (independent of its ``np_random``)."""
+    return np.random.Generator(np.random.PCG64(np.random.SeedSequence(seed).spawn(1)[0]))
+
+
+def _seeds(seed: Any, n_envs: int) -> list[int | None]:
+    if seed is None:
+        return [None] * n_envs
+    if isinstance(seed, int | np.integer):
+        return [int(seed) + i for i in range(n_envs)]
+    seeds = list(seed)
+    if len(seeds) != n_envs:
+        raise ValueError(f"a list of seeds must have num_envs={n_envs} entries, got {len(seeds)}")
+    return seeds
+
+
+def _mask(idx: NDArray[np.intp], n_envs: int) -> NDArray[np.bool_]:
+    m = np.zeros(n_envs, dtype=bool)
+    m[idx] = True
+    return m
+
+
+def _scatter(info: dict[str, Any], idx: NDArray[np.intp], n_envs: int) -> dict[str, Any]:
+    """Per-env arrays of the reset envs ``idx`` as full (N, ...) arrays with ``_key`` masks."""
+    out: dict[str, Any] = {}
+    mask = _mask(idx, n_envs)
+    for key, value in info.items():
+        full = np.zeros((n_envs, *value.shape[1:]), dtype=value.dtype)
+        full[idx] = value
+        out[key], out[f"_{key}"] = full, mask.copy()
+    return out
+
+
+def _masked(info: dict[str, Any], n_envs: int) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for key, value in info.items():
+        out[key] = _masked(value, n_envs) if isinstance(value, dict) else value
+        out[f"_{key}"] = np.ones(n_envs, dtype=bool)
+    return out
+
+
+def _select(info: dict[str, Any], mask: NDArray[np.bool_]) -> dict[str, Any]:
+    """A copy of ``info`` whose masks are restricted to ``mask`` (the ``final_info`` of the ended envs)."""
+    out: dict[str, Any] = {}
+    for key, value in info.items():
+        if key.startswith("_"):
+            out[key] = value & mask
+        elif isinstance(value, dict):
+            out[key] = _select(value, mask)
+        else:
+            out[key] = value.copy()
+    return out
+
+
+def _merge_reset(info: dict[str, Any], reset_info: dict[str, Any], mask: NDArray[np.bool_]) -> dict[str, Any]:
+    """``info`` where the envs in ``mask`` carry their reset info instead (as ``SyncVectorEnv`` merges)."""
+    out: dict[str, Any] = {}
+    for key, value in info.items():
+        if key.startswith("_"):
+            continue
+        if key in reset_info:
+            merged = value.copy()
+            merged[mask] = reset_info[key][mask]
+            out[key], out[f"_{key}"] = merged, info[f"_{key}"] | mask
+        else:
+            out[key] = value
+            keep = info[f"_{key}"] & ~mask
+            out[f"_{key}"] = keep
+            if isinstance(value, dict):
+                out[key] = {k: (v & ~mask if k.startswith("_") else v) for k, v in value.items()}
+    for key, value in reset_info.items():
+        if not key.startswith("_") and key not in info:
+            out[key], out[f"_{key}"] = value, reset_info[f"_{key}"] & mask
+    return out
