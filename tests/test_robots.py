@@ -89,3 +89,30 @@ def test_inertia_breaking_triangle_inequality_is_refused() -> None:
 def test_bad_payload_is_refused(bad: float) -> None:
     with pytest.raises(ValueError, match="payload_kg"):
         ROBOTS["scara"](bad)
+
+
+def test_closed_form_is_chosen_only_where_its_assumptions_hold() -> None:
+    """The 2R closed form assumes gravity along link 1's x axis at q = 0 (or along the joint axis);
+    a planar DH arm with gravity along −y breaks that and must get the RNEA (found with an
+    independent dynamics library: the closed form gave g = [19.07, 7.11] against the right [47.10, 8.44])."""
+    from dataclasses import replace
+
+    from fuzzy_envs.robots import TwoLinkPlanarModel, closed_form_applies
+    from fuzzy_envs.robots.dh import planar2r_kin
+    from fuzzy_envs.robots.dh_spec import dh_to_spec
+
+    q, qd, qdd = np.array([0.3, 0.4]), np.array([0.5, -0.2]), np.array([0.1, 0.3])
+    sideways = replace(dh_to_spec(planar2r_kin()), gravity=(0.0, -9.81, 0.0))
+    ok, why = closed_form_applies(sideways)
+    assert not ok and "gravity" in why
+    model = analytic_model(sideways, include_friction=False)
+    assert isinstance(model, RigidBodyModel)
+    np.testing.assert_allclose(model.gravity(q), [47.09987479, 8.44098959], rtol=1e-8)
+    for name, build in ROBOTS.items():  # the project's 2-DOF robots keep the (cheaper) closed form ...
+        spec = build(0.3)
+        closed = analytic_model(spec, include_friction=False)
+        assert isinstance(closed, TwoLinkPlanarModel), name
+        # ... which is exact for them
+        rnea = RigidBodyModel(spec, include_friction=False)
+        np.testing.assert_allclose(closed.inverse_dynamics(q, qd, qdd), rnea.inverse_dynamics(q, qd, qdd),
+                                   rtol=1e-9, atol=1e-12)
