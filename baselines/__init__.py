@@ -12,7 +12,7 @@ from typing import Any
 from baselines.joint_control import PD, ComputedTorque, PDGravity
 
 _LAZY = {
-    "SB3Policy": "baselines.rl_policy",
+    "SB3Policy": "baselines.rl.policy",
     "ResidualAction": "baselines.residual",
     "ResidualPolicy": "baselines.residual",
     "PseudoInverseIK": "baselines.ik",

@@ -34,7 +34,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from baselines.rl import SB3Policy
-from baselines.rl_config import as_box
+from baselines.rl.config import as_box
 from fuzzy_envs.policy import Policy
 
 BaseLike = Policy | Callable[[gym.Env], Policy] | str

@@ -68,7 +68,7 @@ def profile(env_id: str, env_kwargs: dict[str, Any], steps: int, vec_env: str, s
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
 
     import fuzzy_envs  # noqa: F401
-    from baselines.rl_config import algo_class, chain_wrappers, preprocess, read_entry
+    from baselines.rl.config import algo_class, chain_wrappers, preprocess, read_entry
 
     torch.set_num_threads(1)
     cfg = preprocess("ppo", env_id, read_entry(ROOT / "hyperparams" / "ppo.yml", env_id))

@@ -115,7 +115,7 @@ def build_spec(args: Args, command: str) -> Any:
 
     import fuzzy_envs
     from baselines.rl import ResidualSpec, TrainSpec, check_output_dir
-    from baselines.rl_config import algo_class, preprocess, read_entry
+    from baselines.rl.config import algo_class, preprocess, read_entry
 
     algo_class(args.algo)
     if args.env not in gym.registry:

@@ -22,7 +22,7 @@ from agents.fuzzy_id.model import FuzzyInverseDynamics
 from agents.sofc import LABELS
 from agents.sofc_io import read_rule_table, write_rule_table
 from baselines.rl import SB3Policy, TrainSpec, train
-from baselines.rl_config import preprocess
+from baselines.rl.config import preprocess
 from fuzzy_envs.io import write_text_atomic
 from fuzzy_envs.robots.dh import planar2r_kin
 

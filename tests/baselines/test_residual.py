@@ -12,7 +12,7 @@ import fuzzy_envs  # noqa: F401
 from baselines.joint_control import PD, ComputedTorque
 from baselines.residual import ResidualAction, ResidualPolicy, resolve_base
 from baselines.rl import ResidualSpec, SB3Policy, TrainSpec, read_metadata, train
-from baselines.rl_config import preprocess
+from baselines.rl.config import preprocess
 from fuzzy_envs.evaluation import evaluate
 
 KW = {"control_dt": 0.01, "duration": 0.5}

@@ -14,9 +14,9 @@ import pytest
 import yaml  # type: ignore[import-untyped]
 
 import fuzzy_envs
-from baselines import rl_callbacks
 from baselines.rl import SB3Policy, TrainSpec, read_metadata, train
-from baselines.rl_config import algo_class, parse_wrappers, preprocess, read_entry
+from baselines.rl import callbacks as rl_callbacks
+from baselines.rl.config import algo_class, parse_wrappers, preprocess, read_entry
 from fuzzy_envs.evaluation import evaluate
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -19,7 +19,7 @@ import gymnasium as gym
 import numpy as np
 from numpy.typing import NDArray
 
-from baselines.rl_config import OFF_POLICY, algo_class, as_box
+from baselines.rl.config import OFF_POLICY, algo_class, as_box
 from fuzzy_envs.validation import finite_observation
 
 

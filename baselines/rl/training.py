@@ -1,5 +1,5 @@
-"""Stable-baselines3 comparison agents: training with rl-baselines3-zoo hyperparameters, and the
-:class:`SB3Policy` adapter that makes a saved model a deterministic Policy in physical units.
+"""Training of a stable-baselines3 agent with rl-baselines3-zoo hyperparameters into a model folder
+(loaded back by :class:`baselines.rl.policy.SB3Policy`).
 
 Pipeline of one training env (the zoo's ``create_envs`` order)::
 
@@ -35,8 +35,8 @@ import gymnasium as gym
 import numpy as np
 from numpy.typing import NDArray
 
-from baselines.rl_callbacks import AtomicCheckpointCallback, TrackingMetricsCallback, atomic_file
-from baselines.rl_config import (
+from baselines.rl.callbacks import AtomicCheckpointCallback, TrackingMetricsCallback, atomic_file
+from baselines.rl.config import (
     OFF_POLICY,
     ZooConfig,
     action_noise,
@@ -45,11 +45,11 @@ from baselines.rl_config import (
     chain_wrappers,
     is_goal_space,
 )
-from baselines.rl_policy import MODEL_FILES, SB3Policy, file_sha256, read_metadata
+from baselines.rl.policy import MODEL_FILES, SB3Policy, file_sha256, read_metadata
 
 __all__ = ["ResidualSpec", "SB3Policy", "TrainSpec", "read_metadata", "record_file_hashes", "train"]
 
-REPO_ROOT = Path(__file__).resolve().parent.parent
+REPO_ROOT = Path(__file__).resolve().parents[2]
 METADATA_VERSION = 1
 #: wrappers that change only the action, so :class:`SB3Policy` can undo them exactly
 ACTION_WRAPPERS = (
@@ -76,7 +76,7 @@ class TrainSpec:
     algo: str  #: ppo, sac, td3 (also a2c, ddpg)
     env_id: str  #: a registered id (``fuzzy_envs.ENV_IDS``)
     out: Path  #: output folder (must not exist, or be empty)
-    config: ZooConfig  #: the env's entry, preprocessed (``rl_config.preprocess``)
+    config: ZooConfig  #: the env's entry, preprocessed (:func:`baselines.rl.config.preprocess`)
     env_kwargs: Mapping[str, Any] = field(default_factory=dict)  #: kwargs of gym.make (control_dt [s], ...)
     seed: int = 0
     save_freq: int = 10_000  #: checkpoint period [env steps, all envs]; <= 0: none

@@ -1,0 +1,28 @@
+"""Stable-baselines3 comparison agents: training with rl-baselines3-zoo hyperparameters, and the
+adapter that makes a saved model a deterministic Policy in physical units.
+
+=============================  ===============================================================
+module                         what it holds
+=============================  ===============================================================
+:mod:`baselines.rl.training`   :func:`train` a :class:`TrainSpec` (env → Monitor → wrappers →
+                               vectorised env → VecNormalize → SB3 model → model folder), the
+                               probe of the wrapped env, the metadata, :func:`record_file_hashes`
+:mod:`baselines.rl.config`     a ``hyperparams/<algo>.yml`` entry read and preprocessed with the
+                               zoo's semantics (:func:`~baselines.rl.config.read_entry`,
+                               :func:`~baselines.rl.config.preprocess` → ``ZooConfig``)
+:mod:`baselines.rl.callbacks`  tracking metrics to TensorBoard, atomic checkpoints
+:mod:`baselines.rl.policy`     :class:`SB3Policy` (a model folder as a Policy; refuses another env,
+                               layout, control period, bounds or swapped files) and the model
+                               folder's metadata / SHA-256 checks
+=============================  ===============================================================
+
+Imports only go down the table's dependency order: ``config`` ← ``policy`` ← ``training``;
+``callbacks`` stands alone.
+"""
+
+from __future__ import annotations
+
+from baselines.rl.policy import SB3Policy, read_metadata
+from baselines.rl.training import ResidualSpec, TrainSpec, check_output_dir, record_file_hashes, train
+
+__all__ = ["ResidualSpec", "SB3Policy", "TrainSpec", "check_output_dir", "read_metadata", "record_file_hashes", "train"]
