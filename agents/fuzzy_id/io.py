@@ -1,4 +1,6 @@
-"""Versioned, atomic save/load of :class:`~agents.fuzzy_id.model.FuzzyInverseDynamics`.
+"""Versioned, atomic save/load of a fitted fuzzy inverse dynamics (:class:`ModelFile`, the content of
+:class:`~agents.fuzzy_id.model.FuzzyInverseDynamics` that is stored; its ``save``/``load`` call
+:func:`write_model`/:func:`read_model`, so this module depends on :mod:`agents.fuzzy_id.miso` only).
 
 File layout (``.npz``, no pickles): a ``header`` entry holding UTF-8 JSON — format name and
 version, n_dof, number of outputs, residual flag, per output the main inputs (indices and names),
@@ -25,17 +27,15 @@ import json
 import math
 import os
 import zipfile
+from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from agents.fuzzy_id.miso import FitSettings, MisoFuzzyModel
+from agents.fuzzy_id.miso import FitSettings, MisoFuzzyModel, candidate_names
 from fuzzy_envs.io import atomic_path
-
-if TYPE_CHECKING:
-    from agents.fuzzy_id.model import FuzzyInverseDynamics, InverseDynamicsLike
 
 FORMAT_NAME = "fuzzy_envs.fuzzy_inverse_dynamics"
 FORMAT_VERSION = 2
@@ -53,6 +53,30 @@ _HEADER_KEYS = (
 )
 _OUTPUT_KEYS = {"inputs", "input_names", "m", "scale", "n_rules"}
 _DATA_KEYS = {"sha256", "n_samples", "x_min", "x_max", "tau_std"}
+
+
+@dataclass(frozen=True)
+class ModelFile:
+    """What a model file holds: the per-output rule bases and the model's settings (a residual
+    model's nominal model is not serialised: the caller supplies it on loading).
+
+    Attributes:
+        models: one :class:`MisoFuzzyModel` per actuator output.
+        n_dof: number of joints n (the candidate inputs are q, q̇, q̈ of all n).
+        fd_step: finite-difference steps of ``mass_matrix`` per q̈_j ``(n,)`` [rad/s²].
+        settings: the fit settings.
+        residual: whether the rule bases model τ − τ_nominal (seed 001, eq. 4).
+        summary: provenance of the fit data (``{}`` or sha256, n_samples, x_min, x_max, tau_std).
+        validation_nrmse: NRMSE per output on the validation split, or ``None``.
+    """
+
+    models: tuple[MisoFuzzyModel, ...]
+    n_dof: int
+    fd_step: NDArray[np.float64]
+    settings: FitSettings
+    residual: bool
+    summary: dict[str, Any]
+    validation_nrmse: NDArray[np.float64] | None
 
 
 def _arrays_digest(arrays: dict[str, NDArray[Any]]) -> str:
@@ -73,10 +97,8 @@ def _file_digest(header: dict[str, Any], arrays: dict[str, NDArray[Any]]) -> str
     return hashlib.sha256(canon.encode("utf-8") + _arrays_digest(arrays).encode()).hexdigest()
 
 
-def save_model(model: FuzzyInverseDynamics, path: str | Path) -> Path:
+def write_model(path: str | Path, model: ModelFile) -> Path:
     """Write ``model`` to ``path`` atomically (temp file + fsync + rename); returns the path."""
-    from agents.fuzzy_id.model import candidate_names
-
     path = Path(path)
     names = candidate_names(model.n_dof)
     arrays: dict[str, NDArray[Any]] = {"fd_step": np.asarray(model.fd_step, dtype=np.float64)}
@@ -99,10 +121,10 @@ def save_model(model: FuzzyInverseDynamics, path: str | Path) -> Path:
         "format": FORMAT_NAME,
         "format_version": FORMAT_VERSION,
         "n_dof": model.n_dof,
-        "n_outputs": model.n_outputs,
+        "n_outputs": len(model.models),
         "residual": model.residual,
         "outputs": outputs,
-        "settings": model.settings_dict(),
+        "settings": dataclasses.asdict(model.settings),
         "data": model.summary,
         "validation_nrmse": None if model.validation_nrmse is None else model.validation_nrmse.tolist(),
     }
@@ -199,8 +221,6 @@ def _check_corners(path: Path, key: str, corners: NDArray[np.float64]) -> None:
 
 def _build_models(path: Path, header: dict[str, Any], arrays: dict[str, NDArray[Any]]) -> list[MisoFuzzyModel]:
     """Check every header field against the arrays; the per-output rule bases."""
-    from agents.fuzzy_id.model import candidate_names
-
     n_dof = _check_int(path, "n_dof", header["n_dof"], 1)
     n_out = _check_int(path, "n_outputs", header["n_outputs"], 1)
     if not isinstance(header["residual"], bool):
@@ -299,18 +319,13 @@ def _read(path: Path) -> tuple[dict[str, Any], dict[str, NDArray[Any]]]:
     return header, arrays
 
 
-def load_model(
-    path: str | Path, *, nominal_model: InverseDynamicsLike | None = None, n_dof: int | None = None
-) -> FuzzyInverseDynamics:
-    """Read a model written by :func:`save_model` (``ValueError`` on any inconsistency, see module doc).
+def read_model(path: str | Path, *, n_dof: int | None = None) -> ModelFile:
+    """Read a model written by :func:`write_model` (``ValueError`` on any inconsistency, see module doc).
 
     Args:
         path: the ``.npz`` file.
-        nominal_model: required if the file holds a residual model (it is not serialised).
         n_dof: if given, the number of joints the caller expects; a mismatch raises ValueError.
     """
-    from agents.fuzzy_id.model import FuzzyInverseDynamics
-
     path = Path(path)
     header, arrays = _read(path)
     if n_dof is not None and header["n_dof"] != n_dof:
@@ -321,14 +336,11 @@ def load_model(
     nrmse = header["validation_nrmse"]
     if nrmse is not None:
         _check_reals(path, "validation_nrmse", nrmse, len(models), low=0.0)
-    if header["residual"] and nominal_model is None:
-        raise ValueError(f"{path}: holds a residual model; pass the nominal_model it was fitted on")
-    return FuzzyInverseDynamics(
-        models,
-        header["n_dof"],
-        arrays["fd_step"],
+    return ModelFile(
+        models=tuple(models),
+        n_dof=header["n_dof"],
+        fd_step=arrays["fd_step"],
         settings=settings,
-        nominal_model=nominal_model if header["residual"] else None,
         residual=header["residual"],
         summary=header["data"],
         validation_nrmse=None if nrmse is None else np.asarray(nrmse),

@@ -30,6 +30,12 @@ from agents.fuzzy_id.structure import (
 Array = NDArray[np.float64]
 
 
+def candidate_names(n_dof: int) -> list[str]:
+    """Names of the 3n candidate inputs in order: q1…qn, qd1…qdn, qdd1…qddn (the vector that
+    :attr:`MisoFuzzyModel.inputs` indexes)."""
+    return [f"{p}{j + 1}" for p in ("q", "qd", "qdd") for j in range(n_dof)]
+
+
 @dataclass(frozen=True)
 class FitSettings:
     """Settings of the identification (all have the seed's meaning; defaults are this project's).

@@ -28,6 +28,7 @@ from typing import Any, Protocol
 import numpy as np
 from numpy.typing import NDArray
 
+from agents.fuzzy_id.io import ModelFile, read_model, write_model
 from agents.fuzzy_id.miso import FitSettings, MisoFuzzyModel, MisoReport, fit_miso
 from agents.fuzzy_id.preprocess import split_indices
 from agents.fuzzy_id.rules import tune_weights_online
@@ -41,11 +42,6 @@ class InverseDynamicsLike(Protocol):
     """Anything with ``inverse_dynamics(q, qd, qdd) -> τ`` (a nominal model for residual mode)."""
 
     def inverse_dynamics(self, q: Array, qd: Array, qdd: Array) -> Array: ...
-
-
-def candidate_names(n_dof: int) -> list[str]:
-    """Names of the 3n candidate inputs in order: q1…qn, qd1…qdn, qdd1…qddn."""
-    return [f"{p}{j + 1}" for p in ("q", "qd", "qdd") for j in range(n_dof)]
 
 
 def nrmse(y_true: Array, y_pred: Array) -> Array:
@@ -326,18 +322,39 @@ class FuzzyInverseDynamics:
     # --------------------------------------------------------------------- I/O
     def save(self, path: str | Path) -> Path:
         """Write the model to a versioned ``.npz`` file (atomically); see :mod:`agents.fuzzy_id.io`."""
-        from agents.fuzzy_id.io import save_model
-
-        return save_model(self, path)
+        return write_model(
+            path,
+            ModelFile(
+                models=tuple(self.models),
+                n_dof=self.n_dof,
+                fd_step=self.fd_step,
+                settings=self.settings,
+                residual=self.residual,
+                summary=self.summary,
+                validation_nrmse=self.validation_nrmse,
+            ),
+        )
 
     @classmethod
     def load(
         cls, path: str | Path, *, nominal_model: InverseDynamicsLike | None = None, n_dof: int | None = None
     ) -> FuzzyInverseDynamics:
-        """Read a model written by :meth:`save`; ``nominal_model`` is required for residual models."""
-        from agents.fuzzy_id.io import load_model
-
-        return load_model(path, nominal_model=nominal_model, n_dof=n_dof)
+        """Read a model written by :meth:`save` (``ValueError`` on any inconsistency, see
+        :mod:`agents.fuzzy_id.io`); ``nominal_model`` is required for residual models (it is not
+        serialised), ``n_dof`` if given is the number of joints the caller expects."""
+        file = read_model(path, n_dof=n_dof)
+        if file.residual and nominal_model is None:
+            raise ValueError(f"{path}: holds a residual model; pass the nominal_model it was fitted on")
+        return cls(
+            file.models,
+            file.n_dof,
+            file.fd_step,
+            settings=file.settings,
+            nominal_model=nominal_model if file.residual else None,
+            residual=file.residual,
+            summary=file.summary,
+            validation_nrmse=file.validation_nrmse,
+        )
 
     def settings_dict(self) -> dict[str, Any]:
         """The fit settings as plain JSON-able data."""
