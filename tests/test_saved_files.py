@@ -20,7 +20,7 @@ from agents.fuzzy_id import io as fid_io
 from agents.fuzzy_id.miso import FitSettings
 from agents.fuzzy_id.model import FuzzyInverseDynamics
 from agents.sofc import LABELS
-from agents.sofc_io import read_rule_table, write_rule_table
+from agents.sofc.io import read_rule_table, write_rule_table
 from baselines.rl import SB3Policy, TrainSpec, train
 from baselines.rl.config import preprocess
 from fuzzy_envs.io import write_text_atomic

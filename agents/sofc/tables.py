@@ -1,4 +1,4 @@
-"""The fixed tables of the seed-003 self-organizing fuzzy controller (used by :mod:`agents.sofc`).
+"""The fixed tables of the seed-003 self-organizing fuzzy controller (used by :mod:`agents.sofc.controller`).
 
 * :data:`TABLE_4_1` — the membership grades of the seven linguistic values NB..PB at the 13 levels
   −6..6, exactly as printed in seed 003, Table 4.1 (the seed calls them "equidistant triangular

@@ -10,7 +10,7 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from agents.sofc_tables import _interp5
+from agents.sofc.tables import _interp5
 
 Array = NDArray[np.float64]
 
