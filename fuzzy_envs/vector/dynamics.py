@@ -201,8 +201,9 @@ def joint_limit_impulses(
 
 
 def clamp_velocity(qd: Array) -> Array:
-    """PyBullet's clamp of every joint velocity to ±100 rad/s, in place."""
-    return np.clip(qd, -MAX_COORDINATE_VELOCITY, MAX_COORDINATE_VELOCITY, out=qd)
+    """PyBullet's clamp of every joint velocity to ±100 rad/s, in place (NaN stays NaN)."""
+    np.minimum(qd, MAX_COORDINATE_VELOCITY, out=qd)
+    return np.maximum(qd, -MAX_COORDINATE_VELOCITY, out=qd)
 
 
 # --- the plant: actuator drive → friction → integration ---------------------------------------------------
@@ -231,9 +232,10 @@ class JointFriction:
             inv_eps=col([1.0 / f.smoothing_velocity for f in fr]),
         )
 
-    @property
-    def has_stribeck(self) -> bool:
-        return bool(np.any(self.stribeck != 0.0))
+    has_stribeck: bool = False
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "has_stribeck", bool(np.any(self.stribeck != 0.0)))
 
     def joint_torque(self, drive: Array, qd: Array) -> Array:
         """τ = drive − D q̇ − [f_c + (f_s − f_c) e^{−(q̇/v_s)²}] tanh(q̇/ε) [N·m], joint-major (n, N); the
@@ -259,22 +261,45 @@ class TwoLinkPlant:
         self.upper = np.asarray(upper, float)
         self._lo_col = self.lower.reshape(2, 1)
         self._hi_col = self.upper.reshape(2, 1)
+        self._symmetric = bool(np.array_equal(-self.lower, self.upper))  # |q| ≥ hi ⟺ q ≤ lo or q ≥ hi
         self.dt = float(dt)
 
     def step(self, q: Array, qd: Array, drive: Array) -> None:
         """One physics step of every arm, in place: joint-major ``q``, ``qd`` (2, N) [rad, rad/s] and the
-        actuator drive (2, N) [N·m] (gain·input + disturbance, before damping and friction)."""
+        actuator drive (2, N) [N·m] (gain·input + disturbance, before damping and friction).
+
+        The operations of :func:`two_link_forward_dynamics`, inlined (this is the hot path; M⁻¹ is formed only
+        when a joint is at a limit)."""
+        p, dt = self.params, self.dt
         tau = self.friction.joint_torque(drive, qd)
-        qdd, m_inv = two_link_forward_dynamics(self.params, q, qd, tau)
-        qd += self.dt * qdd
+        c2 = np.cos(q[1])
+        h = p.b * np.sin(q[1])
+        bc2 = p.b * c2
+        m11 = p.a + 2.0 * bc2
+        m12 = p.d + bc2
+        qd0, qd1 = qd[0], qd[1]
+        r1 = tau[0] + h * qd1 * (2.0 * qd0 + qd1)
+        r2 = tau[1] - h * qd0 * qd0
+        if p.g0 != 0.0:
+            g2 = p.g0 * (p.e2 * np.sin(q[0] + q[1]))
+            r1 -= p.g0 * (p.e1 * np.sin(q[0])) + g2
+            r2 -= g2
+        inv_det = 1.0 / (m11 * p.d - m12 * m12)
+        qd0 += dt * ((p.d * r1 - m12 * r2) * inv_det)
+        qd1 += dt * ((m11 * r2 - m12 * r1) * inv_det)
         clamp_velocity(qd)
-        hit = (q <= self._lo_col) | (q >= self._hi_col)
+        if self._symmetric:
+            hit = np.abs(q) >= self._hi_col
+        else:
+            hit = (q <= self._lo_col) | (q >= self._hi_col)
         if hit.any():
-            self._limit(q, qd, m_inv, np.flatnonzero(hit.any(axis=0)))
-        q += self.dt * qd
+            idx = np.flatnonzero(hit.any(axis=0))
+            inv = inv_det[idx]
+            self._limit(q, qd, (p.d[idx] * inv, -m12[idx] * inv, m11[idx] * inv), idx)
+        q += dt * qd
 
     def _limit(self, q: Array, qd: Array, m_inv: tuple[Array, Array, Array], idx: NDArray[np.intp]) -> None:
-        i11, i12, i22 = (m[idx] for m in m_inv)
+        i11, i12, i22 = m_inv
         mat = np.stack((np.stack((i11, i12), -1), np.stack((i12, i22), -1)), 1)
         dv = joint_limit_impulses(q[:, idx].T, qd[:, idx].T, mat, self.lower, self.upper, self.dt)
         sub = qd[:, idx] + dv.T

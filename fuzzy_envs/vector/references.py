@@ -1,9 +1,10 @@
 """Joint references of N envs evaluated as arrays: one shared table for a fixed reference, per-env
 parameters for the random sum-of-sines family (the single env's values, same operations).
 
-Both give, for every env i at its step k_i, the packed row (q_d, q̇_d, q̈_d) (N, 3n) at t = k_i·Δt and the
-look-ahead positions q_d(t + j·Δt), j = 1..K, joint-major per j (N, n·K) — the single env's observation
-fields ``q_ref``, ``qd_ref``, ``qdd_ref`` and ``lookahead`` [rad, rad/s, rad/s²].
+Both give, for every env i at its step k_i, the packed column (q_d, q̇_d, q̈_d) (3n, N) at t = k_i·Δt and the
+look-ahead positions q_d(t + j·Δt), j = 1..K, joint-major per j (n·K, N) — the single env's observation
+fields ``q_ref``, ``qd_ref``, ``qdd_ref`` and ``lookahead`` [rad, rad/s, rad/s²], one column per env (the
+batched envs keep their arrays joint-major: a row per joint is contiguous over the envs).
 """
 
 from __future__ import annotations
@@ -30,20 +31,29 @@ class FixedReferenceTable:
         rows = max_steps + lookahead + 2
         grid = np.arange(rows) * control_dt
         qg, qdg, qddg = reference(grid)
-        self._q = np.ascontiguousarray(qg)
-        self._table = np.ascontiguousarray(np.concatenate([qg, qdg, qddg], axis=1))
-        if self._table.shape[1] != 3 * self.n_dof or not np.isfinite(self._table).all():
+        table = np.concatenate([qg, qdg, qddg], axis=1)
+        if table.shape[1] != 3 * self.n_dof or not np.isfinite(table).all():
             raise ValueError(
                 f"the reference {type(reference).__name__} must give finite (q_d, q̇_d, q̈_d) of {self.n_dof} joints"
             )
+        self._table = np.ascontiguousarray(table.T)  # (3n, rows)
+        self._q = np.ascontiguousarray(qg.T)  # (n, rows)
         self._ahead = np.arange(1, lookahead + 1)
 
-    def rows(self, k: NDArray[np.intp]) -> tuple[Array, Array | None]:
-        """(N, 3n) rows at steps ``k`` (N,) and the (N, n·K) look-ahead (``None`` if K = 0)."""
-        row = self._table[k]
+    def columns(self, k: NDArray[np.intp] | int, idx: NDArray[np.intp] | slice = slice(None)) -> tuple[
+        Array, Array | None
+    ]:
+        """(3n, N) columns at steps ``k`` (N,) — or (3n, 1) for one step ``k`` shared by every env — and the
+        (n·K, N) look-ahead (``None`` if K = 0); ``idx`` (which envs ``k`` belongs to) is not needed here."""
+        if isinstance(k, int | np.integer):
+            col = self._table[:, k : k + 1]
+            ahead = self._q[:, k + 1 : k + 1 + self.lookahead].T.reshape(-1, 1) if self.lookahead else None
+            return col, ahead
+        col = self._table[:, k]
         if not self.lookahead:
-            return row, None
-        return row, self._q[k[:, None] + self._ahead].reshape(len(k), -1)
+            return col, None
+        ahead = self._q[:, self._ahead[:, None] + k]  # (n, K, N)
+        return col, ahead.transpose(1, 0, 2).reshape(-1, len(k))
 
 
 class SumOfSinesBatch:
@@ -59,11 +69,12 @@ class SumOfSinesBatch:
     """
 
     def __init__(self, n_envs: int, n_dof: int, n_terms: int, control_dt: float, lookahead: int) -> None:
-        shape = (n_envs, n_terms, n_dof)
+        shape = (n_terms, n_dof, n_envs)
         self.n_dof = n_dof
+        self.n_terms = n_terms
         self.control_dt = control_dt
         self.lookahead = lookahead
-        self._center = np.zeros((n_envs, n_dof))
+        self._center = np.zeros((n_dof, n_envs))
         self._amp = np.zeros(shape)
         self._w = np.zeros(shape)
         self._phase = np.zeros(shape)
@@ -75,29 +86,33 @@ class SumOfSinesBatch:
 
     def set(self, i: int, ref: SumOfSines) -> None:
         """Env ``i``'s reference for this episode."""
-        if not isinstance(ref, SumOfSines) or np.shape(ref.amplitude) != self._amp.shape[1:]:
-            raise TypeError(f"SumOfSinesBatch needs SumOfSines of shape {self._amp.shape[1:]}, got {ref!r}")
+        if not isinstance(ref, SumOfSines) or np.shape(ref.amplitude) != self._amp.shape[:2]:
+            raise TypeError(f"SumOfSinesBatch needs SumOfSines of shape {self._amp.shape[:2]}, got {ref!r}")
         self.references[i] = ref
         a, f, ph = (np.asarray(x) for x in (ref.amplitude, ref.frequency_hz, ref.phase))
         w = 2 * np.pi * f
-        self._center[i] = ref.center
-        self._amp[i], self._w[i], self._phase[i] = a, w, ph
-        self._sin_phase[i] = np.sin(ph)
-        self._aw[i] = a * w
-        self._naw2[i] = -a * w**2
+        self._center[:, i] = ref.center
+        self._amp[:, :, i], self._w[:, :, i], self._phase[:, :, i] = a, w, ph
+        self._sin_phase[:, :, i] = np.sin(ph)
+        self._aw[:, :, i] = a * w
+        self._naw2[:, :, i] = -a * w**2
 
-    def rows(self, k: NDArray[np.intp]) -> tuple[Array, Array | None]:
-        """(N, 3n) rows at steps ``k`` (N,) and the (N, n·K) look-ahead (``None`` if K = 0)."""
+    def columns(self, k: NDArray[np.intp] | int, idx: NDArray[np.intp] | slice = slice(None)) -> tuple[
+        Array, Array | None
+    ]:
+        """(3n, k) columns of the envs ``idx`` at their steps ``k`` (k,) — or one step ``k`` shared by them —
+        and the (n·K, k) look-ahead (``None`` if K = 0)."""
         n = self.n_dof
-        t = (k[:, None] + self._offsets) * self.control_dt  # (N, K+1): now and the look-ahead times
-        arg = self._w[:, None] * t[:, :, None, None] + self._phase[:, None]  # (N, K+1, terms, n)
+        amp, w, ph, sph = (x[:, :, idx] for x in (self._amp, self._w, self._phase, self._sin_phase))
+        t = (self._offsets[:, None] + np.asarray(k)) * self.control_dt  # (K+1, N) or (K+1, 1)
+        arg = w * t[:, None, None, :] + ph  # (K+1, terms, n, N)
         s = np.sin(arg)
-        q = self._center[:, None] + np.sum(self._amp[:, None] * (s - self._sin_phase[:, None]), axis=2)
-        now_s, now_c = s[:, 0], np.cos(arg[:, 0])
-        row = np.empty((len(k), 3 * n))
-        row[:, :n] = q[:, 0]
-        row[:, n : 2 * n] = np.sum(self._aw * now_c, axis=1)
-        row[:, 2 * n :] = np.sum(self._naw2 * now_s, axis=1)
+        q = self._center[:, idx] + np.sum(amp * (s - sph), axis=1)  # (K+1, n, N)
+        m = q.shape[-1]
+        col = np.empty((3 * n, m))
+        col[:n] = q[0]
+        col[n : 2 * n] = np.sum(self._aw[:, :, idx] * np.cos(arg[0]), axis=0)
+        col[2 * n :] = np.sum(self._naw2[:, :, idx] * s[0], axis=0)
         if not self.lookahead:
-            return row, None
-        return row, q[:, 1:].reshape(len(k), -1)
+            return col, None
+        return col, q[1:].reshape(-1, m)

@@ -16,7 +16,8 @@ Array = NDArray[np.float64]
 
 
 class BatchJointSensor:
-    """Measured (q, q̇) of N arms at the control period ``dt`` [s]; arrays are arm-major (N, n)."""
+    """Measured (q, q̇) of N arms at the control period ``dt`` [s]; arrays are joint-major (n, k), one column
+    per arm; noise ``z`` is (normals, k): position-noise rows first, then velocity-noise rows."""
 
     def __init__(self, config: SensorConfig, n_envs: int, n_dof: int, dt: float) -> None:
         self.config = config
@@ -30,7 +31,8 @@ class BatchJointSensor:
         self._fast = self._res is not None and self.difference and config.position_noise == 0.0 and (
             config.velocity_noise == 0.0
         )
-        self._prev = np.zeros((n_envs, n_dof))
+        self._res_col = None if self._res is None else self._res.reshape(-1, 1)
+        self._prev = np.zeros((n_dof, n_envs))
 
     @property
     def normals_per_measure(self) -> int:
@@ -47,33 +49,33 @@ class BatchJointSensor:
     def _position(self, q: Array, z: Array | None) -> Array:
         if self.config.position_noise > 0.0 and z is not None:
             q = q + self.config.position_noise * z
-        if self._res is not None:
-            q = np.round(q / self._res) * self._res
+        if self._res_col is not None:
+            q = np.round(q / self._res_col) * self._res_col
         return q
 
     def reset(self, idx: NDArray[np.intp], q: Array, z: Array | None) -> None:
-        """Start the arms ``idx`` at rest at ``q`` (k, n); ``z`` (k, n) position-noise normals or ``None``."""
+        """Start the arms ``idx`` at rest at ``q`` (n, k); ``z`` (n, k) position-noise normals or ``None``."""
         if not self.ideal:
-            self._prev[idx] = self._position(q, z)
+            self._prev[:, idx] = self._position(q, z)
 
     def measure(self, idx: NDArray[np.intp] | slice, q: Array, qd: Array, z: Array | None) -> tuple[Array, Array]:
-        """Measured position [rad] and velocity [rad/s] of the arms ``idx`` from their true (q, q̇) (k, n);
-        ``z`` (k, normals_per_measure) or ``None``."""
+        """Measured position [rad] and velocity [rad/s] of the arms ``idx`` from their true (q, q̇) (n, k);
+        ``z`` (normals_per_measure, k) or ``None``."""
         if self.ideal:
             return q, qd
-        prev = self._prev[idx]
+        prev = self._prev[:, idx]
         if self._fast:
-            assert self._res is not None
-            q_m = np.round(q / self._res) * self._res
+            assert self._res_col is not None
+            q_m = np.round(q / self._res_col) * self._res_col
             qd_m = (q_m - prev) * (1.0 / self.dt)
-            self._prev[idx] = q_m
+            self._prev[:, idx] = q_m
             return q_m, qd_m
         n = self.n_dof
         cfg = self.config
-        z_pos = z[:, :n] if (z is not None and cfg.position_noise > 0.0) else None
+        z_pos = z[:n] if (z is not None and cfg.position_noise > 0.0) else None
         q_m = self._position(q, z_pos)
         qd_m = (q_m - prev) / self.dt if self.difference else qd
         if cfg.velocity_noise > 0.0 and z is not None:
-            qd_m = qd_m + cfg.velocity_noise * z[:, -n:]
-        self._prev[idx] = q_m
+            qd_m = qd_m + cfg.velocity_noise * z[-n:]
+        self._prev[:, idx] = q_m
         return q_m, qd_m

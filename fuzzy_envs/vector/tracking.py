@@ -162,9 +162,16 @@ class TrackingVectorEnv(VectorEnv):
         self._q = np.zeros((n, n_envs))
         self._qd = np.zeros((n, n_envs))
         self._k = np.zeros(n_envs, dtype=np.intp)
-        self._obs = np.zeros((n_envs, self.single_observation_space.shape[0]), dtype=np.float32)
-        self._ref = np.zeros((n_envs, n))
+        self._k_shared: int | None = 0  # every env at the same step (then one reference column serves all)
+        self._obs_t = np.zeros((self.single_observation_space.shape[0], n_envs), dtype=np.float32)
+        self._ref = np.zeros((n, n_envs))
         self._autoreset = np.zeros(n_envs, dtype=bool)
+        self._all = np.ones(n_envs, dtype=bool)
+        self._all.flags.writeable = False  # the shared "every env" mask of the info dict
+        col = lambda v: np.asarray(v, float).reshape(-1, 1)  # noqa: E731
+        self._gain_c, self._emf_c, self._u_high_c = col(self._gain), col(self._emf), col(self._u_high)
+        self._u_sat_c, self._inv_u2_c, self._vel_limit_c = col(self._u_sat), col(self._inv_u2), col(self._vel_limit)
+        self._disturbance_c = col(np.broadcast_to(self._disturbance, (n,)))
         self._ready = False
         self.closed = False
 
@@ -216,10 +223,10 @@ class TrackingVectorEnv(VectorEnv):
                 self._rngs[i], _ = seeding.np_random(seeds[i])
                 self._payload_rngs[i] = _payload_rng(seeds[i])
         idx = np.flatnonzero(mask)
-        obs, info = self._reset_envs(idx, err)
-        self._autoreset[idx] = False
+        _, info = self._reset_envs(idx, err)
+        self._autoreset = self._autoreset & ~mask
         self._ready = True
-        return obs.copy(), info
+        return np.ascontiguousarray(self._obs_t.T), info
 
     def _rng(self, i: int) -> np.random.Generator:
         rng = self._rngs[i]
@@ -249,29 +256,35 @@ class TrackingVectorEnv(VectorEnv):
                 self.payload_kg[i] = self._payload_rngs[i].uniform(*self._payload_range)  # type: ignore[union-attr]
         self._plant.params = self._params() if (p > 0 or self._payload_range) else self._plant.params
         self._k[idx] = 0
-        row, ahead = self._references.rows(self._k[idx])
-        start = row[:, :n] if self._fixed_start is None else self._fixed_start
-        q_ref0 = row[:, :n]
-        q = start + q0
-        self._q[:, idx] = q.T
+        if len(idx) == self.num_envs:
+            self._k_shared = 0
+        elif self._k_shared is not None:
+            self._k_shared = None
+        cols, ahead = self._references.columns(0, idx)
+        q_ref0 = cols[:n]
+        start = q_ref0 if self._fixed_start is None else self._fixed_start.reshape(-1, 1)
+        q = start + q0.T  # (n, k)
+        self._q[:, idx] = q
         self._qd[:, idx] = 0.0
         k_reset = self._sensor.normals_per_reset
-        z = self._streams.take(k_reset + self._sensor.normals_per_measure, _mask(idx, self.num_envs))[idx]
-        self._sensor.reset(idx, q, z[:, :k_reset] if k_reset else None)
-        q_m, qd_m = self._sensor.measure(idx, q, np.zeros((len(idx), n)), z[:, k_reset:] if self._noisy else None)
-        self._write_obs(idx, q_m, qd_m, row, ahead)
-        self._ref[idx] = q_ref0
+        z = self._streams.take(k_reset + self._sensor.normals_per_measure, _mask(idx, self.num_envs))[idx].T
+        self._sensor.reset(idx, q, z[:k_reset] if k_reset else None)
+        q_m, qd_m = self._sensor.measure(idx, q, np.zeros_like(q), z[k_reset:] if self._noisy else None)
+        self._write_obs(idx, q_m, qd_m, cols, ahead)
+        self._ref[:, idx] = q_ref0
         scale = self.link_scale[idx].copy()
-        info = {"t": np.zeros(len(idx)), "q_ref": q_ref0, "error": q_ref0 - q, "link_scale": scale}
-        return self._obs, _scatter(info, idx, self.num_envs)
+        error = (q_ref0 - q).T
+        q_ref = np.broadcast_to(q_ref0.T, error.shape)
+        info = {"t": np.zeros(len(idx)), "q_ref": q_ref, "error": error, "link_scale": scale}
+        return self._obs_t, _scatter(info, idx, self.num_envs)
 
-    def _write_obs(self, idx: Any, q: Array, qd: Array, row: Array, ahead: Array | None) -> None:
-        n, obs = self.n_dof, self._obs
-        obs[idx, :n] = q
-        obs[idx, n : 2 * n] = qd
-        obs[idx, 2 * n : 5 * n] = row
+    def _write_obs(self, idx: Any, q: Array, qd: Array, cols: Array, ahead: Array | None) -> None:
+        n, obs = self.n_dof, self._obs_t
+        obs[:n, idx] = q
+        obs[n : 2 * n, idx] = qd
+        obs[2 * n : 5 * n, idx] = cols
         if ahead is not None:
-            obs[idx, 5 * n :] = ahead
+            obs[5 * n :, idx] = ahead
 
     def step(
         self, actions: Any
@@ -288,53 +301,63 @@ class TrackingVectorEnv(VectorEnv):
                 raise ValueError(f"actions must have shape ({n_envs}, {n}), got {np.shape(actions)}")
         if not np.isfinite(u).all():
             raise ValueError(f"actions must be finite (allowed: {-self._u_high} .. {self._u_high})")
-        resetting = self._autoreset.copy() if self.autoreset_mode == AutoresetMode.NEXT_STEP else None
-        stepping = None if resetting is None or not resetting.any() else ~resetting
-        applied = np.clip(u, -self._u_high, self._u_high)
-        drive = (self._gain * applied).T.copy()
+        next_step = self.autoreset_mode == AutoresetMode.NEXT_STEP
+        resetting = self._autoreset if next_step and self._autoreset.any() else None
+        stepping = None if resetting is None else ~resetting
+        applied = np.clip(np.ascontiguousarray(u.T), -self._u_high_c, self._u_high_c)  # (n, N)
+        drive = self._gain_c * applied
         if self._n_disturb:
-            drive += (self._streams.take(n, stepping) * self._disturbance).T
-        q_prev, qd_prev = self._q.copy(), self._qd.copy()
+            drive += self._streams.take(n, stepping).T * self._disturbance_c
+        q, qd = self._q, self._qd
+        q_prev, qd_prev = q.copy(), qd.copy()
         with np.errstate(all="ignore"):
             for _ in range(self.n_substeps):
-                self._plant.step(self._q, self._qd, drive)
-        q, qd = self._q.T, self._qd.T
-        finite = np.isfinite(q).all(axis=1) & np.isfinite(qd).all(axis=1)
-        with np.errstate(invalid="ignore"):
-            fast = (np.abs(qd) > self._vel_limit).any(axis=1) & finite
-        failed = ~finite | fast
-        if stepping is not None:
-            failed &= stepping
+                self._plant.step(q, qd, drive)
+            sound = bool(np.isfinite(q).all() and (np.abs(qd) <= self._vel_limit_c).all())
+        failed = None
+        if not sound:
+            finite = np.isfinite(q).all(axis=0) & np.isfinite(qd).all(axis=0)
+            with np.errstate(invalid="ignore"):
+                failed = ~finite | (np.abs(qd) > self._vel_limit_c).any(axis=0)
+            if stepping is not None:
+                failed &= stepping
+            if not failed.any():
+                failed = None
         self._k += 1
-        ok = ~failed if stepping is None else (~failed & stepping)
-        okidx = np.flatnonzero(ok)
-        all_ok = len(okidx) == n_envs
-        z = self._streams.take(self._sensor.normals_per_measure, None if all_ok else ok) if self._noisy else None
-        sel: Any = slice(None) if all_ok else okidx
-        row, ahead = self._references.rows(self._k[sel])
-        q_ok, qd_ok = q[sel], qd[sel]
-        q_m, qd_m = self._sensor.measure(sel, q_ok, qd_ok, None if z is None else z[sel])
-        self._write_obs(sel, q_m, qd_m, row, ahead)
-        self._ref[sel] = row[:, :n]
+        if self._k_shared is not None:
+            self._k_shared += 1
+        ok = stepping if failed is None else (~failed if stepping is None else ~failed & stepping)
+        sel: Any = slice(None) if ok is None else np.flatnonzero(ok)
+        z = self._streams.take(self._sensor.normals_per_measure, ok).T if self._noisy else None
+        k_now: Any = self._k_shared if self._k_shared is not None else self._k[sel]
+        cols, ahead = self._references.columns(k_now, sel)
+        q_m, qd_m = self._sensor.measure(sel, q[:, sel], qd[:, sel], None if z is None else z[:, sel])
+        self._write_obs(sel, q_m, qd_m, cols, ahead)
+        self._ref[:, sel] = cols[:n]
         err = self._ref - q
-        r_track = -np.sum(err * err, axis=1) * self._inv_scale2
-        r_effort = -self._effort_weight * np.sum(applied * applied * self._inv_u2, axis=1)
+        r_track = err[0] * err[0]
+        r_effort = applied[0] * applied[0] * self._inv_u2_c[0]
+        for j in range(1, n):
+            r_track += err[j] * err[j]
+            r_effort += applied[j] * applied[j] * self._inv_u2_c[j]
+        r_track *= -self._inv_scale2
+        r_effort *= -self._effort_weight
         reward = r_track + r_effort
-        terminated = failed.copy()
         truncated = self._k >= self.max_episode_steps
+        terminated = np.zeros(n_envs, dtype=bool) if failed is None else failed.copy()
         info: dict[str, Any] = {
             "t": self._k * self.control_dt,
-            "q": q.copy(),
-            "q_ref": self._ref.copy(),
-            "error": err,
+            "q": q.T.copy(),
+            "q_ref": self._ref.T.copy(),
+            "error": err.T,
             "action": u,
-            "applied_input": applied,
-            "saturated": np.abs(applied) >= self._u_sat,
-            "joint_torque": drive.T - self._emf * qd,
+            "applied_input": applied.T,
+            "saturated": (np.abs(applied) >= self._u_sat_c).T,
+            "joint_torque": (drive - self._emf_c * qd).T,
             "reward_terms": {"tracking": r_track, "effort": r_effort},
         }
-        info = _masked(info, n_envs)
-        if failed.any():
+        info = _masked(info, self._all)
+        if failed is not None:
             reward[failed] = FAILURE_REWARD
             reasons = np.full(n_envs, None, dtype=object)
             reasons[failed & ~finite] = "non-finite joint state"
@@ -342,27 +365,28 @@ class TrackingVectorEnv(VectorEnv):
             info["failure"], info["_failure"] = reasons, failed.copy()
             for key in ("q_ref", "action", "joint_torque", "reward_terms"):  # not in the single env's failure info
                 info[f"_{key}"] = ~failed
-            self._q[:, failed], self._qd[:, failed] = q_prev[:, failed], qd_prev[:, failed]  # last good state
-        if resetting is not None and resetting.any():
+            q[:, failed], qd[:, failed] = q_prev[:, failed], qd_prev[:, failed]  # the last finite state
+        if resetting is not None:
             ridx = np.flatnonzero(resetting)
             _, reset_info = self._reset_envs(ridx, None)
             reward[ridx] = 0.0
             terminated[ridx] = truncated[ridx] = False
             info = _merge_reset(info, reset_info, resetting)
         done = terminated | truncated
-        if self.autoreset_mode == AutoresetMode.SAME_STEP and done.any():
+        any_done = bool(done.any())
+        if self.autoreset_mode == AutoresetMode.SAME_STEP and any_done:
             didx = np.flatnonzero(done)
             final_obs = np.full(n_envs, None, dtype=object)
             for i in didx.tolist():
-                final_obs[i] = self._obs[i].copy()
+                final_obs[i] = self._obs_t[:, i].copy()
             final_info = _select(info, done)
             _, reset_info = self._reset_envs(didx, None)
             info = _merge_reset(info, reset_info, done)
             info["final_obs"], info["_final_obs"] = final_obs, done.copy()
             info["final_info"], info["_final_info"] = final_info, done.copy()
-        else:
+        elif self.autoreset_mode == AutoresetMode.NEXT_STEP:
             self._autoreset = done
-        return self._obs.copy(), reward, terminated, truncated, info
+        return np.ascontiguousarray(self._obs_t.T), reward, terminated, truncated, info
 
     def close_extras(self, **kwargs: Any) -> None:
         self._ready = False
@@ -411,11 +435,12 @@ def _scatter(info: dict[str, Any], idx: NDArray[np.intp], n_envs: int) -> dict[s
     return out
 
 
-def _masked(info: dict[str, Any], n_envs: int) -> dict[str, Any]:
+def _masked(info: dict[str, Any], every: NDArray[np.bool_]) -> dict[str, Any]:
+    """``info`` with an all-True ``_key`` mask per key (the read-only array ``every``, shared)."""
     out: dict[str, Any] = {}
     for key, value in info.items():
-        out[key] = _masked(value, n_envs) if isinstance(value, dict) else value
-        out[f"_{key}"] = np.ones(n_envs, dtype=bool)
+        out[key] = _masked(value, every) if isinstance(value, dict) else value
+        out[f"_{key}"] = every
     return out
 
 
