@@ -13,8 +13,8 @@ from baselines.joint_control import PD, ComputedTorque, PDGravity
 
 _LAZY = {
     "SB3Policy": "baselines.rl.policy",
-    "ResidualAction": "baselines.residual",
-    "ResidualPolicy": "baselines.residual",
+    "ResidualAction": "baselines.rl.residual",
+    "ResidualPolicy": "baselines.rl.residual",
     "PseudoInverseIK": "baselines.ik",
     "DampedLeastSquaresIK": "baselines.ik",
 }

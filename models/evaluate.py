@@ -25,8 +25,7 @@ from repro.common import markdown_table, write_text_atomic  # noqa: E402
 import fuzzy_envs  # noqa: E402, F401
 from agents.lyapunov_pd import LyapunovFuzzyPD  # noqa: E402
 from baselines.joint_control import PD, ComputedTorque, PDGravity  # noqa: E402
-from baselines.residual import ResidualPolicy  # noqa: E402
-from baselines.rl import SB3Policy  # noqa: E402
+from baselines.rl import ResidualPolicy, SB3Policy  # noqa: E402
 from fuzzy_envs.evaluation import Condition, evaluate, summarize, write_csv_atomic  # noqa: E402
 
 HERE = Path(__file__).resolve().parent

@@ -14,15 +14,29 @@ module                         what it holds
 :mod:`baselines.rl.policy`     :class:`SB3Policy` (a model folder as a Policy; refuses another env,
                                layout, control period, bounds or swapped files) and the model
                                folder's metadata / SHA-256 checks
+:mod:`baselines.rl.residual`   residual RL over any base Policy: the training wrapper
+                               :class:`ResidualAction` and :class:`ResidualPolicy` (base + model)
 =============================  ===============================================================
 
-Imports only go down the table's dependency order: ``config`` ← ``policy`` ← ``training``;
-``callbacks`` stands alone.
+Imports only go down the table's dependency order: ``config`` ← ``policy`` ← ``residual`` ←
+``training``; ``callbacks`` stands alone. ``baselines.residual`` is a deprecated alias of
+:mod:`baselines.rl.residual`.
 """
 
 from __future__ import annotations
 
 from baselines.rl.policy import SB3Policy, read_metadata
+from baselines.rl.residual import ResidualAction, ResidualPolicy
 from baselines.rl.training import ResidualSpec, TrainSpec, check_output_dir, record_file_hashes, train
 
-__all__ = ["ResidualSpec", "SB3Policy", "TrainSpec", "check_output_dir", "read_metadata", "record_file_hashes", "train"]
+__all__ = [
+    "ResidualAction",
+    "ResidualPolicy",
+    "ResidualSpec",
+    "SB3Policy",
+    "TrainSpec",
+    "check_output_dir",
+    "read_metadata",
+    "record_file_hashes",
+    "train",
+]

@@ -132,7 +132,7 @@ class SB3Policy:
             )
         if bool(meta.get("residual")) != residual:
             kind = (
-                "a residual model (use baselines.residual.ResidualPolicy)"
+                "a residual model (use baselines.rl.ResidualPolicy)"
                 if meta.get("residual")
                 else "not a residual model (use SB3Policy)"
             )

@@ -5,7 +5,7 @@ Pipeline of one training env (the zoo's ``create_envs`` order)::
 
     gym.make(env_id, **env_kwargs)          # control_dt = action repeat, duration = episode length
     → Monitor(**monitor_kwargs)             # episode return/length (+ info_keywords) to monitor/*.csv
-    → [ResidualAction(base, fraction)]      # only for residual RL (baselines.residual)
+    → [ResidualAction(base, fraction)]      # only for residual RL (baselines.rl.residual)
     → env_wrapper chain from the YAML       # e.g. gymnasium.wrappers.RescaleAction to [-1, 1]
     → DummyVecEnv / SubprocVecEnv(n_envs) → [VecNormalize] → [VecFrameStack]
 
@@ -149,7 +149,7 @@ def make_wrapper(spec: TrainSpec) -> Callable[[gym.Env], gym.Env] | None:
     residual = spec.residual
 
     def wrap(env: gym.Env) -> gym.Env:
-        from baselines.residual import ResidualAction
+        from baselines.rl.residual import ResidualAction
 
         env = ResidualAction(env, residual.base, residual.fraction)
         return yaml_chain(env) if yaml_chain is not None else env

@@ -10,12 +10,28 @@ import pytest
 
 import fuzzy_envs  # noqa: F401
 from baselines.joint_control import PD, ComputedTorque
-from baselines.residual import ResidualAction, ResidualPolicy, resolve_base
 from baselines.rl import ResidualSpec, SB3Policy, TrainSpec, read_metadata, train
 from baselines.rl.config import preprocess
+from baselines.rl.residual import ResidualAction, ResidualPolicy, resolve_base
 from fuzzy_envs.evaluation import evaluate
 
 KW = {"control_dt": 0.01, "duration": 0.5}
+
+
+def test_public_names_and_deprecated_alias() -> None:
+    import importlib
+    import sys
+
+    import baselines
+    import baselines.rl
+
+    assert baselines.ResidualPolicy is baselines.rl.ResidualPolicy is ResidualPolicy
+    assert baselines.ResidualAction is baselines.rl.ResidualAction is ResidualAction
+    sys.modules.pop("baselines.residual", None)  # README names baselines.residual: kept as a warning alias
+    with pytest.warns(DeprecationWarning, match=r"baselines\.residual is deprecated"):
+        alias = importlib.import_module("baselines.residual")
+    assert alias.ResidualPolicy is ResidualPolicy and alias.ResidualAction is ResidualAction
+    assert alias.resolve_base is resolve_base
 
 
 def test_bounds_are_a_fraction_of_the_actuator_range() -> None:

@@ -56,6 +56,15 @@ def sac_model(tmp_path_factory: pytest.TempPathFactory) -> Path:
                save_freq=64)
 
 
+def test_public_names() -> None:
+    import baselines
+    import baselines.rl
+    from baselines.rl import training
+
+    assert baselines.rl.train is training.train and callable(baselines.rl.train)
+    assert baselines.SB3Policy is baselines.rl.SB3Policy is SB3Policy
+
+
 # --- YAML and zoo semantics --------------------------------------------------------------------
 def test_pyyaml_reads_zoo_scalars_as_the_zoo_does() -> None:
     text = """
