@@ -16,7 +16,7 @@ _EXPORTS = {
     "FixedRuleFuzzy": "agents.sofc",  # seed 003 comparison
     "FuzzyInverseKinematics": "agents.fikm",  # seed 000
     "FuzzyInverseDynamics": "agents.fuzzy_id",  # seed 001
-    "FuzzyModelBasedController": "agents.fuzzy_id_control",  # seed 001's controller
+    "FuzzyModelBasedController": "agents.fuzzy_id",  # seed 001's controller
 }
 
 __all__ = sorted(_EXPORTS)

@@ -30,7 +30,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import fuzzy_envs  # noqa: F401  (registers the envs)
 from agents.fuzzy_id import prepare_identification_data
-from agents.fuzzy_id_control import FuzzyModelBasedController
+from agents.fuzzy_id.controller import FuzzyModelBasedController
 from fuzzy_envs.io import atomic_path
 
 Array = NDArray[np.float64]

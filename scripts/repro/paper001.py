@@ -29,8 +29,8 @@ from collect_id_data import CollectArgs, collect, prepare, prepare_segment, run_
 
 import fuzzy_envs  # noqa: F401  (registers the envs)
 from agents.fuzzy_id import FitSettings, FuzzyInverseDynamics, nrmse
+from agents.fuzzy_id.controller import ActuatorNominalModel, FuzzyModelBasedController
 from agents.fuzzy_id.miso import candidate_names
-from agents.fuzzy_id_control import ActuatorNominalModel, FuzzyModelBasedController
 from baselines.joint_control import ComputedTorque
 from fuzzy_envs import metrics
 from fuzzy_envs.evaluation import write_csv_atomic

@@ -8,7 +8,7 @@ import pytest
 
 import fuzzy_envs  # noqa: F401
 from agents.fuzzy_id import FitSettings, FuzzyInverseDynamics
-from agents.fuzzy_id_control import ActuatorNominalModel, FuzzyModelBasedController
+from agents.fuzzy_id.controller import ActuatorNominalModel, FuzzyModelBasedController
 
 
 @pytest.fixture(scope="module")
