@@ -9,17 +9,13 @@ AdaptiveFuzzyCTC ≤ 50 µs, SelfOrganizingFuzzy ≤ 30 µs, FIKM ≤ 30 µs (7-
 from __future__ import annotations
 
 import argparse
-import sys
 import time
-from pathlib import Path
-
-sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import gymnasium as gym
 import numpy as np
-from policies import available_policies
 
 import fuzzy_envs
+from fuzzybench.policies import available_policies
 
 
 def time_predict(policy, observations: list[np.ndarray], repeats: int) -> float:

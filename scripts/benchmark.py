@@ -70,11 +70,11 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import numpy as np
 import pandas as pd
-from policies import RL_MODELS, available_policies
 from repro.common import PAPERS, markdown_table, write_json_atomic, write_text_atomic
 
 import fuzzy_envs
 from fuzzy_envs.evaluation import Trajectory, evaluate, write_csv_atomic
+from fuzzybench.policies import RL_MODELS, available_policies
 
 TRACKING_METRICS = ["rms_j1", "rms_j2", "rms_j3", "rms_j4", "max_error_j1", "max_error_j2", "l2_deg",
                     "peak_input_j1", "peak_input_j2", "saturated_fraction_j1", "saturated_fraction_j2",

@@ -5,17 +5,14 @@ from __future__ import annotations
 
 import argparse
 import ast
-import sys
 from pathlib import Path
 from typing import Any
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-
 import gymnasium as gym
-from policies import policy_factory
 
 import fuzzy_envs
 from fuzzy_envs.evaluation import Condition, compare
+from fuzzybench.policies import policy_factory
 
 
 def parse_kwargs(items: list[str]) -> dict[str, Any]:

@@ -29,8 +29,6 @@ from pathlib import Path
 from typing import Any
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT))
-sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 
 @dataclass(frozen=True)
@@ -49,7 +47,7 @@ class Args:
     save_freq: int = 10_000  #: checkpoint period [env steps]; <= 0 disables
     tensorboard: bool = True
     progress: bool = True
-    residual_base: str | None = None  #: policy name (scripts/policies.py) or dotted class
+    residual_base: str | None = None  #: policy name (fuzzybench/policies.py) or dotted class
     residual_fraction: float = 0.2  #: correction bound, fraction of the half actuator range
     threads: int = 1
     verbose: int = 0
@@ -155,7 +153,7 @@ def build_spec(args: Args, command: str) -> Any:
 def _residual(name: str, fraction: float, spec_cls: Any) -> Any:
     import importlib
 
-    from policies import CANDIDATES, available_policies
+    from fuzzybench.policies import CANDIDATES, available_policies
 
     avail = available_policies()
     if name in avail:

@@ -2,19 +2,13 @@
 
 from __future__ import annotations
 
-import sys
-from pathlib import Path
-
 import gymnasium as gym
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
-
-from policies import CANDIDATES, RL_MODELS, available_policies
-
 import fuzzy_envs
 from fuzzy_envs.policy import Policy
+from fuzzybench.policies import CANDIDATES, RL_MODELS, available_policies
 
 TRACKING = ["Planar2Track-v0", "DirectDrive2Track-v0", "ScaraTrack-v0"]
 CASES = [

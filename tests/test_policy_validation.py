@@ -3,19 +3,14 @@ part 4) instead of turning it into a NaN action, and gives a finite action for a
 
 from __future__ import annotations
 
-import sys
-from pathlib import Path
 from typing import Any, NamedTuple
 
 import gymnasium as gym
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
-
-from policies import available_policies
-
 import fuzzy_envs
+from fuzzybench.policies import available_policies
 
 #: a policy that lists its envs gets its first one, the joint controllers (envs None) all three arms
 TRACKING = ("Planar2Track-v0", "DirectDrive2Track-v0", "ScaraTrack-v0")

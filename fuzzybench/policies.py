@@ -1,4 +1,4 @@
-"""Name → policy factory for the command-line scripts (picks up each fuzzy method once it exists).
+"""Name → policy factory for the benchmark and the command line (picks up each fuzzy method once it exists).
 
 A factory takes an env and returns a :class:`~fuzzy_envs.policy.Policy` with the paper's preset
 for that env. ``ENVS_FOR`` says on which env ids a policy is meaningful (a voltage PD preset is
@@ -40,8 +40,9 @@ class PolicyEntry(NamedTuple):
     env_kwargs: dict[str, Any]
 
 
+#: the project folder (the shipped models live in its ``models/``; an install without them lists no RL model)
 ROOT = Path(__file__).resolve().parent.parent
-#: shipped SB3 models: name → (folder, base policy name or None, env ids, env kwargs they need)
+#: shipped SB3 models: name → (folder relative to ROOT, base policy name or None, env ids, env kwargs they need)
 RL_MODELS: dict[str, tuple[str, str | None, tuple[str, ...], dict[str, Any]]] = {
     "SAC": ("models/sac_planar2", None, ("Planar2Track-v0",), {"control_dt": 0.01}),
     "ResidualSAC+FuzzyPD": ("models/residual_sac_fuzzypd_planar2", "LyapunovFuzzyPD", ("Planar2Track-v0",),
