@@ -46,16 +46,20 @@ from baselines.rl.config import (
     is_goal_space,
 )
 from baselines.rl.policy import MODEL_FILES, SB3Policy, file_sha256, read_metadata
+from baselines.rl.residual import ResidualAction
 
 __all__ = ["ResidualSpec", "SB3Policy", "TrainSpec", "read_metadata", "record_file_hashes", "train"]
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
 METADATA_VERSION = 1
+#: the residual wrapper's name in the metadata's ``wrappers``: its path before the move into
+#: baselines.rl (the shipped model folders record it; it still resolves through the alias)
+RESIDUAL_WRAPPER = "baselines.residual.ResidualAction"
 #: wrappers that change only the action, so :class:`SB3Policy` can undo them exactly
 ACTION_WRAPPERS = (
     "gymnasium.wrappers.RescaleAction",
     "gymnasium.wrappers.ClipAction",
-    "baselines.residual.ResidualAction",
+    RESIDUAL_WRAPPER,
 )
 
 
@@ -133,7 +137,7 @@ def wrapper_names(spec: TrainSpec) -> list[dict[str, Any]]:
     if spec.residual is not None:
         chain.append(
             {
-                "name": "baselines.residual.ResidualAction",
+                "name": RESIDUAL_WRAPPER,
                 "kwargs": {"base_policy": spec.residual.name, "fraction": spec.residual.fraction},
             }
         )
@@ -149,8 +153,6 @@ def make_wrapper(spec: TrainSpec) -> Callable[[gym.Env], gym.Env] | None:
     residual = spec.residual
 
     def wrap(env: gym.Env) -> gym.Env:
-        from baselines.rl.residual import ResidualAction
-
         env = ResidualAction(env, residual.base, residual.fraction)
         return yaml_chain(env) if yaml_chain is not None else env
 

@@ -65,6 +65,37 @@ def test_public_names() -> None:
     assert baselines.SB3Policy is baselines.rl.SB3Policy is SB3Policy
 
 
+def test_rl_package_imports_form_no_cycle() -> None:
+    """Every import of baselines.* inside baselines/rl is absolute and at module level (none hidden in a
+    function), and the module graph they form is acyclic (each module imports only the ones below it)."""
+    import ast
+
+    graph: dict[str, set[str]] = {}
+    for path in sorted((ROOT / "baselines" / "rl").glob("*.py")):
+        tree = ast.parse(path.read_text())
+        top = {id(node) for node in tree.body}
+        deps = graph.setdefault("baselines.rl" if path.stem == "__init__" else f"baselines.rl.{path.stem}", set())
+        for node in ast.walk(tree):
+            if isinstance(node, ast.ImportFrom):
+                assert node.level == 0, f"{path.name}:{node.lineno}: relative import"
+                names = [node.module or ""]
+            elif isinstance(node, ast.Import):
+                names = [alias.name for alias in node.names]
+            else:
+                continue
+            ours = {n for n in names if n == "baselines" or n.startswith("baselines.")}
+            assert not ours or id(node) in top, f"{path.name}:{node.lineno}: function-level import of {ours}"
+            deps |= ours
+
+    def visit(module: str, stack: tuple[str, ...]) -> None:
+        assert module not in stack, f"import cycle: {' -> '.join((*stack, module))}"
+        for dep in graph.get(module, ()):
+            visit(dep, (*stack, module))
+
+    for module in graph:
+        visit(module, ())
+
+
 # --- YAML and zoo semantics --------------------------------------------------------------------
 def test_pyyaml_reads_zoo_scalars_as_the_zoo_does() -> None:
     text = """
