@@ -3,150 +3,17 @@
 Usage:  python scripts/collect_id_data.py --out data/wire_digger_id.npz [--duration 20] [--random-seeds 1 2 3]
         [--fit data/wire_digger_fuzzy_id.npz]
 
-The arm follows the harmonic excitation and random multisine excitations of ``WireDiggerTrack-v0``
-under the nominal-model controller (:class:`agents.fuzzy_id_control.FuzzyModelBasedController`
-with the analytic model, PD + robust feedback). Recorded per control period: the measured joint
-positions (the env's encoder-quantised ``q``) and the five actuator torques actually applied
-(the seed's "measured current × torque constant × gear ratio × efficiency"). Velocities and
-accelerations are *not* recorded: like the seed, the identification computes them from the
-positions (:func:`prepare`: Butterworth 35 Hz + central differences per segment).
+What is recorded and how it is prepared: :mod:`fuzzybench.id_data`.
 """
 
 from __future__ import annotations
 
 import argparse
-import json
-import os
-import sys
-from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any
 
-import gymnasium as gym
 import numpy as np
-from numpy.typing import NDArray
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-import fuzzy_envs  # noqa: F401  (registers the envs)
-from agents.fuzzy_id import prepare_identification_data
-from agents.fuzzy_id.controller import FuzzyModelBasedController
-from fuzzy_envs.io import atomic_path
-
-Array = NDArray[np.float64]
-FORMAT = "fuzzy_envs.wire_digger_id_data/1"
-
-
-@dataclass(frozen=True)
-class CollectArgs:
-    """Options.
-
-    Attributes:
-        out: output ``.npz`` path.
-        duration: seconds of each excitation segment [s].
-        harmonic: include the harmonic excitation segment.
-        random_seeds: seeds of the random multisine segments (one segment each).
-        torque_noise: σ of Gaussian noise on the recorded torques, relative to each actuator's limit.
-        seed: seed of that noise.
-    """
-
-    out: Path = Path("data/wire_digger_id.npz")
-    duration: float = 20.0
-    harmonic: bool = True
-    random_seeds: tuple[int, ...] = (1, 2, 3)
-    torque_noise: float = 0.0
-    seed: int = 0
-    env_kwargs: dict[str, Any] = field(default_factory=dict)
-
-
-def run_segment(trajectory: str, seed: int, duration: float, **env_kwargs: Any) -> dict[str, Array]:
-    """One excitation run: measured q ``(N, 4)`` [rad], applied actuator torques ``(N, 5)`` [N·m],
-    true q, reference, tensions; ``dt`` [s] and the actuator limits ``u_high`` [N·m]."""
-    env = gym.make("WireDiggerTrack-v0", trajectory=trajectory, duration=duration, **env_kwargs)
-    try:
-        ctrl = FuzzyModelBasedController.from_env(env, model="nominal")
-        obs, _ = env.reset(seed=seed)
-        ctrl.reset()
-        lay = env.unwrapped.obs_layout
-        rec: dict[str, list[Array]] = {"q": [], "tau": [], "q_true": [], "q_ref": [], "tension": []}
-        while True:
-            rec["q"].append(obs[lay["q"]].astype(float))  # the sample the controller saw
-            action, _ = ctrl.predict(obs)
-            obs, _, term, trunc, info = env.step(action)
-            if "failure" in info:
-                raise RuntimeError(f"excitation {trajectory}/{seed} failed: {info['failure']}")
-            rec["tau"].append(info["applied_input"])
-            rec["q_true"].append(info["q"])
-            rec["q_ref"].append(info["q_ref"])
-            rec["tension"].append(info["tension"])
-            if term or trunc:
-                break
-        return {k: np.asarray(v, float) for k, v in rec.items()} | {
-            "dt": np.float64(env.unwrapped.control_dt),
-            "u_high": np.asarray(env.action_space.high, float),
-        }
-    finally:
-        env.close()
-
-
-def collect(args: CollectArgs) -> dict[str, Array]:
-    """All segments concatenated; ``segment`` holds each sample's segment index."""
-    plan = ([("harmonic", 0)] if args.harmonic else []) + [("random", s) for s in args.random_seeds]
-    if not plan:
-        raise ValueError("nothing to collect: enable harmonic or give random_seeds")
-    parts = [run_segment(traj, seed, args.duration, **args.env_kwargs) for traj, seed in plan]
-    data = {k: np.concatenate([p[k] for p in parts]) for k in ("q", "tau", "q_true", "q_ref", "tension")}
-    data["segment"] = np.concatenate([np.full(len(p["q"]), i) for i, p in enumerate(parts)])
-    data["dt"] = parts[0]["dt"]
-    if args.torque_noise > 0:
-        rng = np.random.default_rng(args.seed)
-        limit = parts[0]["u_high"]
-        data["tau"] = data["tau"] + rng.normal(0, args.torque_noise, data["tau"].shape) * limit
-    meta = {"format": FORMAT, "plan": plan} | {k: str(v) for k, v in asdict(args).items()}
-    data["meta"] = np.asarray(json.dumps(meta))
-    return data
-
-
-def save_npz_atomic(path: Path, data: dict[str, Array]) -> Path:
-    """Write ``data`` to ``path`` through a temporary file, fsync and rename (never half-written)."""
-    path = Path(path)
-    with atomic_path(path, suffix=".npz") as tmp, open(tmp, "wb") as fh:
-        np.savez_compressed(fh, **data)
-        fh.flush()
-        os.fsync(fh.fileno())
-    return path
-
-
-def load(path: Path) -> dict[str, Array]:
-    """Read a file written by :func:`save_npz_atomic`; refuses other formats."""
-    with np.load(path, allow_pickle=False) as z:
-        data = {k: z[k] for k in z.files}
-    meta = json.loads(str(data.get("meta", "{}")))
-    if meta.get("format") != FORMAT:
-        raise ValueError(f"{path}: not a wire-digger ID-data file (format {meta.get('format')!r}; need {FORMAT})")
-    return data
-
-
-def prepare_segment(q: Array, tau: Array, dt: float, trim: int = 100) -> tuple[Array, Array, Array, Array]:
-    """One segment filtered (35 Hz, zero phase) and differenced, minus ``trim`` samples at each end:
-    the zero-phase filter's start/end transients corrupt q̈ there (the runs start in motion)."""
-    prep = prepare_identification_data(q, tau, dt)
-    keep = slice(trim, prep.q.shape[0] - trim)
-    if keep.stop - keep.start < 10:
-        raise ValueError(f"segment of {q.shape[0]} samples is too short for trim={trim}")
-    return prep.q[keep], prep.qd[keep], prep.qdd[keep], prep.tau[keep]
-
-
-def prepare(data: dict[str, Array], trim: int = 100) -> tuple[Array, Array, Array, Array]:
-    """(q, q̇, q̈, τ) ready for :meth:`FuzzyInverseDynamics.fit`: each segment filtered and
-    differenced on its own (a filter across a segment boundary would invent motion), see
-    :func:`prepare_segment`."""
-    out: list[tuple[Array, ...]] = []
-    for s in np.unique(data["segment"]):
-        m = data["segment"] == s
-        out.append(prepare_segment(data["q"][m], data["tau"][m], float(data["dt"]), trim))
-    q, qd, qdd, tau = (np.concatenate([o[i] for o in out]) for i in range(4))
-    return q, qd, qdd, tau
+from fuzzybench.id_data import CollectArgs, collect, fit, save_npz_atomic
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -163,9 +30,7 @@ def main(argv: list[str] | None = None) -> int:
     save_npz_atomic(args.out, data)
     print(f"wrote {args.out}: {len(data['q'])} samples, {len(np.unique(data['segment']))} segments")
     if a.fit is not None:
-        from agents.fuzzy_id import FuzzyInverseDynamics
-
-        model = FuzzyInverseDynamics.fit(*prepare(data))
+        model = fit(data)
         model.save(a.fit)
         print(f"wrote {a.fit}: rules {[m.n_rules for m in model.models]}, validation NRMSE {model.validation_nrmse}")
     return 0

@@ -2,15 +2,12 @@
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
-
-from collect_id_data import CollectArgs, collect, load, prepare, save_npz_atomic
+from fuzzybench.id_data import CollectArgs, collect, load, prepare, save_npz_atomic
 
 
 def test_collect_save_load_prepare(tmp_path: Path) -> None:

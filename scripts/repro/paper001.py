@@ -15,17 +15,12 @@ The seed reports no numbers for any of these; its claims are qualitative (see th
 
 from __future__ import annotations
 
-import sys
 import time
 from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from collect_id_data import CollectArgs, collect, prepare, prepare_segment, run_segment, save_npz_atomic
 
 import fuzzy_envs  # noqa: F401  (registers the envs)
 from agents.fuzzy_id import FitSettings, FuzzyInverseDynamics, nrmse
@@ -35,6 +30,7 @@ from baselines.joint_control import ComputedTorque
 from fuzzy_envs import metrics
 from fuzzy_envs.evaluation import write_csv_atomic
 from fuzzy_envs.plotting import save_figure
+from fuzzybench.id_data import CollectArgs, collect, prepare, prepare_segment, run_segment, save_npz_atomic
 from repro.common import markdown_table, write_text_atomic
 
 ACTUATORS = ("joint 1", "joint 2", "wire 1", "wire 2", "wire 3")
