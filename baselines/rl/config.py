@@ -169,19 +169,9 @@ def _schedule(key: str, value: Any) -> Any:
     raise ValueError(f"invalid value for {key}: {value!r}")
 
 
-def preprocess(
-    algo: str,
-    env_id: str,
-    entry: Mapping[str, Any],
-    source: str = "<entry>",
-    overrides: Mapping[str, Any] | None = None,
-) -> ZooConfig:
-    """Apply the zoo's preprocessing to one entry; unknown keys raise listing the allowed ones."""
-    cls = algo_class(algo)
-    algo = algo.lower()
-    hp = dict(entry)
-    hp.update(overrides or {})
-    saved = dict(sorted(hp.items()))
+def _check_keys(cls: Any, algo: str, env_id: str, hp: Mapping[str, Any], source: str) -> None:
+    """Refuse an entry without ``n_timesteps``, a key that is neither the zoo's nor an argument of the
+    algorithm's constructor (a typo names the key), and the zoo keys this trainer does not run."""
     if "n_timesteps" not in hp:
         raise ValueError(f"{source}: the entry of {env_id!r} has no n_timesteps")
     allowed = set(inspect.signature(cls).parameters) - {
@@ -201,17 +191,32 @@ def preprocess(
         )
     if "callback" in hp or "vec_env_wrapper" in hp:
         raise ValueError(f"{source}: 'callback' and 'vec_env_wrapper' are not supported by this trainer")
+
+
+def _preprocess_schedules(hp: dict[str, Any]) -> None:
+    """Schedules and ``train_freq`` in place (the zoo's ``_preprocess_schedules`` and its
+    ``train_freq`` list → tuple)."""
     for key in ("learning_rate", "clip_range", "clip_range_vf"):
         if key in hp:
             hp[key] = _schedule(key, hp[key])
     if isinstance(hp.get("train_freq"), list):
         hp["train_freq"] = tuple(hp["train_freq"])
+
+
+def _pop_budget(hp: dict[str, Any], source: str) -> tuple[int | float, int]:
+    """Take ``n_timesteps`` [env steps] and ``n_envs`` out of ``hp``, checked."""
     n_timesteps = hp.pop("n_timesteps")
     if not isinstance(n_timesteps, int | float) or isinstance(n_timesteps, bool) or n_timesteps < 1:
         raise ValueError(f"{source}: n_timesteps must be a number >= 1, got {n_timesteps!r}")
     n_envs = hp.pop("n_envs", 1)
     if not isinstance(n_envs, int) or isinstance(n_envs, bool) or n_envs < 1:
         raise ValueError(f"{source}: n_envs must be an int >= 1, got {n_envs!r}")
+    return n_timesteps, n_envs
+
+
+def _preprocess_normalization(hp: dict[str, Any], source: str) -> tuple[bool, dict[str, Any]]:
+    """Take ``normalize`` out of ``hp`` → (normalize, VecNormalize kwargs incl. the algorithm's
+    ``gamma``), as the zoo's ``_preprocess_normalization``."""
     normalize, norm_kwargs = hp.pop("normalize", False), {}
     if isinstance(normalize, str):
         normalize = _eval(normalize, "normalize")
@@ -223,11 +228,21 @@ def preprocess(
         )
     if normalize and "gamma" in hp:
         norm_kwargs["gamma"] = hp["gamma"]
+    return normalize, norm_kwargs
+
+
+def _preprocess_kwargs(hp: dict[str, Any]) -> None:
+    """Python-string kwargs and the replay buffer class in place (the zoo's ``eval`` of
+    ``policy_kwargs``/``replay_buffer_kwargs``; ``replay_buffer_class`` by dotted name)."""
     for key in ("policy_kwargs", "replay_buffer_kwargs"):
         if isinstance(hp.get(key), str):
             hp[key] = _eval(hp[key], key)
     if isinstance(hp.get("replay_buffer_class"), str):
         hp["replay_buffer_class"] = get_class_by_name(hp["replay_buffer_class"])
+
+
+def _preprocess_monitor(hp: dict[str, Any], source: str) -> dict[str, Any]:
+    """Take ``monitor_kwargs`` out of ``hp`` (dict or Python string; ``info_keywords`` a tuple)."""
     monitor = hp.pop("monitor_kwargs", {}) or {}
     if isinstance(monitor, str):
         monitor = _eval(monitor, "monitor_kwargs")
@@ -235,8 +250,12 @@ def preprocess(
         raise ValueError(f"{source}: monitor_kwargs must be a dict, got {monitor!r}")
     if "info_keywords" in monitor:
         monitor["info_keywords"] = tuple(monitor["info_keywords"])
-    frame_stack = hp.pop("frame_stack", None)
-    wrappers = parse_wrappers(hp.pop("env_wrapper", None))
+    return monitor
+
+
+def _preprocess_noise(hp: dict[str, Any], algo: str, source: str) -> tuple[str, float] | None:
+    """Take ``noise_type``/``noise_std`` out of ``hp`` → (kind, std) or ``None`` (built into an SB3
+    noise object by :func:`action_noise` once the action dimension is known)."""
     noise = None
     if hp.get("noise_type") is not None:
         if algo not in OFF_POLICY:
@@ -246,6 +265,35 @@ def preprocess(
             raise ValueError(f"{source}: unknown noise_type {kind!r}; allowed: normal, ornstein-uhlenbeck")
         noise = (kind, float(hp.pop("noise_std", 0.1)))
     hp.pop("noise_type", None)
+    return noise
+
+
+def preprocess(
+    algo: str,
+    env_id: str,
+    entry: Mapping[str, Any],
+    source: str = "<entry>",
+    overrides: Mapping[str, Any] | None = None,
+) -> ZooConfig:
+    """Apply the zoo's preprocessing to one entry; unknown keys raise listing the allowed ones.
+
+    The steps run in the zoo's order (``ExperimentManager._preprocess_hyperparams``); what is left
+    of the entry is the SB3 constructor's ``model_kwargs``.
+    """
+    cls = algo_class(algo)
+    algo = algo.lower()
+    hp = dict(entry)
+    hp.update(overrides or {})
+    saved = dict(sorted(hp.items()))
+    _check_keys(cls, algo, env_id, hp, source)
+    _preprocess_schedules(hp)
+    n_timesteps, n_envs = _pop_budget(hp, source)
+    normalize, norm_kwargs = _preprocess_normalization(hp, source)
+    _preprocess_kwargs(hp)
+    monitor = _preprocess_monitor(hp, source)
+    frame_stack = hp.pop("frame_stack", None)
+    wrappers = parse_wrappers(hp.pop("env_wrapper", None))
+    noise = _preprocess_noise(hp, algo, source)
     if isinstance(hp.get("policy"), str) and "." in hp["policy"]:
         hp["policy"] = get_class_by_name(hp["policy"])
     return ZooConfig(
