@@ -361,7 +361,8 @@ class TrackingVectorEnv(VectorEnv):
             reward[failed] = FAILURE_REWARD
             reasons = np.full(n_envs, None, dtype=object)
             reasons[failed & ~finite] = "non-finite joint state"
-            reasons[failed & finite] = "joint velocity beyond 10x the limit"
+            for i in np.flatnonzero(failed & finite).tolist():
+                reasons[i] = f"joint velocity {qd[:, i].tolist()} rad/s beyond 10x the limit"
             info["failure"], info["_failure"] = reasons, failed.copy()
             for key in ("q_ref", "action", "joint_torque", "reward_terms"):  # not in the single env's failure info
                 info[f"_{key}"] = ~failed
