@@ -12,21 +12,16 @@ Writes ``results.csv`` (a row per episode) and ``results.md`` (means over seeds)
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT))
-sys.path.insert(0, str(ROOT / "scripts"))
+import pandas as pd
 
-import pandas as pd  # noqa: E402
-from repro.common import markdown_table, write_text_atomic  # noqa: E402
-
-import fuzzy_envs  # noqa: E402, F401
-from agents.lyapunov_pd import LyapunovFuzzyPD  # noqa: E402
-from baselines.joint_control import PD, ComputedTorque, PDGravity  # noqa: E402
-from baselines.rl import ResidualPolicy, SB3Policy  # noqa: E402
-from fuzzy_envs.evaluation import Condition, evaluate, summarize, write_csv_atomic  # noqa: E402
+import fuzzy_envs  # noqa: F401
+from agents.lyapunov_pd import LyapunovFuzzyPD
+from baselines.joint_control import PD, ComputedTorque, PDGravity
+from baselines.rl import ResidualPolicy, SB3Policy
+from fuzzy_envs.evaluation import Condition, evaluate, summarize, write_csv_atomic
+from fuzzybench.repro.common import markdown_table, write_text_atomic
 
 HERE = Path(__file__).resolve().parent
 SAC = HERE / "sac_planar2"

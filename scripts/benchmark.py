@@ -59,22 +59,19 @@ import argparse
 import importlib
 import math
 import os
-import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-
 import numpy as np
 import pandas as pd
-from repro.common import PAPERS, markdown_table, write_json_atomic, write_text_atomic
 
 import fuzzy_envs
 from fuzzy_envs.evaluation import Trajectory, evaluate, write_csv_atomic
 from fuzzybench.policies import RL_MODELS, available_policies
+from fuzzybench.repro.common import PAPERS, markdown_table, write_json_atomic, write_text_atomic
 
 TRACKING_METRICS = ["rms_j1", "rms_j2", "rms_j3", "rms_j4", "max_error_j1", "max_error_j2", "l2_deg",
                     "peak_input_j1", "peak_input_j2", "saturated_fraction_j1", "saturated_fraction_j2",
@@ -359,7 +356,7 @@ def reproduction_sections(out: Path, quick: bool) -> list[str]:
     lines = ["", "## Paper reproductions", ""]
     for paper in PAPERS:
         try:
-            module = importlib.import_module(f"repro.paper{paper}")
+            module = importlib.import_module(f"fuzzybench.repro.paper{paper}")
         except ImportError as exc:
             lines += [f"### Seed {paper}", "", f"(not available: {exc})", ""]
             continue

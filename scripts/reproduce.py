@@ -1,21 +1,17 @@
 """Reproduce a paper's comparison: ``python scripts/reproduce.py --paper 002 --out results/002 [--quick]``.
 
-Each paper lives in ``scripts/repro/paperNNN.py`` exposing ``run(out: Path, quick: bool) -> dict``;
+Each paper lives in ``fuzzybench/repro/paperNNN.py`` exposing ``run(out: Path, quick: bool) -> dict``;
 the returned dict holds every figure the report states (ours and the paper's, with units) and is
-written to ``OUT/results.json`` atomically. The paper module writes its own ``report.md``, CSV and
-plots into ``OUT``.
+written to ``OUT/results.json`` atomically (:func:`fuzzybench.repro.reproduce`). The paper module
+writes its own ``report.md``, CSV and plots into ``OUT``.
 """
 
 from __future__ import annotations
 
 import argparse
-import importlib
-import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-
-from repro.common import PAPERS, write_json_atomic
+from fuzzybench.repro import PAPERS, reproduce
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -30,10 +26,7 @@ def main(argv: list[str] | None = None) -> int:
             parser.error(f"unknown paper {paper!r}; allowed: {', '.join(PAPERS)} or 'all'")
     for paper in papers:
         out = args.out / paper if len(papers) > 1 else args.out
-        out.mkdir(parents=True, exist_ok=True)
-        module = importlib.import_module(f"repro.paper{paper}")
-        results = module.run(out, quick=args.quick)
-        write_json_atomic(out / "results.json", results)
+        reproduce(paper, out, quick=args.quick)
         print(f"paper {paper}: wrote {out / 'results.json'}")
     return 0
 

@@ -1,4 +1,4 @@
-"""Seed-000 reproduction module (``scripts/repro/paper000.py``) in its quick mode (kinematic plant).
+"""Seed-000 reproduction module (``fuzzybench/repro/paper000.py``) in its quick mode (kinematic plant).
 
 One quick run is shared by the tests.  The physics checks can fail: every method that is run must take
 the 2R large step to within 1 mm in 1 s, finish every path within 1 mm, and show Table III's trend.
@@ -7,7 +7,6 @@ the 2R large step to within 1 mm in 1 s, finish every path within 1 mm, and show
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
 from typing import Any
 
@@ -15,9 +14,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
-
-from repro import paper000
+from fuzzybench.repro import paper000
 
 
 @pytest.fixture(scope="module")

@@ -37,7 +37,7 @@ def test_collect_refuses_empty_plan() -> None:
 
 @pytest.mark.slow
 def test_quick_reproduction(tmp_path: Path) -> None:
-    from repro import paper001
+    from fuzzybench.repro import paper001
 
     res = paper001.run(tmp_path, quick=True)
     assert (tmp_path / "report.md").exists() and (tmp_path / "fig6_validation_torques.png").exists()

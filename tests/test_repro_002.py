@@ -1,4 +1,4 @@
-"""Seed-002 reproduction module (``scripts/repro/paper002.py``) in its quick mode.
+"""Seed-002 reproduction module (``fuzzybench/repro/paper002.py``) in its quick mode.
 
 One quick run (4 s episodes, payload 0, ≈ 12 s) is shared by the tests. The claim check is
 physics: it fails if the fuzzy PD does not beat the seed-gain PD on the seed-002 norm.
@@ -8,15 +8,12 @@ from __future__ import annotations
 
 import json
 import math
-import sys
 from pathlib import Path
 from typing import Any
 
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
-
-from repro import paper002
+from fuzzybench.repro import paper002
 
 
 @pytest.fixture(scope="module")

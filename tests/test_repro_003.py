@@ -1,20 +1,16 @@
-"""Tests of the seed-003 reproduction (scripts/repro/paper003.py) and of the seed's claim."""
+"""Tests of the seed-003 reproduction (fuzzybench/repro/paper003.py) and of the seed's claim."""
 
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
-
-from repro import paper003
-from repro.common import write_json_atomic
-
 from fuzzy_envs.evaluation import Trajectory
+from fuzzybench.repro import paper003
+from fuzzybench.repro.common import write_json_atomic
 
 
 def _traj(t: np.ndarray, e: np.ndarray) -> Trajectory:

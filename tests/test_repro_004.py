@@ -1,4 +1,4 @@
-"""Seed-004 reproduction module (``scripts/repro/paper004.py``) in its quick mode.
+"""Seed-004 reproduction module (``fuzzybench/repro/paper004.py``) in its quick mode.
 
 One quick run (10 s episodes: nominal, 0.5 kg payload, CTC with a 20 % mass error, AFC without
 adaptation) is shared by the tests. The claim checks are physics and can fail.
@@ -7,15 +7,12 @@ adaptation) is shared by the tests. The claim checks are physics and can fail.
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
 from typing import Any
 
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
-
-from repro import paper004
+from fuzzybench.repro import paper004
 
 
 @pytest.fixture(scope="module")

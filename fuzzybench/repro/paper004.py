@@ -35,7 +35,7 @@ from baselines.joint_control import ComputedTorque
 from fuzzy_envs.evaluation import Trajectory, evaluate, write_csv_atomic
 from fuzzy_envs.plotting import save_figure
 from fuzzy_envs.robots import analytic_model
-from repro.common import markdown_table, write_text_atomic
+from fuzzybench.repro.common import markdown_table, write_text_atomic
 
 ENV_ID = "DirectDrive2Track-v0"
 SEED = 0

@@ -56,7 +56,7 @@ from baselines.joint_control import PD
 from fuzzy_envs import metrics
 from fuzzy_envs.evaluation import Trajectory, evaluate, rollout, write_csv_atomic
 from fuzzy_envs.plotting import save_figure
-from repro.common import markdown_table, write_text_atomic
+from fuzzybench.repro.common import markdown_table, write_text_atomic
 
 ENV_ID = "ScaraTrack-v0"
 REFERENCES = ("step", "ramp", "sinusoid")

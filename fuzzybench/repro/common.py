@@ -10,7 +10,7 @@ import numpy as np
 
 from fuzzy_envs.io import write_text_atomic as _write_text_atomic
 
-#: Paper ids (the seed files' prefixes) with a reproduction module ``repro.paperNNN``.
+#: Paper ids (the seed files' prefixes) with a reproduction module ``fuzzybench.repro.paperNNN``.
 PAPERS = ("000", "001", "002", "003", "004")
 
 

@@ -31,7 +31,7 @@ from fuzzy_envs import metrics
 from fuzzy_envs.evaluation import write_csv_atomic
 from fuzzy_envs.plotting import save_figure
 from fuzzybench.id_data import CollectArgs, collect, prepare, prepare_segment, run_segment, save_npz_atomic
-from repro.common import markdown_table, write_text_atomic
+from fuzzybench.repro.common import markdown_table, write_text_atomic
 
 ACTUATORS = ("joint 1", "joint 2", "wire 1", "wire 2", "wire 3")
 NRMSE_GOAL = 0.15

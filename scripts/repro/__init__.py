@@ -1,1 +1,0 @@
-"""Per-paper reproduction modules; see ``scripts/reproduce.py``."""
