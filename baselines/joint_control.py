@@ -8,15 +8,14 @@ nominal model, a mismatched one, or a fitted fuzzy inverse dynamics) — never t
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from fuzzy_envs.policy import DynamicsModel, check_obs_layout, observation_fields
-from fuzzy_envs.validation import finite_observation
+from fuzzy_envs.controller import Controller
+from fuzzy_envs.policy import DynamicsModel, check_obs_layout, observation_fields, observation_size
 
 Array = NDArray[np.float64]
 FIELDS = ("q", "qd", "q_ref", "qd_ref", "qdd_ref")
@@ -47,48 +46,31 @@ def _gains(name: str, value: Sequence[float] | float | Array, n: int | None = No
     return arr
 
 
-def _all_finite(x: NDArray[Any]) -> bool:
-    """Whether every entry of ``x`` is finite. A Python sum of finite floats is finite unless it
-    overflows (numpy then decides): ~0.3 µs for one observation against ~2 µs for ``np.isfinite``."""
-    if x.ndim == 1 and math.isfinite(sum(x.tolist())):
-        return True
-    return bool(np.isfinite(x).all())
-
-
 def _robot(env: Any) -> str:
     return str(getattr(env.unwrapped, "robot_name", ""))
 
 
-class _JointController:
-    """Shared plumbing: layout, action bounds, batch handling, finiteness of observation and action."""
+class _JointController(Controller):
+    """What the joint controllers share: the five fields (q, q̇, q_d, q̇_d, q̈_d) read through
+    ``obs_layout``, and one law for a row or a batch (numpy broadcasts it over rows); the
+    :class:`~fuzzy_envs.controller.Controller` base does the checks, the clipping to the action bounds
+    and the float32 output."""
 
     def __init__(self, obs_layout: Mapping[str, slice], action_low: Array, action_high: Array) -> None:
         self.obs_layout = check_obs_layout(obs_layout, FIELDS)
-        self.low = np.asarray(action_low, float)
-        self.high = np.asarray(action_high, float)
+        low, high = np.asarray(action_low, float), np.asarray(action_high, float)
+        super().__init__(observation_size(self.obs_layout, FIELDS), low.shape[0], low, high)
 
-    def _fields(self, observation: Any) -> tuple[Array, ...]:
-        """(q, q̇, q_d, q̇_d, q̈_d) of one observation ``(obs_dim,)`` or a batch ``(N, obs_dim)``;
-        ``ValueError`` naming the entries if any is NaN or inf."""
-        obs = np.asarray(observation, dtype=np.float64)
-        if not _all_finite(obs):
-            finite_observation(obs, f"{type(self).__name__}.predict")  # raises, naming the entries
+    def _fields(self, obs: NDArray[Any]) -> tuple[Array, ...]:
+        """(q, q̇, q_d, q̇_d, q̈_d) of one observation ``(obs_dim,)`` or a batch ``(N, obs_dim)``, float64."""
         return observation_fields(obs, self.obs_layout, FIELDS)
 
-    def _out(self, u: Array) -> NDArray[np.float32]:
-        """``u`` clipped to the action bounds as float32; ``ValueError`` if it is NaN (an overflow
-        inside the law or the model — the observation itself was finite)."""
-        u = np.asarray(u).clip(self.low, self.high)  # the method: same ufunc, ~0.9 µs less than np.clip
-        if not _all_finite(u):
-            raise ValueError(
-                f"{type(self).__name__}.predict: the action is not finite ({u.tolist()}) although the "
-                "observation is; the control law or the model overflowed (observation far outside the "
-                "robot's range?)"
-            )
-        return u.astype(np.float32)
+    def _act(self, obs: NDArray[Any], values: list[float]) -> Array:
+        return self._act_batch(obs)  # the law broadcasts: one row is a batch of one
 
-    def reset(self) -> None:
-        """Stateless: nothing to reset."""
+    def _act_batch(self, obs: NDArray[Any]) -> Array:
+        """The law for ``(obs_dim,)`` or ``(N, obs_dim)`` observations → unclipped actions ``(n,)`` / ``(N, n)``."""
+        raise NotImplementedError
 
 
 class PD(_JointController):
@@ -107,8 +89,7 @@ class PD(_JointController):
         action_high: Array,
     ) -> None:
         super().__init__(obs_layout, action_low, action_high)
-        n = self.low.shape[0]
-        self.kp, self.kd = _gains("kp", kp, n), _gains("kd", kd, n)
+        self.kp, self.kd = _gains("kp", kp, self.n_actions), _gains("kd", kd, self.n_actions)
 
     @classmethod
     def _preset_kwargs(cls, env: Any) -> dict[str, Any]:
@@ -122,11 +103,9 @@ class PD(_JointController):
         """The robot's PD preset (:data:`PD_PRESETS`); keyword overrides replace any argument."""
         return cls(**{**cls._preset_kwargs(env), **overrides})
 
-    def predict(
-        self, observation: Any, state: Any = None, episode_start: Any = None, deterministic: bool = True
-    ) -> tuple[NDArray[np.float32], Any]:
-        q, qd, q_ref, qd_ref, _ = self._fields(observation)
-        return self._out(self.kp * (q_ref - q) + self.kd * (qd_ref - qd)), None
+    def _act_batch(self, obs: NDArray[Any]) -> Array:
+        q, qd, q_ref, qd_ref, _ = self._fields(obs)
+        return self.kp * (q_ref - q) + self.kd * (qd_ref - qd)
 
 
 class PDGravity(PD):
@@ -141,12 +120,9 @@ class PDGravity(PD):
     def _preset_kwargs(cls, env: Any) -> dict[str, Any]:
         return {"model": env.unwrapped.nominal_model(), **super()._preset_kwargs(env)}
 
-    def predict(
-        self, observation: Any, state: Any = None, episode_start: Any = None, deterministic: bool = True
-    ) -> tuple[NDArray[np.float32], Any]:
-        q, qd, q_ref, qd_ref, _ = self._fields(observation)
-        u = self.kp * (q_ref - q) + self.kd * (qd_ref - qd) + self.model.gravity(q)
-        return self._out(u), None
+    def _act_batch(self, obs: NDArray[Any]) -> Array:
+        q, qd, q_ref, qd_ref, _ = self._fields(obs)
+        return self.kp * (q_ref - q) + self.kd * (qd_ref - qd) + self.model.gravity(q)
 
 
 class ComputedTorque(_JointController):
@@ -172,7 +148,7 @@ class ComputedTorque(_JointController):
         velocity_damping: Array | None = None,
     ) -> None:
         super().__init__(obs_layout, action_low, action_high)
-        n = self.low.shape[0]
+        n = self.n_actions
         self.model = model
         self.kp, self.kv = _gains("kp", kp, n), _gains("kv", kv, n)
         self.input_gain = None if input_gain is None else np.asarray(input_gain, float)
@@ -196,12 +172,10 @@ class ComputedTorque(_JointController):
         kwargs.update(overrides)
         return cls(**kwargs)
 
-    def predict(
-        self, observation: Any, state: Any = None, episode_start: Any = None, deterministic: bool = True
-    ) -> tuple[NDArray[np.float32], Any]:
-        q, qd, q_ref, qd_ref, qdd_ref = self._fields(observation)
+    def _act_batch(self, obs: NDArray[Any]) -> Array:
+        q, qd, q_ref, qd_ref, qdd_ref = self._fields(obs)
         v = qdd_ref + self.kv * (qd_ref - qd) + self.kp * (q_ref - q)
         tau = self.model.inverse_dynamics(q, qd, v)
         if self.input_gain is not None:  # voltage drive: τ = k V − b q̇  ⇒  V = (τ + b q̇)/k
             tau = (tau + self.velocity_damping * qd) / self.input_gain
-        return self._out(tau), None
+        return tau

@@ -12,6 +12,7 @@ Controllers never reach into an env instance: what they need comes from the obse
 
 from __future__ import annotations
 
+import sys
 from collections.abc import Mapping
 from typing import Any, Protocol, runtime_checkable
 
@@ -77,6 +78,17 @@ def observation_fields(
     if missing:
         raise KeyError(f"observation layout has no field(s) {missing}; it has {list(layout)}")
     return tuple(obs[..., layout[n]] for n in names)
+
+
+def observation_size(layout: Mapping[str, slice], fields: tuple[str, ...]) -> int:
+    """The least flat-observation length [entries] that holds every one of ``fields`` of ``layout``
+    (the largest index they cover, plus one); a controller refuses shorter observations."""
+    extent = 0
+    for name in fields:
+        covered = range(*layout[name].indices(sys.maxsize))
+        if len(covered):
+            extent = max(extent, max(covered[0], covered[-1]) + 1)
+    return extent
 
 
 #: Observation fields a resolved-rate IK policy reads on the reach / path-tracking envs.

@@ -158,11 +158,22 @@ def reset_options(options: Mapping[str, Any] | None, allowed: tuple[str, ...]) -
     return dict(options)
 
 
+#: Up to this many entries, :func:`finite_observation` tries a Python sum before ``np.isfinite``.
+_SUM_CHECK_MAX = 64
+
+
 def finite_observation(observation: Any, who: str = "policy") -> NDArray[Any]:
-    """``observation`` as an array if every entry is finite, else ``ValueError`` naming the bad entries
-    (a NaN or inf observation would otherwise become a NaN action without a word)."""
+    """``observation`` as a float64 array if every entry is finite, else ``ValueError`` naming the bad
+    entries (a NaN or inf observation would otherwise become a NaN action without a word).
+
+    A 1-D observation of up to 64 entries is checked by ``math.isfinite(sum(obs.tolist()))`` first: a
+    sum of finite floats is finite unless it overflows (then numpy decides), and for an env's 10-entry
+    observation that is ~0.3 µs against ~2 µs for ``np.all(np.isfinite(obs))``.
+    """
     obs = np.asarray(observation, dtype=float)
-    if not np.all(np.isfinite(obs)):
+    if obs.ndim == 1 and obs.shape[0] <= _SUM_CHECK_MAX and math.isfinite(sum(obs.tolist())):
+        return obs
+    if not np.isfinite(obs).all():
         bad = np.argwhere(~np.isfinite(obs))
         shown = [tuple(int(i) for i in b) for b in bad[:5]]
         raise ValueError(

@@ -1,8 +1,11 @@
 """Every policy refuses a NaN or inf observation with a ``ValueError`` naming the bad entries (issue 11,
-part 4) instead of turning it into a NaN action, and gives a finite action for a finite one."""
+part 4) instead of turning it into a NaN action, and gives a finite action for a finite one; the
+shared scaffolding (:class:`fuzzy_envs.controller.Controller`: shapes, batches, episode_start,
+clipping) on a toy law."""
 
 from __future__ import annotations
 
+import math
 from typing import Any, NamedTuple
 
 import gymnasium as gym
@@ -10,6 +13,7 @@ import numpy as np
 import pytest
 
 import fuzzy_envs
+from fuzzy_envs.controller import Controller, any_true
 from fuzzybench.policies import available_policies
 
 #: a policy that lists its envs gets its first one, the joint controllers (envs None) all three arms
@@ -145,3 +149,80 @@ def test_absurd_finite_observation_never_gives_a_non_finite_action(built: Built,
                 continue
         assert np.shape(action) == shape
         assert np.all(np.isfinite(action)), (name, action)
+
+
+# --- the shared scaffolding itself (fuzzy_envs.controller.Controller), on a toy law -----------------
+class _Gain(Controller):
+    """u = k · obs[:2] (stateless) with bounds ±1; counts resets."""
+
+    def __init__(self, k: float = 1.0, *, bounds: bool = True) -> None:
+        super().__init__(3, 2, -1.0 if bounds else None, 1.0 if bounds else None)
+        self.k, self.resets = k, 0
+
+    def _act(self, obs: np.ndarray, values: list[float]) -> list[float]:
+        return [self.k * values[0], self.k * values[1]]
+
+    def reset(self) -> None:
+        self.resets += 1
+
+
+class _Stateful(_Gain):
+    stateful = True
+
+
+def test_controller_single_batch_list_and_clipping() -> None:
+    ctrl = _Gain(2.0)
+    single, state = ctrl.predict(np.array([0.1, 0.9, 0.0], dtype=np.float32))
+    assert state is None and single.dtype == np.float32
+    np.testing.assert_array_equal(single, np.float32([2.0 * np.float32(0.1), 1.0]))  # clipped to +1
+    np.testing.assert_array_equal(ctrl.predict([0.1, -0.9, 5.0])[0], np.float32([0.2, -1.0]))  # a list
+    batch, _ = ctrl.predict(np.array([[0.1, 0.2, 0.0], [-3.0, 0.0, 0.0]]))  # default _act_batch: row by row
+    np.testing.assert_array_equal(batch, np.float32([[0.2, 0.4], [-1.0, 0.0]]))
+    np.testing.assert_array_equal(_Gain(2.0, bounds=False).predict([3.0, 0.0, 0.0])[0], np.float32([6.0, 0.0]))
+
+
+def test_controller_refuses_bad_shapes_and_non_finite() -> None:
+    ctrl = _Gain()
+    for shape in [(2,), (4, 2), (2, 2, 3), ()]:
+        with pytest.raises(ValueError, match=r"observation shape .* not allowed; .*obs_dim >= 3"):
+            ctrl.predict(np.zeros(shape))
+    with pytest.raises(ValueError, match=r"finite.*\(2,\)"):
+        ctrl.predict([0.0, 0.0, np.inf])
+    with pytest.raises(ValueError, match=r"finite.*\(1, 0\)"):
+        ctrl.predict([[0.0, 0.0, 0.0], [np.nan, 0.0, 0.0]])
+    # finite entries whose Python sum overflows are finite: no error
+    np.testing.assert_array_equal(ctrl.predict([1e308, 0.0, 1e308])[0], np.float32([1.0, 0.0]))
+    with np.errstate(over="ignore"), pytest.raises(ValueError, match="action is not finite"):
+        _Gain(1e10, bounds=False).predict([1e300, 0.0, 0.0])
+    with pytest.raises(ValueError, match="action is not finite"):
+        _Gain(math.inf).predict(np.zeros((2, 3)))  # inf · 0 = NaN in a batch
+
+
+def test_controller_episode_start_resets_stateful_ones_only() -> None:
+    stateless, stateful = _Gain(), _Stateful()
+    obs = np.zeros(3)
+    for flag in (True, np.array([True]), [False, True], np.array([[True]])):
+        stateless.predict(obs, episode_start=flag)
+        stateful.predict(obs, episode_start=flag)
+    stateful.predict(obs[None, :], episode_start=np.array([True]))
+    for flag in (None, False, np.array([False]), [False, False]):
+        stateful.predict(obs, episode_start=flag)
+    assert stateless.resets == 0 and stateful.resets == 5
+    assert stateful.predict(obs[None, :])[0].shape == (1, 2)
+    with pytest.raises(ValueError, match="stateful and drives one plant"):
+        stateful.predict(np.zeros((2, 3)))
+
+
+def test_controller_construction_checks() -> None:
+    with pytest.raises(ValueError, match="action_low"):
+        Controller(3, 2, [-1.0, -1.0, -1.0], 1.0)
+    with pytest.raises(ValueError, match="must be <="):
+        Controller(3, 2, 1.0, -1.0)
+    with pytest.raises(ValueError, match="obs_dim"):
+        Controller(0, 2)
+    with pytest.raises(ValueError, match="needs obs_layout"):
+        Controller(None, 2).predict(np.zeros(3))
+    with pytest.raises(NotImplementedError):
+        Controller(3, 2).predict(np.zeros(3))
+    flags = (True, np.array([False]), [0, 1], np.zeros((2, 1), bool))
+    assert [any_true(f) for f in flags] == [True, False, True, False]

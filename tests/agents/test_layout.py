@@ -50,7 +50,7 @@ def _graph(package: str) -> dict[str, set[str]]:
     [
         (["agents"], ("agents", "fuzzy_envs")),
         (["baselines/joint_control.py", "baselines/ik.py"], ("fuzzy_envs",)),
-        (["fuzzy_envs/policy.py", "fuzzy_envs/validation.py"], ("fuzzy_envs",)),
+        (["fuzzy_envs/controller.py", "fuzzy_envs/policy.py", "fuzzy_envs/validation.py"], ("fuzzy_envs",)),
     ],
 )
 def test_controllers_depend_on_fuzzy_envs_only(paths: list[str], allowed: tuple[str, ...]) -> None:
