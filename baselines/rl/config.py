@@ -22,6 +22,43 @@ key                meaning (zoo semantics)
 Every other key must be an argument of the algorithm's constructor (checked here, so a typo is
 an error naming the key rather than a ``TypeError`` deep inside SB3). The zoo's ``eval`` of
 strings is done with no builtins and only ``dict``, ``nn``, ``th`` in scope.
+
+Why this module does not call rl_zoo3: rl_zoo3 is in the ``zoo``/``dev`` extras and not in ``rl``,
+and stays out of it. On top of the ``rl`` extra it installs 32 more distributions (optuna with
+SQLAlchemy, Alembic, Mako, colorlog; sb3-contrib; sb3-team-hf-integration with huggingface-hub,
+httpx, hf-xet, moviepy, imageio-ffmpeg; pytablewriter with six helpers; shimmy; ...), and importing
+any of its modules runs ``rl_zoo3/gym_patches.py``, which replaces gymnasium's ``TimeLimit``
+process-wide by its ``PatchedTimeLimit`` (no truncation on a terminating step, a
+``TimeLimit.truncated`` info key): a side effect on everything in the process that makes a
+``TimeLimit`` afterwards (any id registered with ``max_episode_steps``). ``fuzzy_envs``'
+``EpisodeTimeLimit`` would escape it only because ``baselines`` happens to import ``fuzzy_envs``
+first; imported the other way round it subclasses the patched class.
+Piece by piece (``tests/baselines/test_rl.py`` checks, where rl_zoo3 is installed, that
+:func:`preprocess` gives what ``ExperimentManager`` gives for every shipped entry):
+
+=====================================  =====================================================
+rl_zoo3                                here, and why not the zoo's
+=====================================  =====================================================
+``yaml.safe_load`` of the file          the same call (:func:`read_entry`)
+``utils.get_class_by_name``             :func:`get_class_by_name`: the same lookup, failing
+                                        with a ValueError that names the dotted name
+``utils.get_wrapper_class``             :func:`parse_wrappers` + :func:`chain_wrappers`: the
+                                        same chain; the parsed ``(name, kwargs)`` list is what
+                                        the metadata records and :class:`SB3Policy` relies on
+``ExperimentManager.                    :func:`_preprocess_schedules`: ``lin_<x>`` is SB3's
+_preprocess_schedules``                 ``LinearSchedule(x, 0, 1)``, the zoo's
+(``utils.linear_schedule``)             ``SimpleLinearSchedule`` line up to rounding (≤ 2e-16
+                                        × x); model.zip pickles the schedule, so the zoo's
+                                        class would make a ``lin_`` model need rl_zoo3 to load
+``_preprocess_normalization``,          same semantics in :func:`_preprocess_normalization`,
+``_preprocess_hyperparams``             :func:`_preprocess_kwargs`, :func:`_preprocess_monitor`;
+                                        the zoo's are methods that store their results on an
+                                        ``ExperimentManager`` (built from the CLI's namespace)
+                                        and ``eval`` with full builtins and the module's globals
+``_preprocess_action_noise``            :func:`_preprocess_noise` + :func:`action_noise` (the
+                                        zoo's needs the built env for the action dimension)
+``utils.ALGOS``                         :data:`ALGO_CLASSES` (the zoo's imports sb3-contrib)
+=====================================  =====================================================
 """
 
 from __future__ import annotations

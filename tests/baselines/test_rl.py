@@ -152,6 +152,93 @@ def test_shipped_hyperparams_preprocess(algo: str, env_id: str) -> None:
         assert cfg.n_envs == 4
 
 
+@pytest.fixture
+def zoo(monkeypatch: pytest.MonkeyPatch) -> Any:
+    """rl_zoo3's ExperimentManager; gymnasium's TimeLimit, which importing rl_zoo3 replaces process-wide
+    (rl_zoo3/gym_patches.py; fuzzy_envs' EpisodeTimeLimit is already bound to the original), is put back
+    after the test."""
+    import gymnasium.envs.registration
+    import gymnasium.wrappers.common
+
+    for module in (gym.wrappers, gymnasium.wrappers.common, gymnasium.envs.registration):
+        # undo restores the attribute, or deletes it where the patch added one
+        monkeypatch.setattr(module, "TimeLimit", getattr(module, "TimeLimit", None), raising=False)
+    return pytest.importorskip("rl_zoo3.exp_manager").ExperimentManager
+
+
+def _same_value(a: Any, b: Any) -> bool:
+    """Equal values, or schedules of one class with equal state."""
+    if callable(a) and not isinstance(a, type):
+        return type(a) is type(b) and vars(a) == vars(b)
+    return type(a) is type(b) and a == b
+
+
+@pytest.mark.parametrize("algo", ["ppo", "sac", "td3"])
+def test_preprocess_agrees_with_the_zoos_experiment_manager(zoo: Any, algo: str, tmp_path: Path,
+                                                             capsys: pytest.CaptureFixture[str]) -> None:
+    """For every shipped entry, what preprocess + chain_wrappers + action_noise give is what rl_zoo3's
+    ExperimentManager gives (read_hyperparameters, _preprocess_hyperparams, _preprocess_action_noise)."""
+    import argparse
+    from types import SimpleNamespace
+
+    from baselines.rl.config import action_noise, chain_wrappers
+
+    path = ROOT / "hyperparams" / f"{algo}.yml"
+    for env_id in yaml.safe_load(path.read_text(encoding="utf-8")):
+        em = zoo(argparse.Namespace(), algo, env_id, str(tmp_path), config=str(path), verbose=0)
+        hp, saved = em.read_hyperparameters()
+        zoo_kwargs, zoo_wrapper, callbacks, vec_wrapper = em._preprocess_hyperparams(hp)
+        n = 2
+        zoo_kwargs = em._preprocess_action_noise(zoo_kwargs, saved, SimpleNamespace(action_space=gym.spaces.Box(
+            -1.0, 1.0, (n,))))
+        cfg = preprocess(algo, env_id, read_entry(path, env_id))
+        assert dict(saved) == cfg.saved and callbacks == [] and vec_wrapper is None
+        assert (em.n_timesteps, em.n_envs, em.frame_stack) == (cfg.n_timesteps, cfg.n_envs, cfg.frame_stack)
+        assert (em.normalize, em.normalize_kwargs, em.monitor_kwargs) == (
+            cfg.normalize, cfg.normalize_kwargs, cfg.monitor_kwargs)
+        zoo_noise, noise = zoo_kwargs.pop("action_noise", None), action_noise(cfg.noise, n)
+        assert type(zoo_noise) is type(noise)
+        if noise is not None:
+            assert vars(zoo_noise).keys() == vars(noise).keys()
+            assert all(np.array_equal(vars(zoo_noise)[k], vars(noise)[k]) for k in vars(noise))
+        assert list(zoo_kwargs) == list(cfg.model_kwargs)
+        for key, value in cfg.model_kwargs.items():
+            assert _same_value(zoo_kwargs[key], value), key
+        ours = chain_wrappers(cfg.wrappers)
+        assert zoo_wrapper is not None and ours is not None
+        a, b = zoo_wrapper(gym.make(env_id)), ours(gym.make(env_id))
+        while isinstance(a, gym.Wrapper) or isinstance(b, gym.Wrapper):
+            assert type(a) is type(b) and a.action_space == b.action_space
+            a, b = a.env, b.env  # type: ignore[attr-defined]
+        a.close()
+        b.close()
+    capsys.readouterr()  # the zoo prints the hyperparameters
+
+
+def test_schedules_and_lookups_agree_with_the_zoo(zoo: Any) -> None:
+    """lin_<x>: SB3's LinearSchedule here, the zoo's SimpleLinearSchedule there: the same line up to rounding."""
+    from rl_zoo3.utils import get_class_by_name as zoo_class_by_name
+    from rl_zoo3.utils import get_wrapper_class
+
+    from baselines.rl.config import chain_wrappers, get_class_by_name
+
+    entry = {"n_timesteps": 10, "policy": "MlpPolicy", "learning_rate": "lin_7.3e-4", "clip_range": 0.2,
+             "clip_range_vf": -1}
+    ours = preprocess("ppo", "Planar2Track-v0", entry).model_kwargs
+    theirs = zoo._preprocess_schedules(dict(entry))
+    progress = np.linspace(0.0, 1.0, 1001)
+    np.testing.assert_allclose([ours["learning_rate"](p) for p in progress],
+                               [theirs["learning_rate"](p) for p in progress], rtol=0, atol=1e-15 * 7.3e-4)
+    assert _same_value(ours["clip_range"], theirs["clip_range"]) and ours["clip_range_vf"] == -1
+    name = "gymnasium.wrappers.ClipAction"
+    assert get_class_by_name(name) is zoo_class_by_name(name)
+    spec = [{"gymnasium.wrappers.RescaleAction": {"min_action": -1.0, "max_action": 1.0}}, name]
+    chain, zoo_chain = chain_wrappers(parse_wrappers(spec)), get_wrapper_class({"env_wrapper": spec})
+    assert chain is not None and zoo_chain is not None
+    a, b = chain(gym.make("Planar2Track-v0")), zoo_chain(gym.make("Planar2Track-v0"))
+    assert [type(a), type(a.env)] == [type(b), type(b.env)] and a.action_space == b.action_space
+
+
 def test_zoo_errors(tmp_path: Path) -> None:
     with pytest.raises(ValueError, match=r"unknown algo 'dqn2'.*allowed"):
         algo_class("dqn2")
