@@ -9,6 +9,8 @@ Both clip the error to ±dr_max per component (0.1 m, like FIKM's universe, so a
 the same commanded step) and apply an optional scalar gain.  They share FIKM's policy contract
 (``step``, ``predict``, ``reset``, ``from_env``): ``env.unwrapped.obs_layout`` with slices ``'q'``,
 ``'ee_pos'``, ``'ee_ref'`` and ``env.unwrapped.dh_table``; action = joint increments dq [rad].
+``predict`` is :class:`fuzzy_envs.controller.Controller`'s (checks, clipping to the action bounds);
+being stateless, they also take a batch ``(N, obs_dim)``, one resolved-rate step per row.
 """
 
 from __future__ import annotations
@@ -20,18 +22,21 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from fuzzy_envs.policy import kinematic_contract, kinematic_error
+from fuzzy_envs.controller import Controller
+from fuzzy_envs.policy import KINEMATIC_FIELDS, check_obs_layout, kinematic_contract, kinematic_error, observation_size
 from fuzzy_envs.robots.dh import DHTable
-from fuzzy_envs.validation import finite_observation
 
 Array = NDArray[np.float64]
 
 __all__ = ["DampedLeastSquaresIK", "PseudoInverseIK"]
 
 
+class _ResolvedRateIK(Controller):
+    """Shared checks, the observation split and construction from an env."""
 
-class _ResolvedRateIK:
-    """Shared checks, policy plumbing and construction from an env."""
+    #: Increments stay float64, as FIKM's do (the env casts them to its float32 action space).
+    action_dtype = np.float64
+    overflow_hint = "the Jacobian solve overflowed (ill-conditioned Jacobian?)"
 
     def __init__(
         self,
@@ -49,9 +54,9 @@ class _ResolvedRateIK:
             raise ValueError(f"dr_max = {dr_max!r}; must be a finite length > 0 [m]")
         self.dh, self.gain, self.dr_max = dh, float(gain), float(dr_max)
         self.m, self.n = dh.task_dim, dh.n_joints
-        self.obs_layout = dict(obs_layout) if obs_layout is not None else None
-        self.action_low = None if action_low is None else np.asarray(action_low, dtype=float)
-        self.action_high = None if action_high is None else np.asarray(action_high, dtype=float)
+        self.obs_layout = None if obs_layout is None else check_obs_layout(obs_layout, KINEMATIC_FIELDS)
+        obs_dim = None if self.obs_layout is None else observation_size(self.obs_layout, KINEMATIC_FIELDS)
+        super().__init__(obs_dim, self.n, action_low, action_high)
 
     def _prepare(self, q: ArrayLike, dx: ArrayLike) -> tuple[Array, Array]:
         """Validated Jacobian (m, n) [m/rad] at q and the clipped, scaled error (m,) [m]."""
@@ -69,32 +74,9 @@ class _ResolvedRateIK:
         """Joint increments dq [rad] for the Cartesian error dx [m] at q [rad] (Jacobian included)."""
         raise NotImplementedError
 
-    def reset(self) -> None:
-        """Stateless: nothing to reset."""
-
-    def predict(
-        self,
-        observation: ArrayLike,
-        state: Any = None,
-        episode_start: Any = None,
-        deterministic: bool = True,
-    ) -> tuple[Array, None]:
-        """SB3-style ``predict``: dq [rad] from one flat observation ``(obs_dim,)`` or ``(1, obs_dim)``
-        through ``obs_layout``; ``ValueError`` naming the entries if any observation entry is NaN or inf."""
-        if self.obs_layout is None:
-            raise ValueError("predict needs obs_layout (name → slice with 'q', 'ee_pos', 'ee_ref'); "
-                             f"build the policy with {type(self).__name__}.from_env(env)")
-        obs = np.asarray(observation, dtype=np.float64)
-        if not math.isfinite(sum(obs.ravel().tolist())):  # finite floats sum to a finite value unless it overflows
-            finite_observation(obs, f"{type(self).__name__}.predict")  # raises, naming the entries
-        q, dx, batched = kinematic_error(obs, self.obs_layout)
-        dq = self.step(q, dx)
-        if self.action_low is not None or self.action_high is not None:
-            dq = np.clip(dq, self.action_low, self.action_high)
-        if not all(map(math.isfinite, dq.tolist())):
-            raise ValueError(f"{type(self).__name__}.predict: joint increments {dq.tolist()} are not finite "
-                             "although the observation is (ill-conditioned Jacobian?)")
-        return (dq[None, :] if batched else dq), None
+    def _act(self, obs: NDArray[Any], values: list[float]) -> Array:
+        q, dx, _ = kinematic_error(obs, self.obs_layout)  # type: ignore[arg-type]  # obs_dim None: never called
+        return self.step(q, dx)
 
     @classmethod
     def from_env(cls, env: Any, **overrides: Any) -> Any:

@@ -30,7 +30,7 @@ CASES += [("FuzzyModelBased", "WireDiggerDig-v0")] if "FuzzyModelBased" in AVAIL
 #: batch sizes each policy accepts: the stateless joint controllers take (N, obs_dim); the stateful or
 #: single-plant ones take (1, obs_dim) at most (AdaptiveFuzzyCTC and the digger controller only (obs_dim,))
 BATCH = {"PD": 3, "PD+g": 3, "CTC": 3, "LyapunovFuzzyPD": 3, "SelfOrganizingFuzzy": 1, "FixedRuleFuzzy": 1,
-         "FIKM": 1, "PseudoInverseIK": 1, "DampedLeastSquaresIK": 1, "SAC": 3, "ResidualSAC+FuzzyPD": 3,
+         "FIKM": 1, "PseudoInverseIK": 3, "DampedLeastSquaresIK": 3, "SAC": 3, "ResidualSAC+FuzzyPD": 3,
          "ResidualSAC+CTC": 3}
 
 

@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import gymnasium as gym
 import numpy as np
 import pytest
 
+import fuzzy_envs  # noqa: F401  (registers the env ids)
 from baselines.ik import DampedLeastSquaresIK, PseudoInverseIK
 from fuzzy_envs.robots.dh import arm7, planar2r_kin, planar4r_kin
 
@@ -53,3 +55,18 @@ def test_predict_contract() -> None:
     dq, state = ik.predict(np.concatenate([q, dh.forward_kinematics(q), [0.0, 1.2]]))
     assert state is None and dq.shape == (2,) and np.all(np.abs(dq) <= 0.1)
     ik.reset()
+
+
+def test_batch_is_one_resolved_rate_step_per_row() -> None:
+    """Stateless, so a batch (N, obs_dim) is allowed: each row equals its own single predict."""
+    env = gym.make("Planar4Reach-v0")
+    obs, _ = env.reset(seed=0)
+    rng = np.random.default_rng(1)
+    rows = np.stack([obs + rng.normal(0.0, 0.05, obs.shape).astype(obs.dtype) for _ in range(4)])
+    for cls in (PseudoInverseIK, DampedLeastSquaresIK):
+        policy = cls.from_env(env)
+        batch, _ = policy.predict(rows)
+        assert batch.shape == (4, 4) and batch.dtype == np.float64
+        for row, out in zip(rows, batch, strict=True):
+            np.testing.assert_array_equal(out, policy.predict(row)[0])
+    env.close()
