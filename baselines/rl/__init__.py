@@ -6,20 +6,22 @@ module                         what it holds
 =============================  ===============================================================
 :mod:`baselines.rl.training`   :func:`train` a :class:`TrainSpec` (env → Monitor → wrappers →
                                vectorised env → VecNormalize → SB3 model → model folder), the
-                               probe of the wrapped env, the metadata, :func:`record_file_hashes`
+                               probe of the wrapped env, the metadata
 :mod:`baselines.rl.config`     a ``hyperparams/<algo>.yml`` entry read and preprocessed with the
                                zoo's semantics (:func:`~baselines.rl.config.read_entry`,
                                :func:`~baselines.rl.config.preprocess` → ``ZooConfig``)
 :mod:`baselines.rl.callbacks`  tracking metrics to TensorBoard, atomic checkpoints
+:mod:`baselines.rl.folder`     the model folder (model.zip, vecnormalize.pkl, command.txt,
+                               metadata.json last): atomic writes, :func:`read_metadata`, the
+                               SHA-256 record and check, :func:`record_file_hashes`
 :mod:`baselines.rl.policy`     :class:`SB3Policy` (a model folder as a Policy; refuses another env,
-                               layout, control period, bounds or swapped files) and the model
-                               folder's metadata / SHA-256 checks
+                               layout, control period, bounds or swapped files)
 :mod:`baselines.rl.residual`   residual RL over any base Policy: the training wrapper
                                :class:`ResidualAction` and :class:`ResidualPolicy` (base + model)
 =============================  ===============================================================
 
-Imports only go down the table's dependency order: ``config`` ← ``policy`` ← ``residual`` ←
-``training``; ``callbacks`` stands alone. ``baselines.residual`` is a deprecated alias of
+Imports go one way: ``config`` and ``folder`` ← ``policy`` ← ``residual`` ← ``training``, which
+also imports ``callbacks``. ``baselines.residual`` is a deprecated alias of
 :mod:`baselines.rl.residual`.
 """
 

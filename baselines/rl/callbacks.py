@@ -12,8 +12,6 @@ from typing import Any
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 
-from fuzzy_envs.io import atomic_path
-
 #: TensorBoard names of the per-episode tracking metrics (units in the names).
 TRACKING_SCALARS = (
     "tracking/rms_error_rad",
@@ -101,13 +99,6 @@ def atomic_dir(final: Path, fill: Callable[[Path], None]) -> Path:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
     return final
-
-
-def atomic_file(path: Path, write: Callable[[Path], object]) -> None:
-    """Write file ``path`` through :func:`fuzzy_envs.io.atomic_path` (a temporary sibling renamed into
-    place; the mode a plain write would give): ``write(tmp)`` fills the temporary file."""
-    with atomic_path(path) as tmp:
-        write(tmp)
 
 
 class AtomicCheckpointCallback(BaseCallback):

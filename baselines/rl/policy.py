@@ -1,15 +1,13 @@
 """The :class:`SB3Policy` adapter: a saved SB3 model folder as a deterministic Policy in physical units.
 
-Re-exported by :mod:`baselines.rl`. A model folder (written by :func:`baselines.rl.train`) holds
-``model.zip``, ``vecnormalize.pkl`` (if used), ``metadata.json`` and ``command.txt``. The metadata's
-``file_sha256`` maps ``model.zip`` (and ``vecnormalize.pkl``) to their SHA-256; :meth:`SB3Policy.load`
-checks both before unpickling anything, so a file swapped in from another model folder is refused.
+Re-exported by :mod:`baselines.rl`. The model folder it reads (written by :func:`baselines.rl.train`)
+is :mod:`baselines.rl.folder`; :meth:`SB3Policy.load` checks the recorded SHA-256 of ``model.zip``
+and ``vecnormalize.pkl`` before unpickling anything, so a file swapped in from another model
+folder is refused.
 """
 
 from __future__ import annotations
 
-import hashlib
-import json
 import pickle
 from collections.abc import Mapping
 from pathlib import Path
@@ -20,71 +18,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from baselines.rl.config import OFF_POLICY, algo_class, as_box
+from baselines.rl.folder import check_file_hashes, read_metadata
 from fuzzy_envs.validation import finite_observation
-
-
-def read_metadata(path: str | Path) -> tuple[Path, dict[str, Any]]:
-    """(model folder, metadata) of a model folder or of a ``model.zip`` inside one."""
-    p = Path(path)
-    folder = p.parent if p.suffix == ".zip" else p
-    meta_path = folder / "metadata.json"
-    if not meta_path.is_file():
-        raise FileNotFoundError(
-            f"{str(folder)!r} has no metadata.json: not a model folder written by baselines.rl"
-        )
-    try:
-        meta = json.loads(meta_path.read_text())
-    except json.JSONDecodeError as exc:
-        raise ValueError(f"{meta_path}: corrupt metadata ({exc})") from exc
-    for key in ("algo", "env_id", "obs_layout"):
-        if key not in meta:
-            raise ValueError(f"{meta_path}: metadata lacks {key!r}")
-    return folder, meta
-
-
-MODEL_FILES = ("model.zip", "vecnormalize.pkl")
-
-
-def file_sha256(path: str | Path) -> str:
-    """SHA-256 (hex) of the file's bytes, read in 1 MiB chunks."""
-    h = hashlib.sha256()
-    with open(path, "rb") as fh:
-        for chunk in iter(lambda: fh.read(1 << 20), b""):
-            h.update(chunk)
-    return h.hexdigest()
-
-
-def check_file_hashes(folder: Path, meta: Mapping[str, Any]) -> None:
-    """Refuse (``ValueError``) a ``model.zip``/``vecnormalize.pkl`` whose SHA-256 is not the one
-    ``metadata.json`` records in ``file_sha256`` (the vecnormalize entry is needed when
-    ``normalize`` is set)."""
-    meta_path = folder / "metadata.json"
-    hashes = meta.get("file_sha256")
-    if hashes is None:
-        raise ValueError(
-            f"{meta_path}: metadata lacks 'file_sha256' (SHA-256 of {' and '.join(MODEL_FILES)}), so the model "
-            "files cannot be checked against it; if you trust them, add it with "
-            "baselines.rl.record_file_hashes(folder)"
-        )
-    needed = ["model.zip"] + (["vecnormalize.pkl"] if meta.get("normalize") else [])
-    if not isinstance(hashes, Mapping) or any(
-        not (isinstance(hashes.get(n), str) and len(hashes[n]) == 64) for n in needed
-    ):
-        raise ValueError(
-            f"{meta_path}: 'file_sha256' = {str(hashes)[:200]}; expected {{name: 64 hex digits}} for {needed}"
-        )
-    for name in needed:
-        path = folder / name
-        try:
-            actual = file_sha256(path)
-        except OSError as exc:
-            raise ValueError(f"{path}: missing or unreadable ({exc}); metadata.json expects it") from exc
-        if actual != hashes[name]:
-            what = "corrupt or unreadable SB3 model" if name == "model.zip" else "corrupt VecNormalize statistics"
-            raise ValueError(
-                f"{path}: {what}, or a file swapped in from another model folder: its SHA-256 is {actual}, "
-                f"metadata.json 'file_sha256' expects {hashes[name]}"
-            )
 
 
 class SB3Policy:

@@ -20,7 +20,6 @@ last: a folder with it is complete; its ``file_sha256`` records the SHA-256 of `
 
 from __future__ import annotations
 
-import json
 import platform
 import shutil
 import subprocess
@@ -35,7 +34,7 @@ import gymnasium as gym
 import numpy as np
 from numpy.typing import NDArray
 
-from baselines.rl.callbacks import AtomicCheckpointCallback, TrackingMetricsCallback, atomic_file
+from baselines.rl.callbacks import AtomicCheckpointCallback, TrackingMetricsCallback
 from baselines.rl.config import (
     OFF_POLICY,
     ZooConfig,
@@ -45,7 +44,8 @@ from baselines.rl.config import (
     chain_wrappers,
     is_goal_space,
 )
-from baselines.rl.policy import MODEL_FILES, SB3Policy, file_sha256, read_metadata
+from baselines.rl.folder import check_output_dir, jsonable, read_metadata, record_file_hashes, save_folder
+from baselines.rl.policy import SB3Policy
 from baselines.rl.residual import ResidualAction
 
 __all__ = ["ResidualSpec", "SB3Policy", "TrainSpec", "read_metadata", "record_file_hashes", "train"]
@@ -117,20 +117,6 @@ def git_revision() -> str | None:
     return res.stdout.strip() or None if res.returncode == 0 else None
 
 
-def _jsonable(value: Any) -> Any:
-    if isinstance(value, Mapping):
-        return {str(k): _jsonable(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_jsonable(v) for v in value]
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, np.generic):
-        return value.item()
-    if isinstance(value, str | int | float | bool) or value is None:
-        return value
-    return repr(value)
-
-
 def wrapper_names(spec: TrainSpec) -> list[dict[str, Any]]:
     """The applied wrapper chain (after Monitor) as ``[{name, kwargs}]``."""
     chain = []
@@ -141,7 +127,7 @@ def wrapper_names(spec: TrainSpec) -> list[dict[str, Any]]:
                 "kwargs": {"base_policy": spec.residual.name, "fraction": spec.residual.fraction},
             }
         )
-    chain += [{"name": n, "kwargs": _jsonable(k)} for n, k in spec.config.wrappers]
+    chain += [{"name": n, "kwargs": jsonable(k)} for n, k in spec.config.wrappers]
     return chain
 
 
@@ -201,50 +187,6 @@ def probe_env(spec: TrainSpec) -> dict[str, Any]:
         raw.close()
 
 
-def check_output_dir(out: Path) -> None:
-    """Refuse an existing non-empty output folder (never mix two runs)."""
-    if out.exists() and (not out.is_dir() or any(out.iterdir())):
-        raise FileExistsError(f"output folder {str(out)!r} exists and is not empty; choose a new one")
-
-
-def _save_folder(folder: Path, model: Any, meta: Mapping[str, Any], command: str) -> None:
-    """Write model.zip, vecnormalize.pkl, command.txt and (last) metadata.json, each atomically."""
-    folder.mkdir(parents=True, exist_ok=True)
-
-    def save_zip(tmp: Path) -> None:
-        with open(tmp, "wb") as fh:
-            model.save(fh)
-
-    atomic_file(folder / "model.zip", save_zip)
-    vn = model.get_vec_normalize_env()
-    if vn is not None:
-        atomic_file(folder / "vecnormalize.pkl", lambda tmp: vn.save(str(tmp)))
-    atomic_file(folder / "command.txt", lambda tmp: tmp.write_text(command + "\n"))
-    hashes = {name: file_sha256(folder / name) for name in MODEL_FILES if (folder / name).is_file()}
-    _write_metadata(folder, {**meta, "file_sha256": hashes})
-
-
-def _write_metadata(folder: Path, meta: Mapping[str, Any]) -> None:
-    atomic_file(folder / "metadata.json", lambda tmp: tmp.write_text(json.dumps(_jsonable(meta), indent=2)))
-
-
-def record_file_hashes(path: str | Path) -> dict[str, str]:
-    """Add ``file_sha256`` (SHA-256 of the folder's ``model.zip`` and ``vecnormalize.pkl``) to the
-    ``metadata.json`` of a model folder saved before the hashes were recorded; returns the hashes.
-
-    Only for files you trust: from then on :class:`SB3Policy` refuses any other ``model.zip`` or
-    ``vecnormalize.pkl``. A folder that already records hashes is refused (``ValueError``).
-    """
-    folder, meta = read_metadata(path)
-    if "file_sha256" in meta:
-        raise ValueError(f"{folder / 'metadata.json'} already records file_sha256; refusing to overwrite it")
-    if not (folder / "model.zip").is_file():
-        raise FileNotFoundError(f"{folder / 'model.zip'} does not exist")
-    hashes = {name: file_sha256(folder / name) for name in MODEL_FILES if (folder / name).is_file()}
-    _write_metadata(folder, {**meta, "file_sha256": hashes})
-    return hashes
-
-
 def train(spec: TrainSpec) -> Path:
     """Train ``spec.algo`` on ``spec.env_id``; returns the model folder (``spec.out``).
 
@@ -288,7 +230,7 @@ def train(spec: TrainSpec) -> Path:
     started = time.perf_counter()
 
     def checkpoint(folder: Path, steps: int) -> None:
-        _save_folder(
+        save_folder(
             folder,
             model,
             {**meta, "steps_done": steps, "checkpoint": True, "wall_time_s": time.perf_counter() - started},
@@ -310,7 +252,7 @@ def train(spec: TrainSpec) -> Path:
     finally:
         wall = time.perf_counter() - started
         try:
-            _save_folder(
+            save_folder(
                 out,
                 model,
                 {
