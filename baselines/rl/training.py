@@ -194,7 +194,6 @@ def train(spec: TrainSpec) -> Path:
     saves the current model (metadata ``interrupted: true``) and leaves the last checkpoint.
     """
     import torch
-    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
     cls = algo_class(spec.algo)
     cfg = spec.config
@@ -214,19 +213,31 @@ def train(spec: TrainSpec) -> Path:
     def make_env(**kwargs: Any) -> gym.Env:
         return gym.make(env_spec, **kwargs)
 
-    vec_cls = (
-        SubprocVecEnv
-        if spec.vec_env == "subproc" or (spec.vec_env == "auto" and cfg.n_envs > 1)
-        else DummyVecEnv
-    )
     created = not out.exists()
     out.mkdir(parents=True, exist_ok=True)
     try:
-        venv, model, meta = _build(spec, cls, cfg, probe, make_env, vec_cls, out)
+        venv, model, meta = _build(spec, cls, cfg, probe, make_env, _vec_env_class(spec), out)
     except BaseException:
         if created:  # nothing half-written: a run that never started leaves no folder
             shutil.rmtree(out, ignore_errors=True)
         raise
+    _learn_and_save(spec, venv, model, meta, out)
+    return out
+
+
+def _vec_env_class(spec: TrainSpec) -> type:
+    """SubprocVecEnv for ``vec_env="subproc"`` or ``"auto"`` with ``n_envs > 1``, else DummyVecEnv."""
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
+
+    if spec.vec_env == "subproc" or (spec.vec_env == "auto" and spec.config.n_envs > 1):
+        return SubprocVecEnv
+    return DummyVecEnv
+
+
+def _learn_and_save(spec: TrainSpec, venv: Any, model: Any, meta: Mapping[str, Any], out: Path) -> None:
+    """``model.learn`` with the tracking and checkpoint callbacks, then the model folder ``out``
+    (also after a KeyboardInterrupt, which is raised again once the folder is saved)."""
+    cfg = spec.config
     started = time.perf_counter()
 
     def checkpoint(folder: Path, steps: int) -> None:
@@ -269,29 +280,21 @@ def train(spec: TrainSpec) -> Path:
             venv.close()
     if interrupted:
         raise KeyboardInterrupt(f"training interrupted; model saved to {out}")
-    return out
 
 
-def _build(
-    spec: TrainSpec,
-    cls: type,
-    cfg: ZooConfig,
-    probe: dict[str, Any],
-    make_env: Callable[..., gym.Env],
-    vec_cls: type,
-    out: Path,
-) -> tuple[Any, Any, dict[str, Any]]:
-    """The vectorised, wrapped training env, the SB3 model and the metadata of a run."""
-    from stable_baselines3 import HerReplayBuffer
+def _vec_env(
+    spec: TrainSpec, cfg: ZooConfig, make_env: Callable[..., gym.Env], vec_cls: type, out: Path
+) -> Any:
+    """The vectorised training env: make_vec_env (Monitor to ``out/monitor``, then :func:`make_wrapper`),
+    then VecNormalize and VecFrameStack if the entry asks for them."""
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import VecFrameStack, VecNormalize
 
-    env_id, env_kwargs = spec.env_id, dict(spec.env_kwargs)
     venv = make_vec_env(
         make_env,
         n_envs=cfg.n_envs,
         seed=spec.seed,
-        env_kwargs=env_kwargs,
+        env_kwargs=dict(spec.env_kwargs),
         monitor_dir=str(out / "monitor"),
         wrapper_class=make_wrapper(spec),
         vec_env_cls=vec_cls,
@@ -301,6 +304,14 @@ def _build(
         venv = VecNormalize(venv, **cfg.normalize_kwargs)
     if cfg.frame_stack:
         venv = VecFrameStack(venv, int(cfg.frame_stack))
+    return venv
+
+
+def _model_kwargs(cfg: ZooConfig, probe: Mapping[str, Any], venv: Any) -> dict[str, Any]:
+    """The SB3 constructor's kwargs: the entry's, ``MultiInputPolicy`` for a ``Dict`` observation, HER
+    for a goal-conditioned one (off-policy, unless the entry names a buffer), the action noise."""
+    from stable_baselines3 import HerReplayBuffer
+
     kwargs = dict(cfg.model_kwargs)
     if probe["goal_conditioned"] or isinstance(venv.observation_space, gym.spaces.Dict):
         if kwargs.get("policy") == "MlpPolicy":
@@ -313,11 +324,18 @@ def _build(
     noise = action_noise(cfg.noise, int(np.prod(venv.action_space.shape or ())))
     if noise is not None:
         kwargs["action_noise"] = noise
-    meta: dict[str, Any] = {
+    return kwargs
+
+
+def _metadata(
+    spec: TrainSpec, cfg: ZooConfig, probe: Mapping[str, Any], vec_cls: type, her: bool
+) -> dict[str, Any]:
+    """The run's ``metadata.json`` content (steps, times and hashes are added when a folder is saved)."""
+    return {
         "format_version": METADATA_VERSION,
         "algo": cfg.algo,
-        "env_id": env_id,
-        "env_kwargs": env_kwargs,
+        "env_id": spec.env_id,
+        "env_kwargs": dict(spec.env_kwargs),
         "wrappers": wrapper_names(spec),
         "monitor_kwargs": cfg.monitor_kwargs,
         "normalize": cfg.normalize,
@@ -336,12 +354,29 @@ def _build(
         "vec_env": vec_cls.__name__,
         "n_timesteps": cfg.n_timesteps,
         "seed": spec.seed,
-        "her": kwargs.get("replay_buffer_class") is HerReplayBuffer,
+        "her": her,
         **probe,
         "versions": _versions(),
         "git_revision": git_revision(),
         "command": spec.command,
     }
+
+
+def _build(
+    spec: TrainSpec,
+    cls: type,
+    cfg: ZooConfig,
+    probe: dict[str, Any],
+    make_env: Callable[..., gym.Env],
+    vec_cls: type,
+    out: Path,
+) -> tuple[Any, Any, dict[str, Any]]:
+    """The vectorised, wrapped training env, the SB3 model and the metadata of a run."""
+    from stable_baselines3 import HerReplayBuffer
+
+    venv = _vec_env(spec, cfg, make_env, vec_cls, out)
+    kwargs = _model_kwargs(cfg, probe, venv)
+    meta = _metadata(spec, cfg, probe, vec_cls, her=kwargs.get("replay_buffer_class") is HerReplayBuffer)
     try:
         model = cls(
             env=venv,
