@@ -69,3 +69,17 @@ def test_refuses_next_step_autoreset() -> None:
     env = gym.make_vec("ScaraTrack-v0", num_envs=2, vectorization_mode="vector_entry_point")
     with pytest.raises(ValueError, match="SAME_STEP"):
         SB3VecEnv(env)
+
+
+def test_rescaled_actions_equal_the_single_env_with_rescale_action() -> None:
+    from gymnasium.wrappers import RescaleAction
+
+    venv = make_sb3_vec_env("Planar2Track-v0", 2, monitor=False)
+    venv.seed(3)
+    venv.reset()
+    single = RescaleAction(gym.make("Planar2Track-v0"), np.float32(-1.0), np.float32(1.0))
+    single.reset(seed=3)
+    actions = np.random.default_rng(0).uniform(-1.2, 1.2, (20, 2, 2)).astype(np.float32)
+    for a in actions:
+        obs = venv.step(a)[0]
+        assert np.array_equal(obs[0], single.step(a[0])[0])

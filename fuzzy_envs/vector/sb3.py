@@ -145,8 +145,9 @@ def make_sb3_vec_env(
     **env_kwargs: Any,
 ) -> VecEnv:
     """The batched env of ``env_id`` as an SB3 ``VecEnv``: ``gym.make_vec(..., autoreset_mode=SAME_STEP)``, actions
-    rescaled from [−1, 1] to the physical bounds (gymnasium's vector ``RescaleAction``, as the single-env
-    hyperparameters do) and SB3's ``VecMonitor`` for episode statistics (``ep_rew_mean`` in the logs).
+    rescaled from [−1, 1] to the physical bounds (the affine map of gymnasium's ``RescaleAction``, which the
+    single-env hyperparameters use, applied to the whole (N, n) batch at once — gymnasium's vector
+    ``RescaleAction`` loops over the envs in Python) and SB3's ``VecMonitor`` for episode statistics.
 
     Args:
         env_id: an id with a batched env (``fuzzy_envs.vector.VECTOR_IDS``).
@@ -156,7 +157,9 @@ def make_sb3_vec_env(
         info_keys: see :class:`SB3VecEnv`.
         **env_kwargs: the env's keyword arguments (as for ``gym.make``).
     """
-    from gymnasium.wrappers.vector import RescaleAction
+    from gymnasium.vector.utils import batch_space
+    from gymnasium.wrappers.utils import rescale_box
+    from gymnasium.wrappers.vector import TransformAction
 
     env: VectorEnv = gym.make_vec(
         env_id, num_envs=n_envs, vectorization_mode="vector_entry_point",
@@ -164,6 +167,8 @@ def make_sb3_vec_env(
     )  # fmt: skip
     if rescale_action:
         n = env.single_action_space.shape[0]
-        env = RescaleAction(env, np.full(n, -1.0, np.float32), np.full(n, 1.0, np.float32))
+        ones = np.ones(n, np.float32)
+        unit, _, to_physical = rescale_box(env.single_action_space, -ones, ones)
+        env = TransformAction(env, to_physical, batch_space(unit, env.num_envs), single_action_space=unit)
     venv: VecEnv = SB3VecEnv(env, info_keys=info_keys)
     return VecMonitor(venv) if monitor else venv
