@@ -2,15 +2,24 @@
 
 from __future__ import annotations
 
-import sys
+import importlib.util
 from pathlib import Path
 
 import pandas as pd
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
+import fuzzybench.benchmark.run
+from fuzzybench import benchmark
 
-import benchmark
+
+def _script():
+    """scripts/benchmark.py as a module (the command line over fuzzybench.benchmark)."""
+    path = Path(__file__).resolve().parents[1] / "scripts" / "benchmark.py"
+    spec = importlib.util.spec_from_file_location("benchmark_script", path)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
 
 
 def _tasks() -> list[benchmark.Task]:
@@ -48,12 +57,17 @@ def test_bootstrap_ci_and_iqm() -> None:
 
 
 def test_unknown_names_are_refused(tmp_path: Path) -> None:
+    main = _script().main
     with pytest.raises(SystemExit):
-        benchmark.main(["--policies", "NoSuchPolicy", "--out", str(tmp_path)])
+        main(["--policies", "NoSuchPolicy", "--out", str(tmp_path)])
     with pytest.raises(SystemExit):
-        benchmark.main(["--envs", "NoSuchEnv-v0", "--out", str(tmp_path)])
-    with pytest.raises(SystemExit, match="unknown executor"):
+        main(["--envs", "NoSuchEnv-v0", "--out", str(tmp_path)])
+    with pytest.raises(SystemExit):
+        main(["--executor", "dask", "--out", str(tmp_path)])
+    with pytest.raises(ValueError, match="unknown executor"):
         benchmark.execute(_tasks(), "dask", 1)
+    with pytest.raises(ValueError, match="unknown executor"):
+        benchmark.BenchmarkOptions(executor="dask")
 
 
 # --- seeds are samples (issue 11) ---------------------------------------------------------------------------------
@@ -93,11 +107,11 @@ def test_deterministic_multi_seed_condition_is_refused(tmp_path: Path, monkeypat
         [benchmark.Task("PD", deterministic.name, deterministic.env_id, deterministic.env_kwargs, (0, 1))],
         "local", 1)], ignore_index=True)
     assert benchmark.identical_seed_groups(table) == [("ScaraTrack-v0", "nominal × 2", "PD", 2)]
-    with pytest.raises(SystemExit, match="identical episodes"):
+    with pytest.raises(benchmark.IdenticalSeedsError, match="identical episodes"):
         benchmark.check_seeds_differ(table)
-    monkeypatch.setattr(benchmark, "conditions", lambda env_ids, quick: [deterministic])
+    monkeypatch.setattr(fuzzybench.benchmark.run, "conditions", lambda env_ids, quick: [deterministic])
     with pytest.raises(SystemExit, match="nominal × 2 / PD"):
-        benchmark.main(["--envs", "ScaraTrack-v0", "--policies", "PD", "--seeds", "2", "--workers", "1",
+        _script().main(["--envs", "ScaraTrack-v0", "--policies", "PD", "--seeds", "2", "--workers", "1",
                         "--no-repro", "--out", str(tmp_path)])
     assert (tmp_path / "results.csv").is_file() and not (tmp_path / "report.md").exists()
 
