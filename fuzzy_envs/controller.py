@@ -105,7 +105,13 @@ class Controller:
             if any(a > b for a, b in zip(lo, hi, strict=True)):
                 raise ValueError(f"action_low={lo} must be <= action_high={hi}")
             self._clip = list(zip(lo, hi, strict=True))
+        self._finite_clip = self._clip is not None and all(map(math.isfinite, (b for pair in self._clip for b in pair)))
+        self._clip_rows = tuple((i, lo, hi) for i, (lo, hi) in enumerate(self._clip or ()))
         self._who = f"{type(self).__name__}.predict"
+        # per-instance copies for the hot path: np.array(out, dtype) with a dtype instance is ~0.04 µs
+        # faster than with the scalar type, an instance attribute ~0.01 µs faster than a class one
+        self._dtype = np.dtype(self.action_dtype)
+        self._stateful = self.stateful
 
     def _bound(self, name: str, value: ArrayLike | None) -> Array | None:
         if value is None:
@@ -125,7 +131,7 @@ class Controller:
         """The control law for one finite observation: ``obs`` the ``(obs_dim,)`` array as given
         (float32 from an env: read fields through :func:`fuzzy_envs.policy.observation_fields`,
         which converts to float64), ``values`` the same entries as Python floats. Returns the
-        ``n`` unclipped actions (a list of floats or a 1-D array)."""
+        ``n`` unclipped actions: a new list of floats (the base clips it in place) or a 1-D array."""
         raise NotImplementedError
 
     def _act_batch(self, obs: Array) -> ArrayLike:
@@ -154,20 +160,31 @@ class Controller:
         values = obs.tolist()
         if not math.isfinite(sum(values)):
             finite_observation(obs, self._who)  # raises, naming the entries (unless the sum only overflowed)
-        if episode_start is not None and self.stateful and any_true(episode_start):
+        if episode_start is not None and self._stateful and any_true(episode_start):
             self.reset()
-        return self._output(self._act(obs, values)), None
-
-    def _output(self, u: list[float] | Array) -> NDArray[Any]:
-        """One action: clipped (Python comparisons: two bounds per entry cost less than numpy's
-        call overhead on a few entries), checked finite, as :attr:`action_dtype`."""
-        out = u if type(u) is list else np.asarray(u).tolist()
-        clip = self._clip
-        if clip is not None:
-            out = [lo if x < lo else hi if x > hi else x for x, (lo, hi) in zip(out, clip)]
-        if not math.isfinite(sum(out)) and not all(map(math.isfinite, out)):
-            self._refuse_action(out)
-        return np.array(out, dtype=self.action_dtype)
+        out = self._act(obs, values)
+        # The action, clipped in Python and in place: on a few entries two comparisons each cost less
+        # than numpy's call overhead or a comprehension's frame (this path is ~1 µs in all for the
+        # fuzzy PD). Finite bounds clip ±inf, so only a NaN survives them, and the chained comparison
+        # catches it; without finite bounds a sum decides.
+        if type(out) is not list:
+            out = np.asarray(out).tolist()
+        if self._finite_clip:
+            for i, lo, hi in self._clip_rows:
+                x = out[i]
+                if not lo <= x <= hi:  # outside the bounds, or NaN
+                    if x < lo:
+                        out[i] = lo
+                    elif x > hi:
+                        out[i] = hi
+                    else:
+                        self._refuse_action(out)
+        else:
+            if self._clip is not None:
+                out = [lo if x < lo else hi if x > hi else x for x, (lo, hi) in zip(out, self._clip)]
+            if not math.isfinite(sum(out)) and not all(map(math.isfinite, out)):
+                self._refuse_action(out)
+        return np.array(out, self._dtype), None
 
     def _predict_rows(self, obs: NDArray[Any], episode_start: Any) -> NDArray[Any]:
         """Everything but one well-shaped observation: the shape errors, ``(1, obs_dim)`` for a
@@ -190,9 +207,7 @@ class Controller:
                     f"{self._who}: observation batch of shape {arr.shape} not allowed: {type(self).__name__} is "
                     "stateful and drives one plant, so it takes one observation, (obs_dim,) or (1, obs_dim)"
                 )
-            if episode_start is not None and any_true(episode_start):
-                self.reset()
-            return self._output(self._act(arr[0], arr[0].tolist()))[None]
+            return self.predict(arr[0], episode_start=episode_start)[0][None]
         u = self._act_batch(arr)
         if type(u) is not np.ndarray:
             u = np.asarray(u, dtype=np.float64)
@@ -200,7 +215,7 @@ class Controller:
             u = u.clip(self.action_low, self.action_high)  # the method: same ufunc, ~0.9 µs less than np.clip
         if not np.isfinite(u).all():
             self._refuse_action(u.tolist())
-        return u.astype(self.action_dtype)
+        return u.astype(self._dtype)
 
     def clip_action(self, u: Array) -> Array:
         """``u`` [action unit] clipped to the bounds (unchanged without bounds), for a control law

@@ -13,7 +13,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from agents.fuzzy import FuzzyVariable, Gaussian, GridRuleBase, SugenoSystem
-from fuzzy_envs.validation import finite_observation
+from fuzzy_envs.controller import Controller
 
 Array = NDArray[np.float64]
 
@@ -83,8 +83,10 @@ def _joint_rule_system(a_ep: float, a_ev: float, a_u: float) -> SugenoSystem:
     return SugenoSystem(rule_base, consequents)
 
 
-class LyapunovFuzzyPD:
-    """The seed-002 fuzzy PD as a :class:`fuzzy_envs.policy.Policy` (stateless).
+class LyapunovFuzzyPD(Controller):
+    """The seed-002 fuzzy PD as a :class:`fuzzy_envs.policy.Policy` (stateless); ``predict`` is
+    :class:`fuzzy_envs.controller.Controller`'s: one observation ``(obs_dim,)`` → voltages ``(n,)``,
+    a batch ``(N, obs_dim)`` → ``(N, n)``, float32, clipped to the actuator range.
 
     Args:
         obs_layout: name → slice into the flat observation; needs ``q`` [rad], ``qd`` [rad/s],
@@ -146,9 +148,9 @@ class LyapunovFuzzyPD:
             raise ValueError(
                 f"action_low={self.action_low.tolist()} must be < action_high={self.action_high.tolist()}"
             )
-        self._min_obs_dim = max(obs_layout[k].stop for k in _REQUIRED_KEYS)
+        super().__init__(max(obs_layout[k].stop for k in _REQUIRED_KEYS), n, self.action_low, self.action_high)
         self._idx = {k: np.arange(obs_layout[k].start, obs_layout[k].stop) for k in _REQUIRED_KEYS}
-        # Per-joint Python tuples for the single-observation fast path (no numpy calls there).
+        # Per-joint Python tuples for the single-observation law (no numpy calls there).
         self._rows = [
             (
                 starts[0] + i,
@@ -158,8 +160,6 @@ class LyapunovFuzzyPD:
                 float(self.a_ep[i]),
                 float(self.a_ev[i]),
                 float(self.a_u[i]),
-                float(self.action_low[i]),
-                float(self.action_high[i]),
             )
             for i in range(n)
         ]
@@ -199,63 +199,34 @@ class LyapunovFuzzyPD:
     def reset(self) -> None:
         """Nothing to reset: the controller is static (seed 002, "only three parameters per DOF")."""
 
-    def predict(
-        self,
-        observation: ArrayLike,
-        state: Any = None,
-        episode_start: Any = None,
-        deterministic: bool = True,
-    ) -> tuple[NDArray[np.float32], None]:
-        """Voltages [V]: one observation ``(obs_dim,)`` → ``(n,)``; a batch ``(N, obs_dim)`` → ``(N, n)``.
-
-        Returns a new float32 array each call (callers may keep it) and ``None`` as the state.
-        ``ValueError`` naming the entries if any observation entry is NaN or inf.
-        """
-        obs = observation if type(observation) is np.ndarray else np.asarray(observation)
-        if obs.ndim == 1 and self.form == "closed" and obs.shape[0] >= self._min_obs_dim:
-            v = obs.tolist()
-            # a sum of finite floats is finite unless it overflows: then the shared check decides
-            if not math.isfinite(sum(v)):
-                finite_observation(obs, "LyapunovFuzzyPD.predict")
-            tanh = math.tanh
-            out = []
-            for iq, iqd, iqr, iqdr, a_ep, a_ev, a_u, lo, hi in self._rows:
-                # finite v: an overflowing error gives tanh(±inf) = ±1, so u is always finite here
-                u = a_u * (tanh(a_ep * (v[iqr] - v[iq])) + tanh(a_ev * (v[iqdr] - v[iqd])))
-                out.append(lo if u < lo else hi if u > hi else u)
-            return np.array(out, dtype=np.float32), None
-        if obs.ndim == 1 and obs.shape[0] >= self._min_obs_dim:
-            v = obs.tolist()
-            if not math.isfinite(sum(v)):
-                finite_observation(obs, "LyapunovFuzzyPD.predict")
-            out = []
-            for (iq, iqd, iqr, iqdr, *_, lo, hi), fis in zip(self._rows, self.rule_systems, strict=True):
-                e_p, e_v = v[iqr] - v[iq], v[iqdr] - v[iqd]
-                if not (math.isfinite(e_p) and math.isfinite(e_v)):
-                    raise ValueError(
-                        f"LyapunovFuzzyPD.predict: the errors (e_p, e_v) = ({e_p}, {e_v}) overflow although "
-                        "the observation is finite (observation far outside the robot's range?)"
-                    )
-                u = fis(np.array((e_p, e_v)))
-                out.append(lo if u < lo else hi if u > hi else u)
-            return np.array(out, dtype=np.float32), None
-        return self._predict_array(obs), None
-
-    def _predict_array(self, obs: NDArray[Any]) -> NDArray[np.float32]:
-        if obs.ndim not in (1, 2) or obs.shape[-1] < self._min_obs_dim:
-            raise ValueError(
-                f"observation shape {obs.shape} not allowed; expected (obs_dim,) or (N, obs_dim) "
-                f"with obs_dim >= {self._min_obs_dim} (from obs_layout)"
-            )
-        o = finite_observation(obs, "LyapunovFuzzyPD.predict")
-        e_p = o[..., self._idx["q_ref"]] - o[..., self._idx["q"]]
-        e_v = o[..., self._idx["qd_ref"]] - o[..., self._idx["qd"]]
+    def _act(self, obs: NDArray[Any], v: list[float]) -> list[float]:
+        """Unclipped voltages [V] of one observation, from its entries ``v`` (Python floats)."""
         if self.form == "closed":
-            u = lyapunov_fuzzy_pd_law(e_p, e_v, self.a_ep, self.a_ev, self.a_u)
-        else:
-            cols = [
-                np.asarray(fis(np.stack([e_p[..., i], e_v[..., i]], axis=-1)))
-                for i, fis in enumerate(self.rule_systems)
-            ]
-            u = np.stack(cols, axis=-1)
-        return np.clip(u, self.action_low, self.action_high).astype(np.float32)
+            tanh = math.tanh
+            out = []  # a loop, not a comprehension: ~0.15 µs less for two joints (no extra frame)
+            for iq, iqd, iqr, iqdr, a_ep, a_ev, a_u in self._rows:
+                # finite v: an overflowing error gives tanh(±inf) = ±1, so u is always finite here
+                out.append(a_u * (tanh(a_ep * (v[iqr] - v[iq])) + tanh(a_ev * (v[iqdr] - v[iqd]))))
+            return out
+        out = []
+        for (iq, iqd, iqr, iqdr, *_), fis in zip(self._rows, self.rule_systems, strict=True):
+            e_p, e_v = v[iqr] - v[iq], v[iqdr] - v[iqd]
+            if not (math.isfinite(e_p) and math.isfinite(e_v)):
+                raise ValueError(
+                    f"LyapunovFuzzyPD.predict: the errors (e_p, e_v) = ({e_p}, {e_v}) overflow although "
+                    "the observation is finite (observation far outside the robot's range?)"
+                )
+            out.append(float(fis(np.array((e_p, e_v)))))
+        return out
+
+    def _act_batch(self, obs: Array) -> Array:
+        """Unclipped voltages [V] ``(N, n)`` of a batch ``(N, obs_dim)``, vectorised."""
+        e_p = obs[..., self._idx["q_ref"]] - obs[..., self._idx["q"]]
+        e_v = obs[..., self._idx["qd_ref"]] - obs[..., self._idx["qd"]]
+        if self.form == "closed":
+            return lyapunov_fuzzy_pd_law(e_p, e_v, self.a_ep, self.a_ev, self.a_u)
+        cols = [
+            np.asarray(fis(np.stack([e_p[..., i], e_v[..., i]], axis=-1)))
+            for i, fis in enumerate(self.rule_systems)
+        ]
+        return np.stack(cols, axis=-1)
