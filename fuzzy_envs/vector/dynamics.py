@@ -261,7 +261,7 @@ class TwoLinkPlant:
         self.upper = np.asarray(upper, float)
         self._lo_col = self.lower.reshape(2, 1)
         self._hi_col = self.upper.reshape(2, 1)
-        self._symmetric = bool(np.array_equal(-self.lower, self.upper))  # |q| ≥ hi ⟺ q ≤ lo or q ≥ hi
+        self._uniform = bool(np.all(self.lower == self.lower[0]) and np.all(self.upper == self.upper[0]))
         self.dt = float(dt)
 
     def step(self, q: Array, qd: Array, drive: Array) -> None:
@@ -284,17 +284,17 @@ class TwoLinkPlant:
             g2 = p.g0 * (p.e2 * np.sin(q[0] + q[1]))
             r1 -= p.g0 * (p.e1 * np.sin(q[0])) + g2
             r2 -= g2
-        inv_det = 1.0 / (m11 * p.d - m12 * m12)
-        qd0 += dt * ((p.d * r1 - m12 * r2) * inv_det)
-        qd1 += dt * ((m11 * r2 - m12 * r1) * inv_det)
+        dt_det = dt / (m11 * p.d - m12 * m12)  # h/det M: q̇ += h·q̈ with q̈ = adj(M) r / det M
+        qd0 += (p.d * r1 - m12 * r2) * dt_det
+        qd1 += (m11 * r2 - m12 * r1) * dt_det
         clamp_velocity(qd)
-        if self._symmetric:
-            hit = np.abs(q) >= self._hi_col
+        if self._uniform:  # one limit pair for both joints: two reductions instead of a (2, N) test
+            hit_any = q.max() >= self.upper[0] or q.min() <= self.lower[0]
         else:
-            hit = (q <= self._lo_col) | (q >= self._hi_col)
-        if hit.any():
-            idx = np.flatnonzero(hit.any(axis=0))
-            inv = inv_det[idx]
+            hit_any = bool(((q <= self._lo_col) | (q >= self._hi_col)).any())
+        if hit_any:
+            idx = np.flatnonzero(((q <= self._lo_col) | (q >= self._hi_col)).any(axis=0))
+            inv = dt_det[idx] / dt
             self._limit(q, qd, (p.d[idx] * inv, -m12[idx] * inv, m11[idx] * inv), idx)
         q += dt * qd
 
