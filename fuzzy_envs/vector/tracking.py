@@ -34,10 +34,14 @@ with that env's payload (``vec.payload_kg[i]``).
 
 **Differences from the PyBullet env** (all measured by the tests):
 
-* round-off: the closed-form M⁻¹ instead of Featherstone's recursion (≈1e-16 rad per step; ≤1e-9 rad over
-  10 s in the tests). Round-off is amplified where a joint rests on a limit (Baumgarte term 0.2/h per step
-  of contact): repeated limit contacts drift apart by up to ~1e-4 rad in a 3 s bang-bang test. No paper task
-  reaches a limit (a tracking controller stays within 0.6 rad of limits that are ±2.5–3 rad); RL exploration can;
+* round-off: the closed-form M⁻¹ instead of Featherstone's recursion (≈1e-16 rad per step; over 10 s of PD
+  tracking with exploration the largest |Δq| measured is 5e-12 rad, on the Stribeck-friction DirectDrive2 plant,
+  and ≤ 5e-15 rad on the other two). Round-off is amplified while a joint rests on a limit (PyBullet's Baumgarte
+  term 0.2/h = 400 s⁻¹ acts on the penetration every step of contact): in a 3 s bang-bang run that keeps hitting
+  the SCARA's limits the two plants drift apart to ~4e-4 rad; 1 s of limit contact stays below 1e-9 rad (tested);
+* joint limits: the URDF limits (planar2 ±2.6, direct_drive2 ±3.0, scara ±2.5 rad) are PyBullet's, reproduced
+  above. No paper reference reaches them under PD tracking (closest: DirectDrive2Track's joint 2 peaks at
+  2.44 rad; the others stay ≥ 1.1 rad away), but longer ramps, initial errors near π and RL exploration can;
 * the single env tabulates the reference in 50 000-row chunks, this one in one table per episode (same
   values); ``render_mode`` must be ``None`` (no camera); ``nominal_model()`` is the single env's;
 * a physics failure (non-finite state, |q̇| > 10× the limit) returns the last finite observation and
