@@ -60,8 +60,9 @@ estimates move slowly next to F̂ (they are the riskier ones: they scale the who
 On ``DirectDrive2Track-v0`` (paper plant, 10 s, seed 0) this gives L2[q̃] = 0.293°
 (``estimate="G"``: 0.288°); γ = 0 (no adaptation) gives 1.03° (``scripts/reproduce.py --paper 004``).
 
-**State.** The policy is stateful (its θ) and drives one plant: a batch of observations raises
-``ValueError``. ``reset()`` restores the initial θ unless ``warm_start=True``.
+**State.** The policy is stateful (its θ) and drives one plant: it takes one observation
+``(obs_dim,)`` or ``(1, obs_dim)``, and a larger batch raises ``ValueError``. ``reset()`` restores
+the initial θ unless ``warm_start=True``.
 
 Modules: :mod:`~agents.adaptive_ctc.sets` (the NB..PB input partitions, argument checks),
 :mod:`~agents.adaptive_ctc.controller` (:class:`AdaptiveFuzzyCTC`).

@@ -14,8 +14,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from agents.adaptive_ctc.sets import centres_5, memberships, segment, vector
 from agents.fuzzy import GridRuleBase, SugenoSystem, uniform_triangular
+from fuzzy_envs.controller import Controller
 from fuzzy_envs.policy import check_obs_layout
-from fuzzy_envs.validation import finite_observation
 
 Array = NDArray[np.float64]
 
@@ -28,8 +28,12 @@ _FIELDS = ("q", "qd", "q_ref", "qd_ref", "qdd_ref")
 G_NAMES = ("g11", "g12", "g22")
 
 
-class AdaptiveFuzzyCTC:
+class AdaptiveFuzzyCTC(Controller):
     """Seed-004 indirect adaptive fuzzy computed-torque controller for a 2-DOF arm (Policy).
+
+    Stateful (its θ): ``predict`` (:class:`fuzzy_envs.controller.Controller`'s) takes one observation
+    ``(obs_dim,)`` or ``(1, obs_dim)``, resets on a true ``episode_start`` and clips the torque to the
+    bounds; call it once per env step, since every call adapts θ by one control period.
 
     Args:
         obs_layout: name → slice; needs ``q``, ``qd``, ``q_ref``, ``qd_ref``, ``qdd_ref`` (2 each).
@@ -52,6 +56,8 @@ class AdaptiveFuzzyCTC:
             (the seed's theory literally: they approximate G = M⁻¹, τ = (Ĝ)⁻¹w and
             θ̇_g,ij = −γ_ij s_i τ_j ξ, eq. 3.24). The eigenvalue bounds apply to the fuzzy matrix.
     """
+
+    stateful = True
 
     def __init__(
         self,
@@ -83,13 +89,11 @@ class AdaptiveFuzzyCTC:
                 raise ValueError(f"obs_layout[{k!r}]={s!r} must be a slice of 2 entries (a 2-DOF arm)")
         self.obs_layout = dict(obs_layout)
         self._idx = [obs_layout[k].start for k in _FIELDS]
-        self._min_dim = max(obs_layout[k].stop for k in _FIELDS)
-        self.action_low = vector("action_low", action_low, 2, positive=False)
-        self.action_high = vector("action_high", action_high, 2, positive=False)
-        if not np.all(self.action_low < self.action_high):
-            raise ValueError(
-                f"action_low={self.action_low.tolist()} must be < action_high={self.action_high.tolist()}"
-            )
+        low = vector("action_low", action_low, 2, positive=False)
+        high = vector("action_high", action_high, 2, positive=False)
+        if not np.all(low < high):
+            raise ValueError(f"action_low={low.tolist()} must be < action_high={high.tolist()}")
+        super().__init__(max(obs_layout[k].stop for k in _FIELDS), 2, low, high)
         if not (isinstance(control_dt, int | float) and math.isfinite(control_dt) and control_dt > 0):
             raise ValueError(f"control_dt={control_dt!r} must be a finite period > 0 [s]")
         self.control_dt = float(control_dt)
@@ -218,26 +222,9 @@ class AdaptiveFuzzyCTC:
         return f_hat, np.linalg.inv(mat) if self._inverse else mat
 
     # --- control --------------------------------------------------------------------------------
-    def predict(
-        self, observation: ArrayLike, state: Any = None, episode_start: Any = None, deterministic: bool = True
-    ) -> tuple[NDArray[np.float32], None]:
-        """Torque [N·m] ``(2,)`` for one observation; adapts θ by one control period.
-
-        Call once per env step and ``reset()`` at each episode start (``evaluate`` does both); a true
-        ``episode_start`` calls :meth:`reset` first (SB3 style, as the other stateful agents do).
-        ``state`` and ``deterministic`` are accepted for the SB3 signature only. ``ValueError`` naming
-        the entries if any observation entry is NaN or inf, and if the law overflows (θ unchanged then)."""
-        obs = observation if type(observation) is np.ndarray else np.asarray(observation)
-        if obs.ndim != 1 or obs.shape[0] < self._min_dim:
-            raise ValueError(
-                f"observation shape {obs.shape} not allowed: AdaptiveFuzzyCTC is stateful and drives one "
-                f"plant, so it takes one observation of shape (obs_dim,) with obs_dim >= {self._min_dim}"
-            )
-        v = obs.tolist()
-        if not math.isfinite(sum(v)):  # a sum of finite floats is finite unless it overflows
-            finite_observation(obs, "AdaptiveFuzzyCTC.predict")  # raises, naming the entries
-        if episode_start is not None and bool(np.any(episode_start)):
-            self.reset()
+    def _act(self, obs: NDArray[Any], v: list[float]) -> list[float]:
+        """Unclipped torque [N·m] for one observation's entries ``v``; adapts θ by one control
+        period (``ValueError`` if the law overflows: θ unchanged then)."""
         iq, iqd, iqr, iqdr, iqddr = self._idx
         q1, q2, qd2 = v[iq], v[iq + 1], v[iqd + 1]
         e1, e2 = v[iqr] - q1, v[iqr + 1] - q2
@@ -272,13 +259,12 @@ class AdaptiveFuzzyCTC:
                 "robot's range?)"
             )
         lo1, lo2, hi1, hi2 = self._bounds
-        u1 = lo1 if tau1 < lo1 else hi1 if tau1 > hi1 else tau1
-        u2 = lo2 if tau2 < lo2 else hi2 if tau2 > hi2 else tau2
         self._last = (f1, f2, m11, m12, m22)
-        if not (self.freeze_on_saturation and (u1 != tau1 or u2 != tau2)):
+        saturated = not (lo1 <= tau1 <= hi1 and lo2 <= tau2 <= hi2)  # the base will clip τ
+        if not (self.freeze_on_saturation and saturated):
             r1, r2 = (tau1, tau2) if self._inverse else (w1, w2)  # regressor of the G law
             self._update(idx_f, idx_g, wf, wg, tf, tg, s1, s2, r1, r2)
-        return np.array((u1, u2), dtype=np.float32), None
+        return [tau1, tau2]  # the base clips it to the bounds
 
     def _update(
         self, idx_f: NDArray[np.intp], idx_g: NDArray[np.intp], wf: tuple[float, ...], wg: tuple[float, ...],

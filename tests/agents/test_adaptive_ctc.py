@@ -224,6 +224,10 @@ def test_bad_construction_and_inputs_raise() -> None:
     afc = _afc()
     with pytest.raises(ValueError, match="one observation"):
         afc.predict(np.zeros((4, 10)))  # a batch: the controller is stateful, one plant only
+    twin = _afc()
+    obs = np.linspace(-0.5, 0.5, 10)
+    np.testing.assert_array_equal(afc.predict(obs[None, :])[0], twin.predict(obs)[0][None, :])  # (1, obs_dim)
+    np.testing.assert_array_equal(afc.theta_g, twin.theta_g)  # both adapted once, identically
     with pytest.raises(ValueError, match="non-finite"):
         afc.predict(np.full(10, np.nan))
     with pytest.raises(ValueError, match="same shape"):
