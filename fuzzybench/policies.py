@@ -64,8 +64,7 @@ def available_policies() -> dict[str, PolicyEntry]:
             continue  # that method's module is not in this checkout
         out[name] = PolicyEntry(klass.from_env, envs, {})
     try:
-        from baselines.residual import ResidualPolicy
-        from baselines.rl import SB3Policy
+        from baselines.rl import ResidualPolicy, SB3Policy
     except ModuleNotFoundError as exc:
         if exc.name not in ("stable_baselines3", "torch"):
             raise
@@ -81,8 +80,8 @@ def available_policies() -> dict[str, PolicyEntry]:
 
 
 def policy_factory(name: str) -> Callable[[Any], Any]:
-    """The factory of policy ``name``; an unknown name raises listing the available ones."""
+    """The factory of policy ``name``; an unknown name raises ``KeyError`` listing the available ones."""
     avail = available_policies()
     if name not in avail:
-        raise SystemExit(f"unknown policy {name!r}; available: {', '.join(sorted(avail))}")
+        raise KeyError(f"unknown policy {name!r}; available: {', '.join(sorted(avail))}")
     return avail[name].factory

@@ -22,15 +22,13 @@ from __future__ import annotations
 import argparse
 import ast
 import json
-import sys
 import time
 from pathlib import Path
 from typing import Any
 
-ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT))
+from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 
-from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper  # noqa: E402
+ROOT = Path(__file__).resolve().parent.parent  #: the project folder (hyperparams/)
 
 
 class TimedVecEnv(VecEnvWrapper):

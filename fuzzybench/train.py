@@ -1,0 +1,105 @@
+"""One SB3 training run from command-line options: validate everything and build the
+:class:`baselines.rl.TrainSpec` (writes nothing) — what ``scripts/train.py`` and ``fuzzy-envs train``
+hand to :func:`baselines.rl.train`.
+
+Hyperparameters come from ``hyperparams/<algo>.yml`` of the project folder (rl-baselines3-zoo
+format; ``conf_file`` overrides); the default output folder is ``logs/<algo>/<env>_seed<seed>``.
+"""
+
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+#: the project folder: hyperparams/ and the default logs/ live here
+ROOT = Path(__file__).resolve().parent.parent
+
+
+@dataclass(frozen=True)
+class TrainArgs:
+    """Command-line options (see ``scripts/train.py --help``)."""
+
+    algo: str  #: ppo, sac, td3 (a2c, ddpg also accepted)
+    env: str  #: registered env id
+    conf_file: Path | None = None  #: zoo YAML; default hyperparams/<algo>.yml
+    out: Path | None = None  #: default logs/<algo>/<env>_seed<seed>
+    seed: int = 0
+    n_timesteps: int = -1  #: > 0 overrides the YAML's n_timesteps
+    env_kwargs: dict[str, Any] = field(default_factory=dict)
+    hyperparams: dict[str, Any] = field(default_factory=dict)
+    vec_env: str = "auto"
+    save_freq: int = 10_000  #: checkpoint period [env steps]; <= 0 disables
+    tensorboard: bool = True
+    progress: bool = True
+    residual_base: str | None = None  #: policy name (fuzzybench/policies.py) or dotted class
+    residual_fraction: float = 0.2  #: correction bound, fraction of the half actuator range
+    threads: int = 1
+    verbose: int = 0
+
+
+def build_spec(args: TrainArgs, command: str) -> Any:
+    """Validate everything and build the :class:`baselines.rl.TrainSpec` (writes nothing)."""
+    import gymnasium as gym
+
+    import fuzzy_envs
+    from baselines.rl import ResidualSpec, TrainSpec, check_output_dir
+    from baselines.rl.config import algo_class, preprocess, read_entry
+
+    algo_class(args.algo)
+    if args.env not in gym.registry:
+        raise ValueError(f"unknown env id {args.env!r}; registered fuzzy_envs ids: {fuzzy_envs.ENV_IDS}")
+    conf = args.conf_file or ROOT / "hyperparams" / f"{args.algo.lower()}.yml"
+    overrides = dict(args.hyperparams)
+    if args.n_timesteps > 0:
+        overrides["n_timesteps"] = args.n_timesteps
+    config = preprocess(
+        args.algo, args.env, read_entry(conf, args.env), source=str(conf), overrides=overrides
+    )
+    out = args.out or ROOT / "logs" / args.algo.lower() / f"{args.env}_seed{args.seed}"
+    check_output_dir(out)
+    residual = None
+    if args.residual_base is not None:
+        if not 0 < args.residual_fraction <= 1:
+            raise ValueError(f"--residual-fraction must be in (0, 1], got {args.residual_fraction}")
+        residual = residual_spec(args.residual_base, args.residual_fraction, ResidualSpec)
+    return TrainSpec(
+        algo=args.algo.lower(),
+        env_id=args.env,
+        out=out,
+        config=config,
+        env_kwargs=args.env_kwargs,
+        seed=args.seed,
+        save_freq=args.save_freq,
+        vec_env=args.vec_env,
+        tensorboard=args.tensorboard,
+        progress_bar=args.progress,
+        residual=residual,
+        command=command,
+        torch_threads=args.threads,
+        verbose=args.verbose,
+    )
+
+
+def residual_spec(name: str, fraction: float, spec_cls: Any) -> Any:
+    """The residual base policy ``name`` (a listed policy or a dotted ``module.Class`` with ``from_env``)
+    as a ``spec_cls`` (:class:`baselines.rl.ResidualSpec`)."""
+    from fuzzybench.policies import CANDIDATES, available_policies
+
+    avail = available_policies()
+    if name in avail:
+        klass = getattr(avail[name][0], "__self__", None)  # the factory is Class.from_env
+        dotted = f"{klass.__module__}.{klass.__qualname__}" if klass is not None else ".".join(CANDIDATES[name][:2])
+        return spec_cls(base=avail[name][0], name=dotted, fraction=fraction)
+    module, _, attr = name.rpartition(".")
+    try:
+        klass = getattr(importlib.import_module(module), attr) if module else None
+    except (ImportError, AttributeError):
+        klass = None
+    if klass is None or not hasattr(klass, "from_env"):
+        raise ValueError(
+            f"unknown residual base policy {name!r}; available: {sorted(avail)} "
+            "or a dotted 'module.Class' with from_env"
+        )
+    return spec_cls(base=klass.from_env, name=name, fraction=fraction)
