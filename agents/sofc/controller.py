@@ -24,8 +24,8 @@ from agents.sofc.tables import (
     initial_rule_table,
     table41_memberships,
 )
+from fuzzy_envs.controller import Controller
 from fuzzy_envs.policy import check_obs_layout
-from fuzzy_envs.validation import finite_observation
 
 Array = NDArray[np.float64]
 
@@ -57,8 +57,12 @@ def _check_number(name: str, value: Any, low: float, high: float, integer: bool 
         raise ValueError(f"{name}={value!r} must be {'an int' if integer else 'a number'} in [{low}, {high}]")
 
 
-class SelfOrganizingFuzzy:
-    """The seed-003 SOFC as a stateful :class:`fuzzy_envs.policy.Policy` (see the module docstring).
+class SelfOrganizingFuzzy(Controller):
+    """The seed-003 SOFC as a stateful :class:`fuzzy_envs.policy.Policy` (see :mod:`agents.sofc`).
+
+    ``predict`` is :class:`fuzzy_envs.controller.Controller`'s: one observation ``(obs_dim,)`` or
+    ``(1, obs_dim)`` → torques, clipped to the actuator range; it learns as it goes, and a true
+    ``episode_start`` ends the trial first (:meth:`reset`).
 
     Args:
         obs_layout: name → slice into the flat observation; needs ``q``, ``qd``, ``q_ref``,
@@ -83,6 +87,8 @@ class SelfOrganizingFuzzy:
         initial_table: (7, 7) or (n, 7, 7) initial consequent levels in [−6, 6] (default:
             :func:`initial_rule_table`).
     """
+
+    stateful = True
 
     def __init__(
         self,
@@ -115,7 +121,6 @@ class SelfOrganizingFuzzy:
         idx = [np.arange(*obs_layout[k].indices(10**9)) for k in _FIELDS]
         self._ref_idx = np.concatenate([idx[2], idx[3]])  # (q_ref, qd_ref)
         self._meas_idx = np.concatenate([idx[0], idx[1]])  # (q, qd)
-        self._min_dim = int(max(i.max() for i in idx)) + 1
         self.ge0, self.gc0 = _per_joint("ge", ge, n), _per_joint("gc", gc, n)
         self.gu = _per_joint("gu", gu, n)
         self.action_low = _per_joint("action_low", action_low, n, positive=False)
@@ -123,6 +128,7 @@ class SelfOrganizingFuzzy:
         if not np.all(self.action_low < self.action_high):
             low, high = self.action_low.tolist(), self.action_high.tolist()
             raise ValueError(f"action_low={low} must be < action_high={high}")
+        super().__init__(int(max(i.max() for i in idx)) + 1, n, self.action_low, self.action_high)
         _check_number("learning_gain", learning_gain, 0.0, 10.0)
         _check_number("delay", delay, 0, 1000, integer=True)
         _check_number("correction_fraction", correction_fraction, 0.0, 1.0)
@@ -161,7 +167,6 @@ class SelfOrganizingFuzzy:
         self._gamma_corr = self.learning_gain * self.correction_fraction * 6.0
         self._pairs = list(zip(self._ref_idx.tolist(), self._meas_idx.tolist(), strict=True))
         self._gu_list = self.gu.tolist()
-        self._limits = list(zip(self.action_low.tolist(), self.action_high.tolist(), strict=True))
         self._hist_len = max(self.delay, 1)
         self._pcol, self._tmp = np.zeros((n, 1, 1)), np.zeros((n, 7, 7))
         self.trials = 0
@@ -235,28 +240,10 @@ class SelfOrganizingFuzzy:
         self._since_scaling = 0
 
     # --- the control law ------------------------------------------------------------------------
-    def predict(
-        self, observation: ArrayLike, state: Any = None, episode_start: Any = None, deterministic: bool = True
-    ) -> tuple[NDArray[np.float32], None]:
-        """Torques [N·m] for one observation ``(obs_dim,)`` (or ``(1, obs_dim)``); learns as it goes.
-
-        A true ``episode_start`` after steps of this trial calls :meth:`reset` first (SB3 style).
-        Python handles the 2n scalar inputs; the 49 rules per joint are evaluated with numpy.
-        ``ValueError`` naming the entries if any observation entry is NaN or inf (nothing learned then).
-        """
-        obs = observation if type(observation) is np.ndarray else np.asarray(observation, dtype=np.float64)
-        batch = obs.ndim == 2
-        if batch:
-            if obs.shape[0] != 1:
-                raise ValueError(f"observation batch {obs.shape} not allowed (stateful SOFC): pass one (obs_dim,)")
-            obs = obs[0]
-        if obs.ndim != 1 or obs.shape[0] < self._min_dim:
-            raise ValueError(f"observation shape {np.shape(observation)} not allowed; expected ({self._min_dim},+)")
-        v = obs.tolist()
-        if not math.isfinite(sum(v)):  # a sum of finite floats is finite unless it overflows
-            finite_observation(observation, f"{type(self).__name__}.predict")  # raises, naming the entries
-        if episode_start is not None and self._steps > 0 and bool(np.any(episode_start)):
-            self.reset()
+    def _act(self, obs: NDArray[Any], v: list[float]) -> list[float]:
+        """Unclipped torques [N·m] for one observation's entries ``v``; learns as it goes (nothing
+        learned if the scaled input overflows). Python handles the 2n scalar inputs; the 49 rules
+        per joint are evaluated with numpy."""
         n, gains, peak = self.n_joints, self._gains_list, self._peak_list
         hat = np.zeros((2 * n, 13))  # linear-interpolation weights on the 13 levels, normalised below
         z = []
@@ -297,11 +284,8 @@ class SelfOrganizingFuzzy:
         y = (w.reshape(n, 1, 49) @ table.reshape(n, 49, 1)).ravel().tolist()
         out = []
         for j in range(n):
-            u = self._gu_list[j] * y[j]
-            lo, hi = self._limits[j]
-            out.append(lo if u < lo else hi if u > hi else u)
-        u_arr = np.array(out, dtype=np.float32)
-        return (u_arr[None] if batch else u_arr), None
+            out.append(self._gu_list[j] * y[j])
+        return out
 
     def output_levels(self, e_n: ArrayLike, ed_n: ArrayLike, joint: int = 0) -> Array:
         """The controller output y [levels] of ``joint``'s current table at normalised inputs
