@@ -24,9 +24,10 @@ env at 50 Hz whose action is the joint-angle increment dq [rad] and whose ``env.
   (target/reference position [m], task_dim);
 * ``dh_table``: the :class:`~fuzzy_envs.robots.dh.DHTable` of the arm.
 
-``predict(obs)`` computes dx = obs[ee_ref] − obs[ee_pos], runs the stateful controller at q = obs[q]
-and returns ``(dq, None)``, clipped to the action space when ``from_env`` saw one.  ``episode_start``
-true resets the gain state, as does ``reset()``.
+``predict(obs)`` (:class:`fuzzy_envs.controller.Controller`'s) computes dx = obs[ee_ref] − obs[ee_pos],
+runs the stateful controller at q = obs[q] and returns ``(dq, None)`` (float64), clipped to the action
+space when ``from_env`` saw one; being stateful it takes ``(obs_dim,)`` or ``(1, obs_dim)``.
+``episode_start`` true resets the gain state, as does ``reset()``.
 """
 
 from __future__ import annotations
@@ -42,9 +43,9 @@ from numpy.typing import ArrayLike, NDArray
 from agents.fikm.gain import AdaptiveGain, GainConfig
 from agents.fikm.generation import GenerationConfig
 from agents.fikm.rulebase import FIKMRuleBase, generate_rule_base
-from fuzzy_envs.policy import kinematic_contract, kinematic_error
+from fuzzy_envs.controller import Controller
+from fuzzy_envs.policy import KINEMATIC_FIELDS, check_obs_layout, kinematic_contract, kinematic_error, observation_size
 from fuzzy_envs.robots.dh import DHTable
-from fuzzy_envs.validation import finite_observation
 
 Array = NDArray[np.float64]
 
@@ -53,7 +54,7 @@ __all__ = ["FuzzyInverseKinematics"]
 _DEFAULT_GAIN = GainConfig()
 
 
-class FuzzyInverseKinematics:
+class FuzzyInverseKinematics(Controller):
     """FIKM resolved-rate inverse kinematics of a DH arm (seed 000), usable as a :class:`Policy`.
 
     Args:
@@ -68,6 +69,10 @@ class FuzzyInverseKinematics:
         obs_layout: name → slice of the observation (see the module docstring) for ``predict``.
         action_low, action_high: bounds [rad] to clip ``predict``'s dq to (``None``: no clipping).
     """
+
+    stateful = True  # the adaptive gain, oscillation detection and filters of §II-F
+    action_dtype = np.float64  # as the pseudo-inverse / DLS baselines (the env casts to float32)
+    overflow_hint = "a Jacobian row or column sum underflowed?"
 
     def __init__(
         self,
@@ -99,9 +104,9 @@ class FuzzyInverseKinematics:
         self._rule_base = rule_base
         self.m, self.n = dh.task_dim, dh.n_joints
         self.gain = AdaptiveGain(self.m, self.n, gain_config)
-        self.obs_layout = dict(obs_layout) if obs_layout is not None else None
-        self.action_low = None if action_low is None else np.asarray(action_low, dtype=float)
-        self.action_high = None if action_high is None else np.asarray(action_high, dtype=float)
+        self.obs_layout = None if obs_layout is None else check_obs_layout(obs_layout, KINEMATIC_FIELDS)
+        obs_dim = None if self.obs_layout is None else observation_size(self.obs_layout, KINEMATIC_FIELDS)
+        super().__init__(obs_dim, self.n, action_low, action_high)
 
     # ------------------------------------------------------------------ model
     @property
@@ -173,33 +178,10 @@ class FuzzyInverseKinematics:
         """Reset the adaptive-gain and filter state (start of an episode)."""
         self.gain.reset()
 
-    def predict(
-        self,
-        observation: ArrayLike,
-        state: Any = None,
-        episode_start: Any = None,
-        deterministic: bool = True,
-    ) -> tuple[Array, None]:
-        """SB3-style ``predict``: joint increments dq [rad] for one flat observation (module docstring);
-        ``ValueError`` naming the entries if any observation entry is NaN or inf (the gain state unchanged)."""
-        if self.obs_layout is None:
-            raise ValueError(
-                "predict needs obs_layout (name → slice with 'q', 'ee_pos', 'ee_ref'); "
-                "build the policy with FuzzyInverseKinematics.from_env(env)"
-            )
-        obs = np.asarray(observation, dtype=np.float64)
-        if not math.isfinite(sum(obs.ravel().tolist())):  # finite floats sum to a finite value unless it overflows
-            finite_observation(obs, "FuzzyInverseKinematics.predict")  # raises, naming the entries
-        if episode_start is not None and bool(np.any(episode_start)):
-            self.reset()
-        q, dx, batched = kinematic_error(obs, self.obs_layout)  # one obs: FIKM is stateful
-        dq = self.control(q, dx)
-        if self.action_low is not None or self.action_high is not None:
-            dq = np.clip(dq, self.action_low, self.action_high)
-        if not all(map(math.isfinite, dq.tolist())):
-            raise ValueError(f"FuzzyInverseKinematics.predict: joint increments {dq.tolist()} are not finite "
-                             "although the observation is (a Jacobian row or column sum underflowed?)")
-        return (dq[None, :] if batched else dq), None
+    def _act(self, obs: NDArray[Any], values: list[float]) -> Array:
+        """One cycle of :meth:`control` on the observation's q and dx (module docstring)."""
+        q, dx, _ = kinematic_error(obs, self.obs_layout)  # type: ignore[arg-type]  # obs_dim None: never called
+        return self.control(q, dx)
 
     @classmethod
     def from_env(cls, env: Any, **overrides: Any) -> FuzzyInverseKinematics:
