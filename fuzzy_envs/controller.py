@@ -39,7 +39,7 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from fuzzy_envs.validation import finite_observation
+from fuzzy_envs.validation import all_finite, finite_observation
 
 Array = NDArray[np.float64]
 
@@ -213,7 +213,7 @@ class Controller:
             u = np.asarray(u, dtype=np.float64)
         if self._clip is not None:
             u = u.clip(self.action_low, self.action_high)  # the method: same ufunc, ~0.9 µs less than np.clip
-        if not np.isfinite(u).all():
+        if not all_finite(u):
             self._refuse_action(u.tolist())
         return u.astype(self._dtype)
 

@@ -158,22 +158,28 @@ def reset_options(options: Mapping[str, Any] | None, allowed: tuple[str, ...]) -
     return dict(options)
 
 
-#: Up to this many entries, :func:`finite_observation` tries a Python sum before ``np.isfinite``.
+#: Up to this many entries, a 1-D array's finiteness is tried by a Python sum before ``np.isfinite``.
 _SUM_CHECK_MAX = 64
 
 
-def finite_observation(observation: Any, who: str = "policy") -> NDArray[Any]:
-    """``observation`` as a float64 array if every entry is finite, else ``ValueError`` naming the bad
-    entries (a NaN or inf observation would otherwise become a NaN action without a word).
+def all_finite(x: NDArray[Any]) -> bool:
+    """Whether every entry of the float array ``x`` is finite.
 
-    A 1-D observation of up to 64 entries is checked by ``math.isfinite(sum(obs.tolist()))`` first: a
-    sum of finite floats is finite unless it overflows (then numpy decides), and for an env's 10-entry
-    observation that is ~0.3 µs against ~2 µs for ``np.all(np.isfinite(obs))``.
+    A 1-D array of up to 64 entries is tried by ``math.isfinite(sum(x.tolist()))`` first: a sum of
+    finite floats is finite unless it overflows (then numpy decides); for an env's 10-entry
+    observation that is ~0.3 µs against ~2 µs for ``np.all(np.isfinite(x))``.
     """
+    if x.ndim == 1 and x.shape[0] <= _SUM_CHECK_MAX and math.isfinite(sum(x.tolist())):
+        return True
+    return bool(np.isfinite(x).all())
+
+
+def finite_observation(observation: Any, who: str = "policy") -> NDArray[Any]:
+    """``observation`` as a float64 array if every entry is finite (:func:`all_finite`), else
+    ``ValueError`` naming the bad entries (a NaN or inf observation would otherwise become a NaN
+    action without a word)."""
     obs = np.asarray(observation, dtype=float)
-    if obs.ndim == 1 and obs.shape[0] <= _SUM_CHECK_MAX and math.isfinite(sum(obs.tolist())):
-        return obs
-    if not np.isfinite(obs).all():
+    if not all_finite(obs):
         bad = np.argwhere(~np.isfinite(obs))
         shown = [tuple(int(i) for i in b) for b in bad[:5]]
         raise ValueError(

@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+import importlib
+
 import gymnasium as gym
 import numpy as np
 import pytest
 
 import fuzzy_envs
+from fuzzy_envs.controller import Controller
 from fuzzy_envs.policy import Policy
 from fuzzybench.policies import CANDIDATES, RL_MODELS, available_policies
 
@@ -22,6 +25,16 @@ CASES = [
 def test_every_listed_policy_is_available() -> None:
     """Nothing silently drops out of the benchmark: every listed method and shipped model loads."""
     assert set(CANDIDATES) | set(RL_MODELS) <= set(available_policies())
+
+
+@pytest.mark.parametrize("name", sorted(CANDIDATES))
+def test_every_controller_has_the_one_predict(name: str) -> None:
+    """The predict scaffolding exists once: every listed controller is a Controller and writes only
+    its control law (the SB3 models are adapters, not controllers)."""
+    module, cls_name, _ = CANDIDATES[name]
+    cls = getattr(importlib.import_module(module), cls_name)
+    assert issubclass(cls, Controller)
+    assert cls.predict is Controller.predict, f"{cls_name} overrides predict"
 
 
 @pytest.mark.parametrize(("name", "env_id"), CASES)

@@ -28,10 +28,10 @@ CASES = [
 #: the digger's Dig env has extra fields (tip, soil mass) the controller does not read: a NaN there counts too
 CASES += [("FuzzyModelBased", "WireDiggerDig-v0")] if "FuzzyModelBased" in AVAILABLE else []
 #: batch sizes each policy accepts: the stateless ones take (N, obs_dim); the stateful (single-plant) ones
-#: (1, obs_dim) at most — see fuzzy_envs.controller; the digger controller only (obs_dim,) (not yet a Controller)
+#: (1, obs_dim) at most — see fuzzy_envs.controller
 BATCH = {"PD": 3, "PD+g": 3, "CTC": 3, "LyapunovFuzzyPD": 3, "AdaptiveFuzzyCTC": 1, "SelfOrganizingFuzzy": 1,
-         "FixedRuleFuzzy": 1, "FIKM": 1, "PseudoInverseIK": 3, "DampedLeastSquaresIK": 3, "SAC": 3,
-         "ResidualSAC+FuzzyPD": 3, "ResidualSAC+CTC": 3}
+         "FixedRuleFuzzy": 1, "FuzzyModelBased": 1, "FIKM": 1, "PseudoInverseIK": 3, "DampedLeastSquaresIK": 3,
+         "SAC": 3, "ResidualSAC+FuzzyPD": 3, "ResidualSAC+CTC": 3}
 
 
 class Case(NamedTuple):
@@ -113,17 +113,10 @@ def test_non_finite_batch_raises(built: Built, name: str, env_id: str) -> None:
             policy.predict(batch, deterministic=True)
 
 
-@pytest.mark.parametrize(("name", "env_id"), [c for c in CASE_PARAMS if c.values[0] not in BATCH])
-def test_single_plant_policies_refuse_batches(built: Built, name: str, env_id: str) -> None:
-    policy, obs, *_ = built[name, env_id]
-    with pytest.raises(ValueError, match="shape"):
-        policy.predict(obs[None, :], deterministic=True)
-
-
 @pytest.mark.parametrize(("name", "env_id"), [c for c in CASE_PARAMS if BATCH.get(c.values[0]) == 1])
 def test_single_plant_policies_refuse_larger_batches(built: Built, name: str, env_id: str) -> None:
     policy, obs, *_ = built[name, env_id]
-    with pytest.raises(ValueError, match=r"\(2, \d+\)"):
+    with pytest.raises(ValueError, match=r"batch of shape \(2, \d+\) not allowed: .* drives one plant"):
         policy.predict(np.tile(obs, (2, 1)), deterministic=True)
 
 

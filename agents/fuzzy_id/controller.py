@@ -34,16 +34,16 @@ bandwidth), Λ = 10 1/s, K_s = 2 % of each joint's nominal gravity-plus-inertia 
 from __future__ import annotations
 
 import copy
-import math
 from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from fuzzy_envs.policy import observation_fields
+from fuzzy_envs.controller import Controller
+from fuzzy_envs.policy import observation_fields, observation_size
 from fuzzy_envs.robots.wire_digger import WireDiggerModel, wire_torque_map
-from fuzzy_envs.validation import finite_observation
+from fuzzy_envs.validation import all_finite
 
 Array = NDArray[np.float64]
 FIELDS = ("q", "qd", "q_ref", "qd_ref", "qdd_ref")
@@ -82,14 +82,6 @@ class ActuatorNominalModel:
         return self.geometry.actuator_inverse_dynamics(q, qd, qdd)
 
 
-def _all_finite(x: NDArray[Any]) -> bool:
-    """Whether every entry of ``x`` is finite (a Python sum of finite floats is finite unless it
-    overflows, then numpy decides; ~0.3 µs against ~2 µs for ``np.isfinite`` on one observation)."""
-    if x.ndim == 1 and math.isfinite(sum(x.tolist())):
-        return True
-    return bool(np.isfinite(x).all())
-
-
 def _vec(name: str, value: Any, n: int) -> Array:
     arr = np.broadcast_to(np.asarray(value, float), (n,)).copy() if np.size(value) in (1, n) else None
     if arr is None or not np.all(np.isfinite(arr)) or np.any(arr < 0):
@@ -97,8 +89,13 @@ def _vec(name: str, value: Any, n: int) -> Array:
     return arr
 
 
-class FuzzyModelBasedController:
+class FuzzyModelBasedController(Controller):
     """The seed-001 controller as a :class:`~fuzzy_envs.policy.Policy` for ``WireDigger*-v0``.
+
+    Stateful (the adapted model copy and the episode's statistics): ``predict``
+    (:class:`fuzzy_envs.controller.Controller`'s) takes ``(obs_dim,)`` or ``(1, obs_dim)`` and returns
+    the five actuator torques [N·m] (joints 1, 2, wire drums 1–3), clipped to the bounds; a true
+    ``episode_start`` calls :meth:`reset` first.
 
     Args:
         model: inverse dynamics with ``inverse_dynamics(q, q̇, q̈)`` returning 5 actuator torques
@@ -111,6 +108,8 @@ class FuzzyModelBasedController:
             ``boundary`` φ [rad/s] of the robust term.
         adapt_every: steps between rule-weight updates (0: no adaptation); ``learning_rate`` α.
     """
+
+    stateful = True
 
     def __init__(
         self,
@@ -147,9 +146,10 @@ class FuzzyModelBasedController:
         if not (np.isfinite(boundary) and boundary > 0):
             raise ValueError(f"boundary must be > 0 [rad/s], got {boundary!r}")
         self.law, self.geometry, self.obs_layout = law, geometry, dict(obs_layout)
-        self.low, self.high = np.asarray(action_low, float), np.asarray(action_high, float)
-        if self.low.shape != (5,) or self.high.shape != (5,):
-            raise ValueError(f"action bounds must have shape (5,), got {self.low.shape} and {self.high.shape}")
+        low, high = np.asarray(action_low, float), np.asarray(action_high, float)
+        if low.shape != (5,) or high.shape != (5,):
+            raise ValueError(f"action bounds must have shape (5,), got {low.shape} and {high.shape}")
+        super().__init__(observation_size(self.obs_layout, FIELDS), 5, low, high)
         gains = default_gains(geometry)
         given = {"kp": kp, "kd": kd, "ks": ks, "lam": lam, "ctc_kp": ctc_kp, "ctc_kv": ctc_kv}
         for name, value in given.items():
@@ -215,19 +215,11 @@ class FuzzyModelBasedController:
         tau = np.asarray(self.model.inverse_dynamics(q, qd, qdd), float)
         return tau if self.actuator_model else self.geometry.actuator_inputs(q, tau)
 
-    # --- Policy API ------------------------------------------------------------------------------
-    def predict(
-        self, observation: Any, state: Any = None, episode_start: Any = None, deterministic: bool = True
-    ) -> tuple[NDArray[np.float32], Any]:
-        """Actuator torques ``(5,)`` [N·m] (joints 1, 2, wire drums 1–3) for one observation ``(obs_dim,)``.
-
-        ``ValueError`` if the observation is not 1-D, has a NaN or inf entry (named), or if the law or
-        the model overflows on it; nothing is recorded or adapted then."""
-        obs = np.asarray(observation, dtype=np.float64)
-        if obs.ndim != 1:
-            raise ValueError(f"predict takes one observation (1-D), got shape {np.shape(observation)}")
-        if not _all_finite(obs):
-            finite_observation(obs, f"{type(self).__name__}.predict")  # raises, naming the entries
+    # --- the control law -----------------------------------------------------------------------
+    def _act(self, obs: NDArray[Any], values: list[float]) -> Array:
+        """Actuator torques ``(5,)`` [N·m] for one observation, already clipped: the episode's
+        statistics and the adaptation record the input actually applied. ``ValueError`` if the law
+        or the model overflows on it; nothing is recorded or adapted then."""
         q, qd, q_ref, qd_ref, qdd_ref = observation_fields(obs, self.obs_layout, FIELDS)
         e, de = q_ref - q, qd_ref - qd
         try:
@@ -245,8 +237,8 @@ class FuzzyModelBasedController:
                 f"{type(self).__name__}.predict: the model or the tension distribution failed ({exc}) although "
                 "the observation is finite (observation far outside the digger's workspace?)"
             ) from exc
-        u = u.clip(self.low, self.high)  # the method: same ufunc, ~0.9 µs less than np.clip
-        if not (_all_finite(u) and _all_finite(u_model)):
+        u = self.clip_action(u)  # the base clips again: a no-op on these values
+        if not (all_finite(u) and all_finite(u_model)):
             raise ValueError(
                 f"{type(self).__name__}.predict: the model part {u_model.tolist()} or the action {u.tolist()} "
                 "is not finite although the observation is; the model or the tension distribution "
@@ -261,7 +253,7 @@ class FuzzyModelBasedController:
                 batch = np.asarray(self._buffer)
                 self.model.adapt(batch[:, :4], batch[:, 4:8], batch[:, 8:12], batch[:, 12:], self.learning_rate)
                 self._buffer.clear()
-        return u.astype(np.float32), None
+        return u
 
     def model_share(self) -> Array:
         """Per actuator, Σ|u_model| / (Σ|u_model| + Σ|u − u_model|) over the episode so far [-]."""

@@ -120,3 +120,15 @@ def test_batch_observation_is_refused(env: gym.Env) -> None:
     obs, _ = env.reset(seed=0)
     with pytest.raises(ValueError, match="one observation"):
         ctrl.predict(np.stack([obs, obs]))
+
+
+def test_one_row_batch_and_episode_start(env: gym.Env) -> None:
+    """Stateful, so (1, obs_dim) is one observation and a true episode_start starts a new episode."""
+    ctrl = FuzzyModelBasedController.from_env(env)
+    obs, _ = env.reset(seed=0)
+    single, _ = ctrl.predict(obs)
+    row, _ = ctrl.predict(obs[None, :])
+    np.testing.assert_array_equal(row, single[None, :])
+    assert ctrl.steps == 2
+    ctrl.predict(obs, episode_start=np.array([True]))
+    assert ctrl.steps == 1  # reset first: the statistics restart
