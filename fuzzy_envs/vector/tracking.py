@@ -51,18 +51,19 @@ with that env's payload (``vec.payload_kg[i]``).
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 from gymnasium.utils import seeding
-from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 from numpy.typing import NDArray
 
 from fuzzy_envs import registration
 from fuzzy_envs.envs.tracking import RobotTaskEnv
 from fuzzy_envs.tasks.joint_tracking import RandomSumOfSines
+from fuzzy_envs.vector.base import BatchedArmEnv, env_mask, masked_info, scatter_info
 from fuzzy_envs.vector.dynamics import JointFriction, TwoLinkBatch, TwoLinkPlant
 from fuzzy_envs.vector.references import FixedReferenceTable, SumOfSinesBatch
 from fuzzy_envs.vector.sensing import BatchJointSensor
@@ -72,7 +73,7 @@ Array = NDArray[np.float64]
 FAILURE_REWARD = -1e3
 
 
-class TrackingVectorEnv(VectorEnv):
+class TrackingVectorEnv(BatchedArmEnv):
     """N copies of a joint-tracking env id as one :class:`gymnasium.vector.VectorEnv` (module docstring).
 
     Args:
@@ -93,11 +94,8 @@ class TrackingVectorEnv(VectorEnv):
     ) -> None:
         if env_id not in registration.TRACKING_IDS:
             raise ValueError(f"TrackingVectorEnv covers {sorted(registration.TRACKING_IDS)}, not {env_id!r}")
-        if not (isinstance(num_envs, int | np.integer) and num_envs >= 1):
-            raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
-        mode = AutoresetMode(autoreset_mode)
-        if mode not in (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP):
-            raise ValueError(f"autoreset_mode must be NEXT_STEP or SAME_STEP, got {mode}")
+        self._init_batch(num_envs, autoreset_mode, render_fps=30)
+        n_envs = self.num_envs
         if kwargs.get("render_mode") is not None:
             raise ValueError("the batched env has no camera: render_mode must be None (use gym.make for images)")
         self._payload_range = _payload_range(payload_kg)
@@ -107,10 +105,6 @@ class TrackingVectorEnv(VectorEnv):
         template.close()  # only its validated configuration is used, never its PyBullet client
         self.template = template
         self.env_id = env_id
-        self.num_envs = n_envs = int(num_envs)
-        self.metadata = {"autoreset_mode": mode, "render_modes": [], "render_fps": 30}
-        self.render_mode = None
-        self.autoreset_mode = mode
 
         # --- the single env's public configuration ------------------------------------------------------------
         t = template
@@ -160,7 +154,6 @@ class TrackingVectorEnv(VectorEnv):
         self._noisy = self._n_disturb + self._sensor.normals_per_measure + self._sensor.normals_per_reset > 0
 
         # --- state (joint-major for the integrator) ------------------------------------------------------------
-        self._rngs: list[np.random.Generator | None] = [None] * n_envs
         self._payload_rngs: list[np.random.Generator | None] = [None] * n_envs
         self._streams = NormalStreams(self._rngs, block=max(1024, 4 * (2 * n + self._n_disturb)))  # type: ignore[arg-type]
         self._q = np.zeros((n, n_envs))
@@ -169,15 +162,10 @@ class TrackingVectorEnv(VectorEnv):
         self._k_shared: int | None = 0  # every env at the same step (then one reference column serves all)
         self._obs_t = np.zeros((self.single_observation_space.shape[0], n_envs), dtype=np.float32)
         self._ref = np.zeros((n, n_envs))
-        self._autoreset = np.zeros(n_envs, dtype=bool)
-        self._all = np.ones(n_envs, dtype=bool)
-        self._all.flags.writeable = False  # the shared "every env" mask of the info dict
         col = lambda v: np.asarray(v, float).reshape(-1, 1)  # noqa: E731
         self._gain_c, self._emf_c, self._u_high_c = col(self._gain), col(self._emf), col(self._u_high)
         self._u_sat_c, self._inv_u2_c, self._vel_limit_c = col(self._u_sat), col(self._inv_u2), col(self._vel_limit)
         self._disturbance_c = col(np.broadcast_to(self._disturbance, (n,)))
-        self._ready = False
-        self.closed = False
 
     # --- plant parameters ------------------------------------------------------------------------------------
     def _params(self) -> TwoLinkBatch:
@@ -199,49 +187,31 @@ class TrackingVectorEnv(VectorEnv):
         friction = tuple(j.friction for j in t._plant_for(np.ones(self.n_dof)).joints)
         return spec.with_friction(friction).with_payload(float(self.payload_kg[i]))
 
-    # --- gymnasium API ---------------------------------------------------------------------------------------
-    def reset(
-        self, *, seed: int | Sequence[int | None] | None = None, options: Mapping[str, Any] | None = None
-    ) -> tuple[NDArray[np.float32], dict[str, Any]]:
-        if self.closed:
-            raise RuntimeError("TrackingVectorEnv: reset() after close(); make a new env")
-        n_envs = self.num_envs
-        opts = dict(options or {})
-        mask = opts.pop("reset_mask", None)
-        if mask is None:
-            mask = np.ones(n_envs, dtype=bool)
-        elif not (isinstance(mask, np.ndarray) and mask.dtype == np.bool_ and mask.shape == (n_envs,) and mask.any()):
-            raise ValueError(f"options['reset_mask'] must be a bool array of shape ({n_envs},) with a True entry")
-        unknown = sorted(set(opts) - {"initial_error"})
-        if unknown:
-            raise ValueError(f"unknown reset option(s) {unknown}; allowed: ['initial_error', 'reset_mask']")
-        seeds = _seeds(seed, n_envs)
-        err = None
-        if "initial_error" in opts:
-            err = np.broadcast_to(np.asarray(opts["initial_error"], float), (n_envs, self.n_dof))
+    # --- BatchedArmEnv hooks ----------------------------------------------------------------------------------
+    reset_option_names = ("initial_error",)
+
+    def _check_options(self, options: dict[str, Any]) -> dict[str, Any]:
+        if "initial_error" in options:
+            err = np.broadcast_to(np.asarray(options["initial_error"], float), (self.num_envs, self.n_dof))
             for row in np.unique(err, axis=0):
                 self.template._initial_error(row)  # the single env's bounds and message
-        for i in np.flatnonzero(mask).tolist():
-            if seeds[i] is not None:
-                self._streams.rewind(i)
-                self._rngs[i], _ = seeding.np_random(seeds[i])
-                self._payload_rngs[i] = _payload_rng(seeds[i])
-        idx = np.flatnonzero(mask)
-        _, info = self._reset_envs(idx, err)
-        self._autoreset = self._autoreset & ~mask
-        self._ready = True
-        return np.ascontiguousarray(self._obs_t.T), info
+            options = {"initial_error": err}
+        return options
 
-    def _rng(self, i: int) -> np.random.Generator:
-        rng = self._rngs[i]
-        if rng is None:
-            rng, _ = seeding.np_random()
-            self._rngs[i] = rng
-            self._payload_rngs[i] = _payload_rng(None)
-        return rng
+    def _reseed(self, i: int, seed: int | None) -> None:
+        self._streams.rewind(i)
+        self._rngs[i], _ = seeding.np_random(seed)
+        self._payload_rngs[i] = _payload_rng(seed)
 
-    def _reset_envs(self, idx: NDArray[np.intp], err: Array | None) -> tuple[NDArray[np.float32], dict[str, Any]]:
+    def _observations(self) -> NDArray[np.float32]:
+        return np.ascontiguousarray(self._obs_t.T)
+
+    def _final_observation(self, i: int) -> NDArray[np.float32]:
+        return self._obs_t[:, i].copy()
+
+    def _reset_envs(self, idx: NDArray[np.intp], options: dict[str, Any] | None) -> dict[str, Any]:
         """Reset the envs ``idx``: the single env's draws per env (Python per reset env, not per step)."""
+        err = None if not options else options.get("initial_error")
         n, t = self.n_dof, self.template
         p = t.plant_perturbation
         e_rand = t.random_initial_error
@@ -271,7 +241,7 @@ class TrackingVectorEnv(VectorEnv):
         self._q[:, idx] = q
         self._qd[:, idx] = 0.0
         k_reset = self._sensor.normals_per_reset
-        z = self._streams.take(k_reset + self._sensor.normals_per_measure, _mask(idx, self.num_envs))[idx].T
+        z = self._streams.take(k_reset + self._sensor.normals_per_measure, env_mask(idx, self.num_envs))[idx].T
         self._sensor.reset(idx, q, z[:k_reset] if k_reset else None)
         q_m, qd_m = self._sensor.measure(idx, q, np.zeros_like(q), z[k_reset:] if self._noisy else None)
         self._write_obs(idx, q_m, qd_m, cols, ahead)
@@ -280,7 +250,7 @@ class TrackingVectorEnv(VectorEnv):
         error = (q_ref0 - q).T
         q_ref = np.broadcast_to(q_ref0.T, error.shape)
         info = {"t": np.zeros(len(idx)), "q_ref": q_ref, "error": error, "link_scale": scale}
-        return self._obs_t, _scatter(info, idx, self.num_envs)
+        return scatter_info(info, idx, self.num_envs)
 
     def _write_obs(self, idx: Any, q: Array, qd: Array, cols: Array, ahead: Array | None) -> None:
         n, obs = self.n_dof, self._obs_t
@@ -290,13 +260,9 @@ class TrackingVectorEnv(VectorEnv):
         if ahead is not None:
             obs[5 * n :, idx] = ahead
 
-    def step(
-        self, actions: Any
-    ) -> tuple[NDArray[np.float32], Array, NDArray[np.bool_], NDArray[np.bool_], dict[str, Any]]:
-        if self.closed:
-            raise RuntimeError("TrackingVectorEnv: step() after close(); make a new env")
-        if not self._ready:
-            raise RuntimeError("TrackingVectorEnv: call reset() before step()")
+    def _advance(
+        self, actions: Any, stepping: NDArray[np.bool_] | None
+    ) -> tuple[Array, NDArray[np.bool_], NDArray[np.bool_], dict[str, Any]]:
         n, n_envs = self.n_dof, self.num_envs
         u = np.asarray(actions, dtype=float)
         if u.shape != (n_envs, n):
@@ -305,9 +271,6 @@ class TrackingVectorEnv(VectorEnv):
                 raise ValueError(f"actions must have shape ({n_envs}, {n}), got {np.shape(actions)}")
         if not np.isfinite(u).all():
             raise ValueError(f"actions must be finite (allowed: {-self._u_high} .. {self._u_high})")
-        next_step = self.autoreset_mode == AutoresetMode.NEXT_STEP
-        resetting = self._autoreset if next_step and self._autoreset.any() else None
-        stepping = None if resetting is None else ~resetting
         applied = np.clip(np.ascontiguousarray(u.T), -self._u_high_c, self._u_high_c)  # (n, N)
         drive = self._gain_c * applied
         if self._n_disturb:
@@ -360,7 +323,7 @@ class TrackingVectorEnv(VectorEnv):
             "joint_torque": (drive - self._emf_c * qd).T,
             "reward_terms": {"tracking": r_track, "effort": r_effort},
         }
-        info = _masked(info, self._all)
+        info = masked_info(info, self._all)
         if failed is not None:
             reward[failed] = FAILURE_REWARD
             reasons = np.full(n_envs, None, dtype=object)
@@ -371,30 +334,7 @@ class TrackingVectorEnv(VectorEnv):
             for key in ("q_ref", "action", "joint_torque", "reward_terms"):  # not in the single env's failure info
                 info[f"_{key}"] = ~failed
             q[:, failed], qd[:, failed] = q_prev[:, failed], qd_prev[:, failed]  # the last finite state
-        if resetting is not None:
-            ridx = np.flatnonzero(resetting)
-            _, reset_info = self._reset_envs(ridx, None)
-            reward[ridx] = 0.0
-            terminated[ridx] = truncated[ridx] = False
-            info = _merge_reset(info, reset_info, resetting)
-        done = terminated | truncated
-        any_done = bool(done.any())
-        if self.autoreset_mode == AutoresetMode.SAME_STEP and any_done:
-            didx = np.flatnonzero(done)
-            final_obs = np.full(n_envs, None, dtype=object)
-            for i in didx.tolist():
-                final_obs[i] = self._obs_t[:, i].copy()
-            final_info = _select(info, done)
-            _, reset_info = self._reset_envs(didx, None)
-            info = _merge_reset(info, reset_info, done)
-            info["final_obs"], info["_final_obs"] = final_obs, done.copy()
-            info["final_info"], info["_final_info"] = final_info, done.copy()
-        elif self.autoreset_mode == AutoresetMode.NEXT_STEP:
-            self._autoreset = done
-        return np.ascontiguousarray(self._obs_t.T), reward, terminated, truncated, info
-
-    def close_extras(self, **kwargs: Any) -> None:
-        self._ready = False
+        return reward, terminated, truncated, info
 
 
 # --- helpers ---------------------------------------------------------------------------------------------------
@@ -410,75 +350,3 @@ def _payload_range(value: Any) -> tuple[float, float] | None:
 def _payload_rng(seed: int | None) -> np.random.Generator:
     """The per-env payload generator: a child of the env's seed sequence (independent of its ``np_random``)."""
     return np.random.Generator(np.random.PCG64(np.random.SeedSequence(seed).spawn(1)[0]))
-
-
-def _seeds(seed: Any, n_envs: int) -> list[int | None]:
-    if seed is None:
-        return [None] * n_envs
-    if isinstance(seed, int | np.integer):
-        return [int(seed) + i for i in range(n_envs)]
-    seeds = list(seed)
-    if len(seeds) != n_envs:
-        raise ValueError(f"a list of seeds must have num_envs={n_envs} entries, got {len(seeds)}")
-    return seeds
-
-
-def _mask(idx: NDArray[np.intp], n_envs: int) -> NDArray[np.bool_]:
-    m = np.zeros(n_envs, dtype=bool)
-    m[idx] = True
-    return m
-
-
-def _scatter(info: dict[str, Any], idx: NDArray[np.intp], n_envs: int) -> dict[str, Any]:
-    """Per-env arrays of the reset envs ``idx`` as full (N, ...) arrays with ``_key`` masks."""
-    out: dict[str, Any] = {}
-    mask = _mask(idx, n_envs)
-    for key, value in info.items():
-        full = np.zeros((n_envs, *value.shape[1:]), dtype=value.dtype)
-        full[idx] = value
-        out[key], out[f"_{key}"] = full, mask.copy()
-    return out
-
-
-def _masked(info: dict[str, Any], every: NDArray[np.bool_]) -> dict[str, Any]:
-    """``info`` with an all-True ``_key`` mask per key (the read-only array ``every``, shared)."""
-    out: dict[str, Any] = {}
-    for key, value in info.items():
-        out[key] = _masked(value, every) if isinstance(value, dict) else value
-        out[f"_{key}"] = every
-    return out
-
-
-def _select(info: dict[str, Any], mask: NDArray[np.bool_]) -> dict[str, Any]:
-    """A copy of ``info`` whose masks are restricted to ``mask`` (the ``final_info`` of the ended envs)."""
-    out: dict[str, Any] = {}
-    for key, value in info.items():
-        if key.startswith("_"):
-            out[key] = value & mask
-        elif isinstance(value, dict):
-            out[key] = _select(value, mask)
-        else:
-            out[key] = value.copy()
-    return out
-
-
-def _merge_reset(info: dict[str, Any], reset_info: dict[str, Any], mask: NDArray[np.bool_]) -> dict[str, Any]:
-    """``info`` where the envs in ``mask`` carry their reset info instead (as ``SyncVectorEnv`` merges)."""
-    out: dict[str, Any] = {}
-    for key, value in info.items():
-        if key.startswith("_"):
-            continue
-        if key in reset_info:
-            merged = value.copy()
-            merged[mask] = reset_info[key][mask]
-            out[key], out[f"_{key}"] = merged, info[f"_{key}"] | mask
-        else:
-            out[key] = value
-            keep = info[f"_{key}"] & ~mask
-            out[f"_{key}"] = keep
-            if isinstance(value, dict):
-                out[key] = {k: (v & ~mask if k.startswith("_") else v) for k, v in value.items()}
-    for key, value in reset_info.items():
-        if not key.startswith("_") and key not in info:
-            out[key], out[f"_{key}"] = value, reset_info[f"_{key}"] & mask
-    return out
