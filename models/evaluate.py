@@ -20,7 +20,8 @@ import fuzzy_envs  # noqa: F401
 from agents.lyapunov_pd import LyapunovFuzzyPD
 from baselines.joint_control import PD, ComputedTorque, PDGravity
 from baselines.rl import ResidualPolicy, SB3Policy
-from fuzzy_envs.evaluation import Condition, evaluate, summarize, write_csv_atomic
+from fuzzy_envs.evaluation import Condition, evaluate, write_csv_atomic
+from fuzzybench.benchmark.stats import summarize
 from fuzzybench.repro.common import markdown_table, write_text_atomic
 
 HERE = Path(__file__).resolve().parent
@@ -82,7 +83,8 @@ def main(argv: list[str] | None = None) -> int:
     table = pd.concat(frames, ignore_index=True)
     args.out.mkdir(parents=True, exist_ok=True)
     write_csv_atomic(table, args.out / "results.csv")
-    summary = summarize(table, METRICS)
+    # the benchmark's summary (mean per cell; failed = failed episodes), in this file's column order
+    summary = summarize(table, [m for m in METRICS if m != "failed"])[["condition", "env_id", "policy", *METRICS]]
     lines = ["# Shipped RL models vs the fuzzy PD (seed 002) and CTC (control_dt 10 ms)", "",
              f"Command: `.venv/bin/python models/evaluate.py --seeds {args.seeds}`. Errors in rad (after t0 = 2 s),",
              "seed002_norm = sqrt(sum e^2) at 1 ms, l2_deg = seed-004 index [deg], inputs in V (Planar2) or N·m;",

@@ -51,9 +51,17 @@ def test_ray_executor_equals_local() -> None:
 def test_bootstrap_ci_and_iqm() -> None:
     import numpy as np
 
-    lo, hi = benchmark.bootstrap_ci(np.array([1.0, 2.0, 3.0, 4.0, 5.0]))
+    values = np.array([1.0, 2.0, 3.0, 4.0, 5.0])
+    lo, hi = benchmark.bootstrap_ci(values)
     assert lo < 3.0 < hi
+    assert benchmark.bootstrap_ci(values) == (lo, hi)  # seeded: the same table every run
+    assert benchmark.bootstrap_ci(np.array([2.0, 2.0, np.nan])) == (2.0, 2.0)  # constant: (v, v), NaN dropped
     assert benchmark.iqm(np.array([0.0, 1.0, 2.0, 3.0, 100.0])) == pytest.approx(2.0)
+    # the hand-written IQM this replaced: mean of sorted values [floor(n/4), ceil(3n/4))
+    rng = np.random.default_rng(1)
+    for n in range(1, 12):
+        v = np.sort(rng.normal(size=n))
+        assert benchmark.iqm(v) == pytest.approx(v[n // 4: n - n // 4].mean(), rel=1e-14)
 
 
 def test_unknown_names_are_refused(tmp_path: Path) -> None:
@@ -136,8 +144,9 @@ def test_ci_only_over_distinct_episodes() -> None:
     table = pd.DataFrame([{"policy": "PD", "condition": c, "env_id": "E", "seed": s, "failed": False,
                            "rms_j1": v, "compute_mean_us": 10.0 + s} for c, s, v in rows])
     summary = benchmark.summarize(table, ["rms_j1", "compute_mean_us"], {"PD"}).set_index("condition")
-    assert summary.loc["one", "rms_j1_ci95"] == "" and summary.loc["same", "rms_j1_ci95"] == ""
-    assert summary.loc["two", "rms_j1_ci95"].startswith("[")
+    for cond in ("one", "same"):  # no CI: NaN bounds
+        assert summary.loc[cond, ["rms_j1_ci_low", "rms_j1_ci_high"]].isna().all()
+    assert summary.loc["two", "rms_j1_ci_low"] == 1.0 and summary.loc["two", "rms_j1_ci_high"] == 2.0
     assert summary["distinct_episodes"].to_dict() == {"one": 1, "two": 2, "same": 1}
     cells = {r["condition"]: r["rms_j1"] for r in benchmark.report_rows(summary.reset_index(), ["rms_j1"], {"PD"})}
     assert cells == {"one": "1", "two": "1.5 [1, 2] (IQM 1.5)", "same": "3"}

@@ -18,7 +18,6 @@ import pandas as pd
 
 from fuzzy_envs.evaluation import Trajectory
 from fuzzybench.benchmark.conditions import Setting, Task
-from fuzzybench.benchmark.stats import format_ci
 from fuzzybench.repro.common import PAPERS, markdown_table, write_json_atomic
 
 __all__ = ["CARTESIAN_METRICS", "TRACKING_METRICS", "env_section", "format_ci", "header_lines", "report_rows",
@@ -30,6 +29,21 @@ TRACKING_METRICS = ["rms_j1", "rms_j2", "rms_j3", "rms_j4", "max_error_j1", "max
 CARTESIAN_METRICS = ["e_max", "e_avg", "e_ss", "time_to_tol", "compute_mean_us"]
 
 
+def format_ci(lo: float, hi: float) -> str:
+    """``"[lo, hi]"`` with 3 significant digits, or up to 6 where 3 would print a real, narrow spread
+    as a zero-width interval."""
+    for digits in range(3, 7):
+        text = f"[{lo:.{digits}g}, {hi:.{digits}g}]"
+        if lo == hi or f"{lo:.{digits}g}" != f"{hi:.{digits}g}":
+            break
+    return text
+
+
+def _ci_bounds(row: pd.Series, metric: str) -> tuple[float, float]:
+    """(low, high) of ``metric``'s CI in a summary row; NaNs where it has none (a one-episode cell)."""
+    return float(row.get(f"{metric}_ci_low", np.nan)), float(row.get(f"{metric}_ci_high", np.nan))
+
+
 def report_rows(sub: pd.DataFrame, metrics: list[str], rl_policies: set[str]) -> list[dict[str, Any]]:
     """Markdown rows of one env: ``mean [95 % CI]`` per metric that this env reports (all-NaN
     columns dropped), with the IQM appended for RL agents; a one-episode row shows its value only."""
@@ -39,8 +53,8 @@ def report_rows(sub: pd.DataFrame, metrics: list[str], rl_policies: set[str]) ->
         row: dict[str, Any] = {"condition": r["condition"], "policy": r["policy"], "episodes": r["episodes"],
                                "failed": r["failed"]}
         for m in shown:
-            ci = r.get(f"{m}_ci95", "")
-            ci = ci if isinstance(ci, str) else ""  # NaN where the column was filled for other rows only
+            lo, hi = _ci_bounds(r, m)
+            ci = format_ci(lo, hi) if np.isfinite(lo) and np.isfinite(hi) else ""
             cell = f"{r[m]:.3g} {ci}".rstrip()
             iqm_value = r.get(f"{m}_iqm", float("nan"))
             if ci and r["policy"] in rl_policies and np.isfinite(iqm_value):
@@ -48,14 +62,6 @@ def report_rows(sub: pd.DataFrame, metrics: list[str], rl_policies: set[str]) ->
             row[m] = cell
         rows.append(row)
     return rows
-
-
-def _ci_bounds(cell: Any) -> tuple[float, float]:
-    """(lo, hi) of a ``"[lo, hi]"`` CI cell; NaNs for an empty or missing one."""
-    if not isinstance(cell, str) or not cell.strip("[] "):
-        return float("nan"), float("nan")
-    lo, hi = (float(x) for x in cell.strip("[]").split(","))
-    return lo, hi
 
 
 def plot_bars(summary: pd.DataFrame, metric: str, path: Path) -> None:
@@ -69,10 +75,10 @@ def plot_bars(summary: pd.DataFrame, metric: str, path: Path) -> None:
     width = 0.8 / max(1, len(pols))
     for k, pol in enumerate(pols):
         sub = summary[summary["policy"] == pol].set_index("condition")
-        means = [sub[metric].get(c, np.nan) if metric in sub else np.nan for c in conds]
-        ci = [sub[f"{metric}_ci95"].get(c, "") if f"{metric}_ci95" in sub else "" for c in conds]
-        lohi = np.array([_ci_bounds(cell) for cell in ci]).reshape(-1, 2)
-        err = np.abs(np.vstack([np.array(means) - lohi[:, 0], lohi[:, 1] - np.array(means)]))
+        means = np.array([sub[metric].get(c, np.nan) if metric in sub else np.nan for c in conds], float)
+        lohi = np.array([_ci_bounds(sub.loc[c], metric) if c in sub.index else (np.nan, np.nan)
+                         for c in conds], float).reshape(-1, 2)
+        err = np.abs(np.vstack([means - lohi[:, 0], lohi[:, 1] - means]))
         err = np.nan_to_num(err)  # a one-episode bar has no error bar
         ax.bar(np.arange(len(conds)) + k * width, means, width, yerr=err, capsize=2, label=pol)
     ax.set_xticks(np.arange(len(conds)) + 0.4 - width / 2, conds, rotation=15, fontsize=8)

@@ -1,18 +1,23 @@
 """The benchmark's statistics: the seeds-are-samples check, the bootstrap CI, the IQM and the summary.
 
-A CI (and an IQM) is given only over ≥ 2 distinct episodes: a one-episode cell — or one whose
+The CI is scipy's percentile bootstrap of the mean with a fixed seed, the IQM scipy's 25 % trimmed
+mean. A CI (and an IQM) is given only over ≥ 2 distinct episodes: a one-episode cell — or one whose
 seeds all gave the same episode — gets its value and no CI.
 """
 
 from __future__ import annotations
 
+from collections.abc import Collection
 from typing import Any
 
 import numpy as np
 import pandas as pd
+import scipy.stats
 
 #: columns of results.csv that identify an episode or measure the machine, not the episode
 NON_EPISODE_COLUMNS = ("policy", "condition", "env_id", "seed", "compute_mean_us", "compute_p99_us")
+#: bootstrap resamples per CI (scipy's default)
+N_RESAMPLES = 9999
 
 
 class IdenticalSeedsError(RuntimeError):
@@ -51,41 +56,39 @@ def check_seeds_differ(table: pd.DataFrame) -> None:
         )
 
 
-def bootstrap_ci(values: np.ndarray, n_boot: int = 2000, seed: int = 0) -> tuple[float, float]:
-    """95 % percentile-bootstrap CI of the mean (NaN-free values; a single value gives (v, v))."""
+def bootstrap_ci(values: np.ndarray, n_resamples: int = N_RESAMPLES, seed: int = 0) -> tuple[float, float]:
+    """95 % percentile-bootstrap CI of the mean (:func:`scipy.stats.bootstrap`, ``method="percentile"``,
+    resampled with ``numpy.random.default_rng(seed)``, so a table is reproducible); non-finite values
+    are dropped, a single value gives (v, v), none gives NaNs.
+
+    Percentile rather than BCa: with the benchmark's 5 seeds the jackknife acceleration BCa needs is
+    itself noisy, and a metric that is constant over the seeds (a saturated peak input) makes BCa
+    return NaN with a warning, where the percentile interval is the honest (v, v)."""
     v = np.asarray(values, float)
     v = v[np.isfinite(v)]
     if v.size == 0:
         return float("nan"), float("nan")
     if v.size == 1:
         return float(v[0]), float(v[0])
-    rng = np.random.default_rng(seed)
-    means = rng.choice(v, size=(n_boot, v.size), replace=True).mean(axis=1)
-    return float(np.percentile(means, 2.5)), float(np.percentile(means, 97.5))
+    res = scipy.stats.bootstrap((v,), np.mean, n_resamples=n_resamples, confidence_level=0.95,
+                                method="percentile", rng=np.random.default_rng(seed))
+    return float(res.confidence_interval.low), float(res.confidence_interval.high)
 
 
 def iqm(values: np.ndarray) -> float:
-    """Interquartile mean (mean of the middle 50 %), the robust RL aggregate of Agarwal et al. 2021."""
-    v = np.sort(np.asarray(values, float)[np.isfinite(values)])
-    if v.size == 0:
-        return float("nan")
-    lo, hi = int(np.floor(0.25 * v.size)), int(np.ceil(0.75 * v.size))
-    return float(v[lo:max(hi, lo + 1)].mean())
+    """Interquartile mean, the robust RL aggregate of Agarwal et al. 2021: :func:`scipy.stats.trim_mean`
+    cutting 25 % at each end (of the finite values; NaN if there are none)."""
+    v = np.asarray(values, float)
+    v = v[np.isfinite(v)]
+    return float(scipy.stats.trim_mean(v, 0.25)) if v.size else float("nan")
 
 
-def format_ci(lo: float, hi: float) -> str:
-    """``"[lo, hi]"`` with 3 significant digits, or up to 6 where 3 would print a real, narrow spread
-    as a zero-width interval."""
-    for digits in range(3, 7):
-        text = f"[{lo:.{digits}g}, {hi:.{digits}g}]"
-        if lo == hi or f"{lo:.{digits}g}" != f"{hi:.{digits}g}":
-            break
-    return text
-
-
-def summarize(table: pd.DataFrame, metrics: list[str], rl_policies: set[str]) -> pd.DataFrame:
-    """Per (env, condition, policy): mean, 95 % CI and (RL) IQM of each metric. The CI (and IQM)
-    are given only over ≥ 2 distinct episodes; a one-episode cell gets its value and an empty CI."""
+def summarize(table: pd.DataFrame, metrics: list[str], rl_policies: Collection[str] = ()) -> pd.DataFrame:
+    """Per (env, condition, policy), in order of appearance: ``episodes``, ``distinct_episodes``,
+    ``failed`` (count), and per metric its mean, the bounds of its 95 % bootstrap CI of the mean
+    (``<metric>_ci_low``, ``<metric>_ci_high``) and, for ``rl_policies``, its IQM (``<metric>_iqm``).
+    The CI (and IQM) are given only over ≥ 2 distinct episodes; a one-episode cell gets its value and
+    NaN bounds."""
     rows = []
     for (env_id, cond, policy), grp in table.groupby(["env_id", "condition", "policy"], sort=False):
         distinct = distinct_episodes(grp)
@@ -97,11 +100,9 @@ def summarize(table: pd.DataFrame, metrics: list[str], rl_policies: set[str]) ->
                 continue
             vals = grp[m].to_numpy(float)
             row[m] = float(np.nanmean(vals)) if np.isfinite(vals).any() else float("nan")
-            if distinct >= 2:
-                row[f"{m}_ci95"] = format_ci(*bootstrap_ci(vals))
-                if policy in rl_policies:
-                    row[f"{m}_iqm"] = iqm(vals)
-            else:
-                row[f"{m}_ci95"] = ""
+            lo, hi = bootstrap_ci(vals) if distinct >= 2 else (float("nan"), float("nan"))
+            row[f"{m}_ci_low"], row[f"{m}_ci_high"] = lo, hi
+            if distinct >= 2 and policy in rl_policies:
+                row[f"{m}_iqm"] = iqm(vals)
         rows.append(row)
     return pd.DataFrame(rows)
