@@ -21,8 +21,9 @@ from agents.lyapunov_pd import LyapunovFuzzyPD
 from baselines.joint_control import PD, ComputedTorque, PDGravity
 from baselines.rl import ResidualPolicy, SB3Policy
 from fuzzy_envs.evaluation import Condition, evaluate, write_csv_atomic
+from fuzzy_envs.io import write_text_atomic
 from fuzzybench.benchmark.stats import summarize
-from fuzzybench.repro.common import markdown_table, write_text_atomic
+from fuzzybench.repro.common import markdown_table
 
 HERE = Path(__file__).resolve().parent
 SAC = HERE / "sac_planar2"

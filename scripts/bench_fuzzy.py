@@ -32,6 +32,7 @@ import numpy as np
 
 from agents.fuzzy import GridRuleBase, SugenoSystem, uniform_triangular
 from agents.lyapunov_pd import LyapunovFuzzyPD
+from fuzzy_envs.io import write_text_atomic
 
 CENTRES = (-1.0, -0.5, 0.0, 0.5, 1.0)
 HALF_WIDTH = 0.02  # half-width of the rectangles standing in for singletons in scikit-fuzzy
@@ -214,7 +215,7 @@ def main(argv: list[str] | None = None) -> int:
     res = run(opts)
     print_table(res)
     if opts.json is not None:
-        opts.json.write_text(json.dumps(res, indent=2) + "\n")
+        write_text_atomic(opts.json, json.dumps(res, indent=2) + "\n")
     return 0
 
 

@@ -20,6 +20,7 @@ import numpy as np
 from agents.fikm import FuzzyInverseKinematics, generate_rule_base
 from agents.fikm.plots import plot_membership_functions
 from baselines.ik import DampedLeastSquaresIK, PseudoInverseIK
+from fuzzy_envs.io import write_text_atomic
 from fuzzy_envs.robots.dh import arm7, planar2r_kin, planar4r_kin
 
 
@@ -91,7 +92,7 @@ def main(opts: Options) -> None:
         if opts.out and arm.name == "planar2r_kin":
             out = Path(opts.out)
             out.mkdir(parents=True, exist_ok=True)
-            (out / "table_ii_2r_J11.txt").write_text(rb.table(0, 0) + "\n")
+            write_text_atomic(out / "table_ii_2r_J11.txt", rb.table(0, 0) + "\n")
             plot_membership_functions(rb.elements[int(rb.element_index[0, 0])], out / "fig7_8_2r_J11.png")
             print(f"  wrote {out / 'table_ii_2r_J11.txt'} and {out / 'fig7_8_2r_J11.png'}")
 

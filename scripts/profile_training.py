@@ -28,6 +28,8 @@ from typing import Any
 
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 
+from fuzzy_envs.io import write_text_atomic
+
 ROOT = Path(__file__).resolve().parent.parent  #: the project folder (hyperparams/)
 
 
@@ -106,8 +108,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{r['vec_env']:8s} n_envs={r['n_envs']} steps={r['steps']} wall={r['wall_s']:.1f} s "
               f"env={r['env_s']:.1f} s share={r['env_share_pct']:.1f} % ({r['steps_per_s']:.0f} steps/s)")
     if args.out is not None:
-        args.out.parent.mkdir(parents=True, exist_ok=True)
-        args.out.write_text(json.dumps(rows, indent=2))
+        write_text_atomic(args.out, json.dumps(rows, indent=2))
     return 0
 
 

@@ -116,3 +116,14 @@ def test_no_import_path_manipulation() -> None:
     hits = [f"{f.relative_to(ROOT)}:{n}" for f in files
             for n, line in enumerate(f.read_text(encoding="utf-8").splitlines(), 1) if pattern.search(line)]
     assert not hits
+
+
+def test_jsonable_gives_strict_json() -> None:
+    import json
+
+    import numpy as np
+
+    from fuzzy_envs.io import jsonable
+
+    data = {1: np.array([1.0, np.nan]), "t": (np.float64(np.inf), np.int64(3), np.bool_(True)), "s": "x"}
+    assert json.dumps(jsonable(data), allow_nan=False) == '{"1": [1.0, null], "t": [null, 3, true], "s": "x"}'

@@ -20,6 +20,7 @@ import pandas as pd
 
 import fuzzy_envs
 from fuzzy_envs.evaluation import Trajectory, write_csv_atomic
+from fuzzy_envs.io import write_text_atomic
 from fuzzybench.benchmark.conditions import Task, conditions, plan
 from fuzzybench.benchmark.executor import EXECUTORS, execute
 from fuzzybench.benchmark.report import (
@@ -32,7 +33,6 @@ from fuzzybench.benchmark.report import (
 )
 from fuzzybench.benchmark.stats import check_seeds_differ, summarize
 from fuzzybench.policies import RL_MODELS, PolicyEntry, available_policies
-from fuzzybench.repro.common import write_text_atomic
 
 
 @dataclass(frozen=True)

@@ -33,8 +33,9 @@ from agents.fikm import FuzzyInverseKinematics
 from baselines.ik import DampedLeastSquaresIK, PseudoInverseIK
 from fuzzy_envs import metrics
 from fuzzy_envs.evaluation import write_csv_atomic
+from fuzzy_envs.io import write_text_atomic
 from fuzzy_envs.plotting import save_figure
-from fuzzybench.repro.common import markdown_table, write_text_atomic
+from fuzzybench.repro.common import markdown_table
 
 CM = 100.0
 #: (case, env id, env kwargs, paper figures [cm]); the 7-DOF e_ss are garbled in the OCR ("0.0&m", "0.0%cm")

@@ -29,9 +29,10 @@ from agents.fuzzy_id.miso import candidate_names
 from baselines.joint_control import ComputedTorque
 from fuzzy_envs import metrics
 from fuzzy_envs.evaluation import write_csv_atomic
+from fuzzy_envs.io import write_text_atomic
 from fuzzy_envs.plotting import save_figure
 from fuzzybench.id_data import CollectArgs, collect, prepare, prepare_segment, run_segment, save_npz_atomic
-from fuzzybench.repro.common import markdown_table, write_text_atomic
+from fuzzybench.repro.common import markdown_table
 
 ACTUATORS = ("joint 1", "joint 2", "wire 1", "wire 2", "wire 3")
 NRMSE_GOAL = 0.15

@@ -51,8 +51,9 @@ from agents.lyapunov_pd import LyapunovFuzzyPD
 from baselines.joint_control import PD
 from fuzzy_envs import metrics
 from fuzzy_envs.evaluation import Trajectory, rollout, write_csv_atomic
+from fuzzy_envs.io import write_text_atomic
 from fuzzy_envs.plotting import plot_phase, plot_tracking
-from fuzzybench.repro.common import markdown_table, write_text_atomic
+from fuzzybench.repro.common import markdown_table
 
 ENV_ID = "Planar2Track-v0"
 TRAJECTORIES = ("parabolic_blend", "cubic", "sinusoid")

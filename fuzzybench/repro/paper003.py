@@ -55,8 +55,9 @@ from agents.sofc import FixedRuleFuzzy, SelfOrganizingFuzzy
 from baselines.joint_control import PD
 from fuzzy_envs import metrics
 from fuzzy_envs.evaluation import Trajectory, evaluate, rollout, write_csv_atomic
+from fuzzy_envs.io import write_text_atomic
 from fuzzy_envs.plotting import save_figure
-from fuzzybench.repro.common import markdown_table, write_text_atomic
+from fuzzybench.repro.common import markdown_table
 
 ENV_ID = "ScaraTrack-v0"
 REFERENCES = ("step", "ramp", "sinusoid")

@@ -33,9 +33,10 @@ import fuzzy_envs  # noqa: F401  (registers the env ids)
 from agents.adaptive_ctc import AdaptiveFuzzyCTC
 from baselines.joint_control import ComputedTorque
 from fuzzy_envs.evaluation import Trajectory, evaluate, write_csv_atomic
+from fuzzy_envs.io import write_text_atomic
 from fuzzy_envs.plotting import save_figure
 from fuzzy_envs.robots import analytic_model
-from fuzzybench.repro.common import markdown_table, write_text_atomic
+from fuzzybench.repro.common import markdown_table
 
 ENV_ID = "DirectDrive2Track-v0"
 SEED = 0
