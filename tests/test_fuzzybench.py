@@ -99,7 +99,7 @@ def _imported_roots(path: Path) -> set[str]:
 @pytest.mark.parametrize(("package", "forbidden"), [
     ("fuzzy_envs", {"agents", "baselines", "fuzzybench"}),
     ("agents", {"baselines", "fuzzybench"}),
-    ("baselines", {"fuzzybench"}),
+    ("baselines", {"agents", "fuzzybench"}),
     ("fuzzybench", {"benchmark", "policies", "repro", "collect_id_data", "scripts"}),
 ])
 def test_layers_import_downwards_only(package: str, forbidden: set[str]) -> None:
