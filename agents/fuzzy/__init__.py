@@ -29,12 +29,19 @@ from agents.fuzzy.membership import (
     LeftShoulder,
     MembershipFunction,
     PiecewiseLinear,
+    Polyline,
     RightShoulder,
     Trapezoidal,
     Triangular,
 )
 from agents.fuzzy.rules import GridRuleBase, ListRuleBase, RuleBase, TNorm
-from agents.fuzzy.variable import FuzzyVariable, default_set_names, uniform_triangular
+from agents.fuzzy.variable import (
+    FuzzyVariable,
+    default_set_names,
+    partition_segment,
+    partition_segments,
+    uniform_triangular,
+)
 
 __all__ = [
     "FuzzyVariable",
@@ -45,6 +52,7 @@ __all__ = [
     "MamdaniSystem",
     "MembershipFunction",
     "PiecewiseLinear",
+    "Polyline",
     "RightShoulder",
     "Rule",
     "RuleBase",
@@ -56,5 +64,7 @@ __all__ = [
     "centroid",
     "centroid_weights",
     "default_set_names",
+    "partition_segment",
+    "partition_segments",
     "uniform_triangular",
 ]

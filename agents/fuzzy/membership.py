@@ -28,6 +28,7 @@ __all__ = [
     "LeftShoulder",
     "MembershipFunction",
     "PiecewiseLinear",
+    "Polyline",
     "RightShoulder",
     "Trapezoidal",
     "Triangular",
@@ -193,6 +194,46 @@ class RightShoulder:
     @property
     def breakpoints(self) -> tuple[tuple[float, float], ...]:
         return ((self.a, 0.0), (self.b, 1.0))
+
+
+@dataclass(frozen=True, slots=True)
+class Polyline:
+    """A set given by its grades at breakpoints: ``points = ((x0, mu0), (x1, mu1), ...)`` with ``x``
+    strictly increasing and every grade in ``[0, 1]``, linear in between and constant beyond both
+    ends — for sets a paper prints as a table of grades (seed 003, Table 4.1), which need not be
+    triangles. ``peak`` is the first point of the largest grade.
+    """
+
+    points: tuple[tuple[float, float], ...]
+
+    def __post_init__(self) -> None:
+        try:
+            pts = tuple((float(x), float(mu)) for x, mu in self.points)
+        except (TypeError, ValueError) as exc:
+            raise TypeError(f"Polyline: points={self.points!r} must be pairs (x, grade)") from exc
+        if len(pts) < 2:
+            raise ValueError(f"Polyline: need >= 2 points, got {len(pts)}")
+        xs, mus = [p[0] for p in pts], [p[1] for p in pts]
+        if not all(map(math.isfinite, xs + mus)):
+            raise ValueError(f"Polyline: points must be finite, got {pts}")
+        if any(x1 <= x0 for x0, x1 in itertools.pairwise(xs)):
+            raise ValueError(f"Polyline: breakpoints x must be strictly increasing, got {xs}")
+        if any(not 0.0 <= mu <= 1.0 for mu in mus) or max(mus) == 0.0:
+            raise ValueError(f"Polyline: grades must lie in [0, 1], not all 0; got {mus}")
+        object.__setattr__(self, "points", pts)
+
+    def __call__(self, x: ArrayLike) -> Array:
+        xs, mus = zip(*self.points, strict=True)
+        return np.interp(np.asarray(x, dtype=np.float64), xs, mus)
+
+    @property
+    def peak(self) -> float:
+        grades = [mu for _, mu in self.points]
+        return self.points[grades.index(max(grades))][0]
+
+    @property
+    def breakpoints(self) -> tuple[tuple[float, float], ...]:
+        return self.points
 
 
 @dataclass(frozen=True, slots=True)

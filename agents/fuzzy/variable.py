@@ -35,7 +35,7 @@ from agents.fuzzy.membership import (
 
 Array = NDArray[np.float64]
 
-__all__ = ["FuzzyVariable", "default_set_names", "uniform_triangular"]
+__all__ = ["FuzzyVariable", "default_set_names", "partition_segment", "partition_segments", "uniform_triangular"]
 
 _DEFAULT_NAMES: dict[int, tuple[str, ...]] = {
     2: ("N", "P"),
@@ -48,6 +48,31 @@ _DEFAULT_NAMES: dict[int, tuple[str, ...]] = {
 def default_set_names(n: int) -> tuple[str, ...]:
     """Conventional labels for ``n`` ordered sets (NB … PB for 5 and 7; ``S0 … S{n-1}`` otherwise)."""
     return _DEFAULT_NAMES.get(n, tuple(f"S{i}" for i in range(n)))
+
+
+def partition_segment(breakpoints: Sequence[float], x: float) -> tuple[int, float]:
+    """The interval ``[b_k, b_k+1]`` of the sorted ``breakpoints`` (≥ 2) that holds ``x``, clamped to
+    their range, and the fraction ``t = (x − b_k) / (b_k+1 − b_k)`` ∈ [0, 1] of the way along it.
+
+    For a triangular partition with these centres (:func:`uniform_triangular`) the two active sets
+    are k and k+1, with memberships 1 − t and t; for any piecewise-linear variable tabulated at these
+    breakpoints the memberships are (1 − t)·μ(b_k) + t·μ(b_k+1). One Python float, no numpy.
+    """
+    if x <= breakpoints[0]:
+        return 0, 0.0
+    last = len(breakpoints) - 2
+    if x >= breakpoints[-1]:
+        return last, 1.0
+    k = bisect.bisect_right(breakpoints, x) - 1  # <= last, since x < breakpoints[-1]
+    return k, (x - breakpoints[k]) / (breakpoints[k + 1] - breakpoints[k])
+
+
+def partition_segments(breakpoints: ArrayLike, x: ArrayLike) -> tuple[NDArray[np.intp], Array]:
+    """:func:`partition_segment` for an array ``x`` (any shape): interval indices and fractions."""
+    b = np.asarray(breakpoints, dtype=np.float64)
+    xc = np.clip(np.asarray(x, dtype=np.float64), b[0], b[-1])
+    k = np.clip(np.searchsorted(b, xc, side="right") - 1, 0, b.size - 2)
+    return k, (xc - b[k]) / (b[k + 1] - b[k])
 
 
 def _continuous_breakpoints(mf: MembershipFunction) -> tuple[tuple[float, float], ...] | None:
@@ -81,6 +106,9 @@ class FuzzyVariable:
     _bp_x_list: list[float] = field(init=False, repr=False)
     _table: Array = field(init=False, repr=False)
     _slope: Array = field(init=False, repr=False)
+    _tabulated: bool = field(init=False, repr=False)
+    _bp_width: list[float] = field(init=False, repr=False)
+    _sum_change: list[float] = field(init=False, repr=False)
     _table_sum: list[float] = field(init=False, repr=False)
     _slope_sum: list[float] = field(init=False, repr=False)
     _gauss_idx: tuple[int, ...] = field(init=False, repr=False)
@@ -136,7 +164,11 @@ class FuzzyVariable:
         set_(self, "_bp_x_list", xs)
         set_(self, "_table", table)
         set_(self, "_slope", slope)
+        set_(self, "_tabulated", len(lin) == len(mfs) and len(xs) >= 2)
+        set_(self, "_bp_width", np.diff(bp_x).tolist())
         set_(self, "_table_sum", table.sum(axis=1).tolist())
+        # change of Σ_sets μ across each segment (width × slope of the sum; 0 past the last breakpoint)
+        set_(self, "_sum_change", (np.append(np.diff(bp_x), 0.0) * slope.sum(axis=1)).tolist())
         set_(self, "_slope_sum", slope.sum(axis=1).tolist())
         set_(self, "_gauss_idx", tuple(gauss))
         set_(self, "_gauss_mean", np.array([mfs[i].mean for i in gauss], dtype=np.float64))  # type: ignore[attr-defined]
@@ -226,6 +258,44 @@ class FuzzyVariable:
             return np.array(vals), math.fsum(vals)
         mu = self.memberships_scalar(x)
         return mu, float(mu.sum())
+
+    def _require_tabulated(self, what: str) -> None:
+        if not self._tabulated:
+            raise ValueError(f"variable {self.name!r}: {what} needs every set piecewise linear and continuous")
+
+    def segment(self, x: float) -> tuple[int, float]:
+        """The breakpoint interval holding one Python float ``x`` and the fraction along it
+        (:func:`partition_segment` over the union of the sets' breakpoints); piecewise-linear
+        variables only. For :func:`uniform_triangular` the active sets are k, k+1 (grades 1 − t, t)."""
+        self._require_tabulated("segment")
+        return partition_segment(self._bp_x_list, x)
+
+    def normalised_memberships_of(self, values: Sequence[float]) -> Array:
+        """Memberships of several Python floats, each row divided by its sum: ``(len(values), n_sets)``.
+
+        The fast path of a controller that fuzzifies a handful of scalars per step (seed 003's 2n
+        normalised inputs): each value becomes a row of interpolation weights on the breakpoints,
+        ((1 − t)/S, t/S) at (b_k, b_k+1) (:func:`partition_segment`, inlined: this runs every control
+        step) with S = Σ_sets μ(x), linear in x within a segment, and one product with the tabulated
+        grades gives all rows. Piecewise-linear variables only.
+        """
+        if not self._tabulated:
+            self._require_tabulated("normalised_memberships_of")
+        xs, widths, sums, deltas = self._bp_x_list, self._bp_width, self._table_sum, self._sum_change
+        first, end, last = xs[0], xs[-1], len(xs) - 2
+        hat = np.zeros((len(values), len(xs)))
+        for row, x in enumerate(values):
+            if x <= first:
+                k, t = 0, 0.0
+            elif x >= end:
+                k, t = last, 1.0
+            else:  # xs[0] < x < xs[-1]: k <= last
+                k = bisect.bisect_right(xs, x) - 1
+                t = (x - xs[k]) / widths[k]
+            inv = 1.0 / (sums[k] + t * deltas[k])
+            hat[row, k] = (1.0 - t) * inv
+            hat[row, k + 1] = t * inv
+        return hat @ self._table
 
     def _linear(self, x: Array) -> Array:
         xs = self._bp_x

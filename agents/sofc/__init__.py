@@ -48,8 +48,9 @@ on ``ScaraTrack-v0`` (step and ramp, 0 and 4 kg); the comparison controllers wer
 References: T. J. Procyk, E. H. Mamdani, "A linguistic self-organizing process controller",
 Automatica 15 (1979) 15–30; seed 003, sections 3–4, Table 4.1.
 
-Modules: :mod:`~agents.sofc.tables` (Table 4.1 grades, the initial rule table, the performance
-table), :mod:`~agents.sofc.learning` (penalty, rule modification, scaling-factor modification),
+Modules: :mod:`~agents.sofc.tables` (Table 4.1 grades — as an :class:`agents.fuzzy.FuzzyVariable` of
+:class:`agents.fuzzy.Polyline` sets, evaluated by agents.fuzzy —, the initial rule table, the
+performance table), :mod:`~agents.sofc.learning` (penalty, rule modification, scaling-factor modification),
 :mod:`~agents.sofc.controller` (:class:`SelfOrganizingFuzzy`, :class:`FixedRuleFuzzy`),
 :mod:`~agents.sofc.io` (versioned save/load and plot of a learned rule table).
 """
@@ -59,6 +60,7 @@ from agents.sofc.tables import (
     CORRECTION_FRACTION,
     LABELS,
     LEVELS,
+    TABLE41,
     TABLE_4_1,
     initial_rule_table,
     performance_correction,
@@ -70,6 +72,7 @@ __all__ = [
     "GAIN_PRESETS",
     "LABELS",
     "LEVELS",
+    "TABLE41",
     "TABLE_4_1",
     "FixedRuleFuzzy",
     "SelfOrganizingFuzzy",

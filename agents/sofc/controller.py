@@ -5,6 +5,7 @@ the seed leaves open) is laid out in :mod:`agents.sofc`.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -13,17 +14,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from agents.fuzzy import GridRuleBase, SugenoSystem
 from agents.sofc.io import plot_rule_table, read_rule_table, write_rule_table
 from agents.sofc.learning import modify_rules, penalty, rescaled_gains
-from agents.sofc.tables import (
-    _ROW_SUM,
-    _SLOPE_SUM,
-    CORRECTION_FRACTION,
-    LABELS,
-    TABLE_4_1,
-    initial_rule_table,
-    table41_memberships,
-)
+from agents.sofc.tables import CORRECTION_FRACTION, LABELS, TABLE41, initial_rule_table
 from fuzzy_envs.controller import Controller
 from fuzzy_envs.policy import check_obs_layout
 
@@ -32,6 +26,8 @@ Array = NDArray[np.float64]
 __all__ = ["GAIN_PRESETS", "FixedRuleFuzzy", "SelfOrganizingFuzzy"]
 
 _FIELDS = ("q", "qd", "q_ref", "qd_ref")
+#: The 49-rule grid on (e, ė) level indices, product t-norm: the control surface of one joint's table.
+_SURFACE = GridRuleBase([dataclasses.replace(TABLE41, name="e_index"), dataclasses.replace(TABLE41, name="ed_index")])
 #: K_p [N·m/rad], K_d [N·m·s/rad] per robot — the same values as baselines.joint_control.PD_PRESETS
 #: (agents may not import baselines; tests check the equality).
 GAIN_PRESETS: dict[str, tuple[tuple[float, ...], tuple[float, ...]]] = {
@@ -245,8 +241,7 @@ class SelfOrganizingFuzzy(Controller):
         learned if the scaled input overflows). Python handles the 2n scalar inputs; the 49 rules
         per joint are evaluated with numpy."""
         n, gains, peak = self.n_joints, self._gains_list, self._peak_list
-        hat = np.zeros((2 * n, 13))  # linear-interpolation weights on the 13 levels, normalised below
-        z = []
+        z, index = [], []
         for k, (ir, im) in enumerate(self._pairs):
             x = (v[ir] - v[im]) * gains[k]
             if not math.isfinite(x):  # the observation is finite: the scaled error overflowed
@@ -258,14 +253,10 @@ class SelfOrganizingFuzzy(Controller):
             if ax > peak[k]:
                 peak[k] = ax
             x = 6.0 if x > 6.0 else -6.0 if x < -6.0 else x
-            i = int(x + 6.0)
-            i = 11 if i > 11 else i
-            f = x + 6.0 - i
-            inv = 1.0 / (_ROW_SUM[i] + f * _SLOPE_SUM[i])  # Table 4.1 grades do not sum to 1
-            hat[k, i] = (1.0 - f) * inv
-            hat[k, i + 1] = f * inv
             z.append(x)
-        mu = hat @ TABLE_4_1  # (2n, 7) normalised grades of e (rows :n) and ė (rows n:)
+            index.append(x + 6.0)  # TABLE41's axis: the level index
+        # (2n, 7) normalised grades of e (rows :n) and ė (rows n:); Table 4.1's grades do not sum to 1
+        mu = TABLE41.normalised_memberships_of(index)
         w = mu[:n, :, None] * mu[n:, None, :]  # (n, 7, 7) normalised firing strengths
         table = self.rule_table
         if self.learning_gain > 0:
@@ -289,10 +280,11 @@ class SelfOrganizingFuzzy(Controller):
 
     def output_levels(self, e_n: ArrayLike, ed_n: ArrayLike, joint: int = 0) -> Array:
         """The controller output y [levels] of ``joint``'s current table at normalised inputs
-        (broadcast arrays, clipped to [−6, 6]) — the control surface, without learning."""
-        mu_e, mu_c = table41_memberships(e_n), table41_memberships(ed_n)
-        num = np.einsum("...k,kl,...l->...", mu_e, self.rule_table[joint], mu_c)
-        return num / (mu_e.sum(-1) * mu_c.sum(-1))
+        (broadcast arrays, clipped to [−6, 6]) — the control surface, without learning: the 49 rules
+        as an :class:`agents.fuzzy.SugenoSystem` (product t-norm, weighted average)."""
+        e, ed = np.broadcast_arrays(np.asarray(e_n, dtype=np.float64), np.asarray(ed_n, dtype=np.float64))
+        x = np.clip(np.stack([e.ravel(), ed.ravel()], axis=-1), -6.0, 6.0) + 6.0
+        return np.asarray(SugenoSystem(_SURFACE, self.rule_table[joint])(x)).reshape(e.shape)
 
     # --- persistence ----------------------------------------------------------------------------
     def save_rule_table(self, path: str | Path) -> Path:

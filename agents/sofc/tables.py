@@ -2,7 +2,8 @@
 
 * :data:`TABLE_4_1` — the membership grades of the seven linguistic values NB..PB at the 13 levels
   −6..6, exactly as printed in seed 003, Table 4.1 (the seed calls them "equidistant triangular
-  functions"; between the levels the grades are interpolated linearly);
+  functions"; between the levels the grades are interpolated linearly), and :data:`TABLE41`, the
+  same sets as an :class:`agents.fuzzy.FuzzyVariable` of :class:`agents.fuzzy.Polyline` sets;
 * :func:`initial_rule_table` — the initial 7 × 7 rule table (the seed prints none: the standard
   diagonal PD table of Procyk & Mamdani-type controllers, r_kl = sat₆(c_k + c_l));
 * the performance (correction) table — the seed's five rules "IF e is NB/NS/ZO/PS/PB THEN the
@@ -14,6 +15,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from agents.fuzzy import FuzzyVariable, Polyline
+
 Array = NDArray[np.float64]
 
 __all__ = [
@@ -23,6 +26,7 @@ __all__ = [
     "LEVELS",
     "PERFORMANCE_PEAKS",
     "PERFORMANCE_VALUES",
+    "TABLE41",
     "TABLE_4_1",
     "initial_rule_table",
     "performance_correction",
@@ -49,9 +53,16 @@ TABLE_4_1 = np.array(
         [0, 0, 0, 0, 0, 0.3, 1.0],
     ]
 )
-_TABLE_SLOPE = np.diff(TABLE_4_1, axis=0)
-_ROW_SUM = TABLE_4_1[:-1].sum(axis=1).tolist()
-_SLOPE_SUM = _TABLE_SLOPE.sum(axis=1).tolist()
+#: Table 4.1 as a linguistic variable: one :class:`~agents.fuzzy.Polyline` set per value, breakpoints
+#: at the 13 levels. Its axis is the level index z = e_n + 6 ∈ [0, 12], not e_n itself: the controller
+#: has always interpolated in z (x + 6 − i), and with breakpoints at 0..12 agents.fuzzy's fractions
+#: are those very numbers, which keeps the SOFC's rollouts bit-identical (on [−6, 6] they would
+#: differ in the last bit: x − (i − 6) ≠ (x + 6) − i in floating point).
+TABLE41 = FuzzyVariable(
+    "level_index",
+    (0.0, 12.0),
+    {name: Polyline(tuple(zip(range(13), col.tolist(), strict=True))) for name, col in zip(LABELS, TABLE_4_1.T)},
+)
 CENTRES = np.array([-6.0, -4.0, -2.0, 0.0, 2.0, 4.0, 6.0])
 #: The seed's performance rules: error sets NB NS ZO PS PB (triangle peaks on e_n) → correction sign.
 PERFORMANCE_PEAKS = np.array([-6.0, -3.0, 0.0, 3.0, 6.0])
@@ -63,10 +74,8 @@ _PEAKS, _VALUES = PERFORMANCE_PEAKS.tolist(), PERFORMANCE_VALUES.tolist()
 
 def table41_memberships(x: ArrayLike) -> Array:
     """Grades of NB..PB at normalised inputs ``x`` (clipped to [−6, 6]): Table 4.1 at the integer
-    levels, linear in between; shape ``x.shape + (7,)``."""
-    z = np.clip(np.asarray(x, dtype=np.float64), -6.0, 6.0) + 6.0
-    i = np.minimum(z.astype(np.intp), 11)
-    return TABLE_4_1[i] + (z - i)[..., None] * _TABLE_SLOPE[i]
+    levels, linear in between (:data:`TABLE41`); shape ``x.shape + (7,)``."""
+    return TABLE41.memberships(np.clip(np.asarray(x, dtype=np.float64), -6.0, 6.0) + 6.0)
 
 
 def initial_rule_table() -> Array:

@@ -18,12 +18,15 @@ from agents.fuzzy import (
     LeftShoulder,
     ListRuleBase,
     MamdaniSystem,
+    Polyline,
     RightShoulder,
     Rule,
     SugenoSystem,
     Trapezoidal,
     Triangular,
     centroid,
+    partition_segment,
+    partition_segments,
     uniform_triangular,
 )
 from agents.fuzzy.plotting import plot_control_surface, plot_memberships
@@ -352,3 +355,41 @@ def test_plots_draw_headless() -> None:
     assert ax3.get_xlabel() == "x1"
     with pytest.raises(ValueError, match="kind"):
         plot_control_surface(fis, (-1, 1), (-1, 1), kind="bar")
+
+
+# ----------------------------------------------------------------------------- polylines and segments
+def test_polyline_is_linear_between_its_points_and_tabulates_exactly() -> None:
+    mf = Polyline(((0.0, 0.0), (1.0, 0.7), (2.0, 1.0), (4.0, 0.0)))
+    np.testing.assert_allclose(mf([-1.0, 0.5, 1.5, 3.0, 9.0]), [0.0, 0.35, 0.85, 0.5, 0.0], atol=1e-15)
+    assert mf.peak == 2.0 and mf.breakpoints[1] == (1.0, 0.7)
+    var = FuzzyVariable("x", (0.0, 4.0), {"A": mf, "B": Triangular(1.0, 2.0, 3.0)})
+    x = np.linspace(-1.0, 5.0, 121)
+    np.testing.assert_allclose(var.memberships(x), np.stack([mf(x), Triangular(1.0, 2.0, 3.0)(x)], -1), atol=1e-15)
+    for pts, match in [(((0.0, 0.0),), ">= 2"), (((0.0, 0.0), (0.0, 1.0)), "increasing"),
+                       (((0.0, 0.0), (1.0, 1.5)), r"\[0, 1\]"), (((0.0, 0.0), (1.0, float("nan"))), "finite")]:
+        with pytest.raises(ValueError, match=match):
+            Polyline(pts)
+
+
+def test_partition_segment_scalar_and_array_agree() -> None:
+    b = [-2.0, -0.5, 0.0, 1.0, 4.0]
+    x = np.concatenate([np.linspace(-5.0, 6.0, 221), b, np.nextafter(b, 9.0), np.nextafter(b, -9.0)])
+    k, t = partition_segments(b, x)
+    assert [partition_segment(b, v) for v in x.tolist()] == list(zip(k.tolist(), t.tolist(), strict=True))
+    assert partition_segment(b, -9.0) == (0, 0.0) and partition_segment(b, 9.0) == (3, 1.0)
+    assert partition_segment(b, 0.5) == (2, 0.5)
+    var = uniform_triangular("x", b)
+    assert var.segment(0.25) == partition_segment(b, 0.25)
+    mu = var.memberships(x)  # a triangular partition: sets k, k+1 with grades 1 − t, t
+    np.testing.assert_allclose(mu[np.arange(x.size), k], 1.0 - t, atol=1e-15)
+    np.testing.assert_allclose(mu[np.arange(x.size), k + 1], t, atol=1e-15)
+    with pytest.raises(ValueError, match="piecewise linear"):
+        FuzzyVariable("g", (-1.0, 1.0), {"G": Gaussian(0.0, 1.0)}).segment(0.0)
+
+
+def test_normalised_memberships_of_values_are_memberships_over_their_sum() -> None:
+    var = FuzzyVariable("x", (0.0, 4.0), {"A": Polyline(((0.0, 1.0), (1.0, 0.3), (4.0, 0.0))),
+                                         "B": Triangular(0.0, 2.0, 4.0), "C": RightShoulder(1.0, 3.0)})
+    values = [-1.0, 0.0, 0.3, 1.0, 2.5, 3.99, 4.0, 7.0]
+    mu = var.memberships(np.array(values))
+    np.testing.assert_allclose(var.normalised_memberships_of(values), mu / mu.sum(-1, keepdims=True), atol=1e-15)

@@ -9,10 +9,12 @@ import numpy as np
 import pytest
 
 import fuzzy_envs  # noqa: F401
+from agents.fuzzy import FuzzyVariable, Polyline
 from agents.sofc import (
     GAIN_PRESETS,
     LABELS,
     LEVELS,
+    TABLE41,
     TABLE_4_1,
     FixedRuleFuzzy,
     SelfOrganizingFuzzy,
@@ -64,6 +66,62 @@ def test_membership_table_equals_seed_table_4_1() -> None:
     # linear between the levels, saturated outside [-6, 6]
     np.testing.assert_allclose(table41_memberships(2.5), 0.5 * (rows[8, 1:] + rows[9, 1:]), atol=1e-15)
     np.testing.assert_array_equal(table41_memberships([-40.0, 9.0]), rows[[0, -1], 1:])
+
+
+# Before issue 12 the SOFC carried its own interpolation of Table 4.1; it is kept here, verbatim, as the
+# reference the agents.fuzzy version (TABLE41, a FuzzyVariable of Polyline sets) must reproduce.
+_SLOPE_OLD = np.diff(TABLE_4_1, axis=0)
+_ROW_SUM_OLD, _SLOPE_SUM_OLD = TABLE_4_1[:-1].sum(axis=1).tolist(), _SLOPE_OLD.sum(axis=1).tolist()
+
+
+def _old_table41_memberships(x: np.ndarray) -> np.ndarray:
+    z = np.clip(np.asarray(x, dtype=np.float64), -6.0, 6.0) + 6.0
+    i = np.minimum(z.astype(np.intp), 11)
+    return TABLE_4_1[i] + (z - i)[..., None] * _SLOPE_OLD[i]
+
+
+def _old_normalised_grades(levels: list[float]) -> np.ndarray:
+    """The old predict's grades of clipped normalised inputs, each row normalised."""
+    hat = np.zeros((len(levels), 13))
+    for k, x in enumerate(levels):
+        i = int(x + 6.0)
+        i = 11 if i > 11 else i
+        f = x + 6.0 - i
+        inv = 1.0 / (_ROW_SUM_OLD[i] + f * _SLOPE_SUM_OLD[i])
+        hat[k, i] = (1.0 - f) * inv
+        hat[k, i + 1] = f * inv
+    return hat @ TABLE_4_1
+
+
+def _levels_to_probe() -> np.ndarray:
+    rng = np.random.default_rng(7)
+    exact = np.arange(-6.0, 6.5, 0.5)
+    near = np.concatenate([np.nextafter(exact, -np.inf), np.nextafter(exact, np.inf)])
+    return np.clip(np.concatenate([exact, near, rng.uniform(-6.0, 6.0, 2000), [-6.0, 6.0, -0.0]]), -6.0, 6.0)
+
+
+def test_table41_is_an_agents_fuzzy_variable_bit_identical_to_the_old_grades() -> None:
+    assert isinstance(TABLE41, FuzzyVariable) and TABLE41.names == LABELS
+    assert all(isinstance(mf, Polyline) for mf in TABLE41.sets.values())
+    x = _levels_to_probe()
+    np.testing.assert_array_equal(table41_memberships(x), _old_table41_memberships(x))
+    levels = x.tolist()
+    np.testing.assert_array_equal(TABLE41.normalised_memberships_of([v + 6.0 for v in levels]),
+                                  _old_normalised_grades(levels))
+
+
+def test_control_surface_through_agents_fuzzy_equals_the_old_einsum_to_the_last_bits() -> None:
+    """output_levels is now an agents.fuzzy SugenoSystem; its sums run in another order than the old
+    einsum, so it may differ in the last bits (not in any rollout: predict does not use it)."""
+    fis = _sofc()
+    fis.rule_table[0] = np.random.default_rng(3).uniform(-6.0, 6.0, (7, 7))
+    x = _levels_to_probe()
+    e, ed = np.meshgrid(x[::40], x[::40])
+    mu_e, mu_c = _old_table41_memberships(e), _old_table41_memberships(ed)
+    old = np.einsum("...k,kl,...l->...", mu_e, fis.rule_table[0], mu_c) / (mu_e.sum(-1) * mu_c.sum(-1))
+    new = fis.output_levels(e, ed)
+    assert new.shape == e.shape
+    np.testing.assert_allclose(new, old, rtol=0, atol=4 * np.spacing(6.0))  # measured: 1.5 ulp of 6
 
 
 def test_initial_table_is_a_pd_with_the_pd_baseline_gains() -> None:
