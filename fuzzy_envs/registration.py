@@ -49,7 +49,10 @@ ENV_TABLE: dict[str, tuple[type[gym.Env], dict[str, Any]]] = {
 #: importing fuzzy_envs does not import it): ``gym.make_vec(id, num_envs=N, vectorization_mode="vector_entry_point")``
 VECTOR_ENTRY_POINTS: dict[str, str] = {
     env_id: "fuzzy_envs.vector:make_vector_" + env_id.replace("-", "_")
-    for env_id in ("Planar2Track-v0", "DirectDrive2Track-v0", "ScaraTrack-v0")
+    for env_id in (
+        "Planar2Track-v0", "DirectDrive2Track-v0", "ScaraTrack-v0", "Planar2Reach-v0", "Planar4Reach-v0",
+        "Arm7Reach-v0", "Planar2PathTrack-v0", "Planar4PathTrack-v0", "Arm7PathTrack-v0",
+    )
 }
 
 #: env id → robot id, for the joint-tracking ids

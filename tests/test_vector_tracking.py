@@ -314,7 +314,8 @@ def test_bad_input() -> None:
 
 
 def test_registration_and_default_mode() -> None:
-    assert set(VECTOR_IDS) == set(VECTOR_ENTRY_POINTS) == set(TRACKING)
+    assert set(VECTOR_IDS) == set(VECTOR_ENTRY_POINTS) and set(TRACKING) <= set(VECTOR_IDS)
+    assert not any(env_id.startswith("WireDigger") for env_id in VECTOR_IDS)  # the digger is out of scope
     for env_id in TRACKING:
         assert gym.spec(env_id).vector_entry_point == VECTOR_ENTRY_POINTS[env_id]
         vec = gym.make_vec(env_id, num_envs=2)  # a vector entry point is gymnasium's default mode

@@ -14,13 +14,19 @@ from typing import Any
 
 from gymnasium.vector import VectorEnv
 
+from fuzzy_envs.vector.kinematic import KinematicVectorEnv
 from fuzzy_envs.vector.tracking import TrackingVectorEnv
 
-#: env id → vector env class
+#: env id → vector env class (the digger ids have none: out of scope)
 VECTOR_ENVS: dict[str, type[VectorEnv]] = {
     "Planar2Track-v0": TrackingVectorEnv,
     "DirectDrive2Track-v0": TrackingVectorEnv,
     "ScaraTrack-v0": TrackingVectorEnv,
+    **dict.fromkeys(
+        ("Planar2Reach-v0", "Planar4Reach-v0", "Arm7Reach-v0", "Planar2PathTrack-v0", "Planar4PathTrack-v0",
+         "Arm7PathTrack-v0"),
+        KinematicVectorEnv,
+    ),
 }
 VECTOR_IDS = tuple(VECTOR_ENVS)
 
@@ -61,4 +67,12 @@ def __getattr__(name: str) -> VectorIdMaker:  # the per-id entry points
         raise AttributeError(f"module {__name__!r} has no attribute {name!r}") from None
 
 
-__all__ = ["VECTOR_ENVS", "VECTOR_IDS", "TrackingVectorEnv", "VectorIdMaker", "make_vector", "vector_entry_point"]
+__all__ = [
+    "VECTOR_ENVS",
+    "VECTOR_IDS",
+    "KinematicVectorEnv",
+    "TrackingVectorEnv",
+    "VectorIdMaker",
+    "make_vector",
+    "vector_entry_point",
+]
