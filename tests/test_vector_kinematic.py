@@ -1,0 +1,147 @@
+"""The batched seed-000 envs (Reach, PathTrack) against the PyBullet env, row by row.
+
+Joint angles must agree to 1e-9 rad; the tool position to 3e-7 m (PyBullet reports link frames in single
+precision, see fuzzy_envs.vector.kinematic); observations to float32 rounding of those values.
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import fuzzy_envs  # noqa: F401
+from fuzzy_envs.robots.dynamics import RigidBodyModel
+from fuzzy_envs.vector import KinematicVectorEnv
+from fuzzy_envs.vector.chain import SerialChainBatch, TwoLinkChain, batched_chain
+
+KINEMATIC = ["Planar2Reach-v0", "Planar4Reach-v0", "Arm7Reach-v0",
+             "Planar2PathTrack-v0", "Planar4PathTrack-v0", "Arm7PathTrack-v0"]  # fmt: skip
+TOL_Q, TOL_X = 1e-9, 3e-7
+
+
+def _flat(obs: object) -> np.ndarray:
+    if isinstance(obs, dict):
+        return np.concatenate([obs[k] for k in ("observation", "achieved_goal", "desired_goal")], axis=-1)
+    return np.asarray(obs)
+
+
+def side_by_side(env_id: str, steps: int | None = None, n: int = 2, seed: int = 3, scale: float = 0.05, **kw) -> dict:
+    vec = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point", **kw)
+    assert isinstance(vec, KinematicVectorEnv)
+    singles = [gym.make(env_id, **kw) for _ in range(n)]
+    obs_v, info_v = vec.reset(seed=seed)
+    first = [e.reset(seed=seed + i) for i, e in enumerate(singles)]
+    worst = {"q": 0.0, "x": 0.0, "reward": 0.0, "obs": 0.0, "near_limit": 0}
+    for i, (obs, info) in enumerate(first):
+        worst["obs"] = max(worst["obs"], float(np.abs(_flat(obs) - _flat(obs_v)[i]).max()))
+        assert np.allclose(info["ee_ref"], info_v["ee_ref"][i], atol=TOL_X)
+    rng = np.random.default_rng(seed)
+    hi = vec.single_action_space.high.astype(float)
+    upper = np.array([j.upper for j in vec.base_spec.joints])
+    for _ in range(steps or vec.max_episode_steps):
+        act = scale * rng.uniform(-1.0, 1.0, (n, len(hi))) * hi / hi.max() * 4.0
+        obs_v, rew_v, term_v, trunc_v, info_v = vec.step(act)
+        for i, env in enumerate(singles):
+            obs, rew, term, trunc, info = env.step(act[i])
+            assert (term, trunc) == (term_v[i], trunc_v[i])
+            worst["q"] = max(worst["q"], float(np.abs(info["q"] - info_v["q"][i]).max()))
+            worst["x"] = max(worst["x"], float(np.abs(info["ee_pos"] - info_v["ee_pos"][i]).max()))
+            worst["reward"] = max(worst["reward"], abs(rew - rew_v[i]))
+            scale_obs = np.maximum(1.0, np.abs(_flat(obs)))
+            worst["obs"] = max(worst["obs"], float((np.abs(_flat(obs) - _flat(obs_v)[i]) / scale_obs).max()))
+            assert np.array_equal(info["saturated"], info_v["saturated"][i])
+            assert info["is_success"] == info_v["is_success"][i] or abs(info["cartesian_error"] - 1e-3) < 1e-6
+            worst["near_limit"] += int(np.any(np.abs(info["q"]) >= upper - 1e-3))
+        if trunc_v.any() or term_v.any():
+            break
+    return worst
+
+
+@pytest.mark.parametrize("env_id", KINEMATIC)
+def test_equals_pybullet_env(env_id: str) -> None:
+    worst = side_by_side(env_id, steps=60)
+    assert worst["q"] <= TOL_Q and worst["x"] <= TOL_X and worst["reward"] <= 2 * TOL_X, worst
+    assert worst["obs"] <= 1e-6, worst
+
+
+@pytest.mark.parametrize(
+    ("env_id", "kw"),
+    [
+        ("Planar2Reach-v0", {"target": "random"}),
+        ("Arm7Reach-v0", {"target": "random", "goal_conditioned": True}),
+        ("Planar4PathTrack-v0", {"path": "random_line", "path_duration": 0.5}),
+        ("Arm7PathTrack-v0", {"path": "random_line", "servo": "kinematic", "path_duration": 0.5}),
+        ("Planar2PathTrack-v0", {"path_speed": 2.0, "control_dt": 0.01}),
+    ],
+    ids=["random_target", "goal_random_target", "random_line", "kinematic_servo", "speed_dt"],
+)
+def test_random_tasks_and_options(env_id: str, kw: dict) -> None:
+    worst = side_by_side(env_id, steps=40, **kw)
+    assert worst["q"] <= TOL_Q and worst["x"] <= TOL_X and worst["reward"] <= 2 * TOL_X, worst
+
+
+def test_joint_limits_as_pybullet() -> None:
+    """Large increments drive Arm7's joints onto their limits (single limit rows at a time)."""
+    worst = side_by_side("Arm7PathTrack-v0", steps=150, n=1, scale=0.3)
+    assert worst["near_limit"] > 10 and worst["q"] <= TOL_Q, worst
+
+
+def test_episodes_autoreset_and_goal_reward() -> None:
+    kw = {"target": "random", "goal_conditioned": True, "duration": 0.06}
+    vec = gym.make_vec("Planar2Reach-v0", num_envs=2, vectorization_mode="vector_entry_point", **kw)
+    single = gym.make("Planar2Reach-v0", **kw)
+    obs_v, _ = vec.reset(seed=8)
+    episodes = []
+    for e in range(2):
+        obs, _ = single.reset(seed=8 if e == 0 else None)
+        episodes.append(obs["desired_goal"])
+        for _ in range(3):
+            obs, _rew, _, _trunc, _info = single.step(np.zeros(2))
+    assert np.allclose(obs_v["desired_goal"][0], episodes[0], atol=TOL_X)
+    for _ in range(3):
+        obs_v, rew_v, _, trunc_v, _ = vec.step(np.zeros((2, 2)))
+    assert trunc_v.all()
+    relabelled = vec.compute_reward(obs_v["achieved_goal"], obs_v["desired_goal"], [{"action_cost": 0.0}] * 2)
+    assert np.allclose(relabelled, rew_v, atol=1e-6)
+    obs_v, rew_v, _, _, _info_v = vec.step(np.zeros((2, 2)))  # NEXT_STEP autoreset: env 0's second episode
+    assert rew_v.tolist() == [0.0, 0.0] and np.allclose(obs_v["desired_goal"][0], episodes[1], atol=TOL_X)
+
+
+def test_reset_target_option_and_bad_input() -> None:
+    vec = gym.make_vec("Planar2Reach-v0", num_envs=3, vectorization_mode="vector_entry_point")
+    obs, info = vec.reset(seed=0, options={"target": [1.0, 0.5]})
+    assert np.allclose(info["ee_ref"], [1.0, 0.5]) and np.allclose(obs[:, vec.obs_layout["ee_ref"]], [1.0, 0.5])
+    obs, info = vec.reset(seed=0)
+    assert np.allclose(info["ee_ref"], [0.0, 1.5])  # the option held for one episode
+    with pytest.raises(ValueError, match="outside the workspace"):
+        vec.reset(options={"target": [5.0, 0.0]})
+    with pytest.raises(ValueError, match="shape"):
+        vec.step(np.zeros((3, 4)))
+    with pytest.raises(ValueError, match="finite"):
+        vec.step(np.full((3, 2), np.nan))
+    path = gym.make_vec("Planar2PathTrack-v0", num_envs=2, vectorization_mode="vector_entry_point")
+    path.reset(seed=0)
+    with pytest.raises(ValueError, match="applies to task"):
+        path.reset(options={"target": [1.0, 0.5]})
+
+
+@pytest.mark.parametrize("env_id", ["Planar2Reach-v0", "Planar4Reach-v0", "Arm7Reach-v0"])
+def test_batched_chain_equals_rnea_and_pybullet(env_id: str) -> None:
+    env = gym.make(env_id)
+    u = env.unwrapped
+    env.reset(seed=0)
+    spec, n = u.base_spec, u.n_dof
+    chain, general = batched_chain(spec), SerialChainBatch(spec)
+    assert isinstance(chain, TwoLinkChain) == (n == 2)
+    rng = np.random.default_rng(1)
+    q, qd = rng.uniform(-2.0, 2.0, (6, n)), rng.uniform(-3.0, 3.0, (6, n))
+    rnea = RigidBodyModel(spec, include_friction=False)
+    for model in (chain, general):
+        mass, bias = model.dynamics(q, qd)
+        assert np.allclose(mass, rnea.mass_matrix(q), rtol=1e-12, atol=1e-12)
+        assert np.allclose(bias, rnea.rnea(q, qd, np.zeros_like(q)), rtol=1e-12, atol=1e-12)
+    for k in range(len(q)):
+        assert np.allclose(general.mass_matrix(q[k : k + 1])[0], u.sim.mass_matrix(q[k]), rtol=1e-12, atol=1e-12)
+        assert np.allclose(general.bias(q[k : k + 1], qd[k : k + 1])[0],
+                           u.sim.inverse_dynamics(q[k], qd[k], np.zeros(n)), rtol=1e-12, atol=1e-12)  # fmt: skip
