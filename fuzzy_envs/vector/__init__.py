@@ -9,6 +9,7 @@ list every difference). :mod:`fuzzy_envs.vector.sb3` adapts them to stable-basel
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -18,7 +19,7 @@ from fuzzy_envs.vector.kinematic import KinematicVectorEnv
 from fuzzy_envs.vector.tracking import TrackingVectorEnv
 
 #: env id → vector env class (the digger ids have none: out of scope)
-VECTOR_ENVS: dict[str, type[VectorEnv]] = {
+VECTOR_ENVS: dict[str, Callable[..., VectorEnv]] = {
     "Planar2Track-v0": TrackingVectorEnv,
     "DirectDrive2Track-v0": TrackingVectorEnv,
     "ScaraTrack-v0": TrackingVectorEnv,

@@ -100,7 +100,7 @@ class SerialChainBatch:
     def forward_dynamics(self, q: Array, qd: Array, tau: Array) -> Array:
         """q̈ = M⁻¹(τ − C q̇ − g) (N, n) [rad/s²]."""
         mass, bias = self.dynamics(q, qd)
-        return np.linalg.solve(mass, (np.asarray(tau, float) - bias)[..., None])[..., 0]
+        return np.asarray(np.linalg.solve(mass, (np.asarray(tau, float) - bias)[..., None])[..., 0], float)
 
     def _mass_matrix(self, world: tuple[Array, Array, Array, Array]) -> Array:
         z, o, c, inertia = world

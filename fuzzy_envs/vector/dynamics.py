@@ -5,7 +5,7 @@ torque mode (Bullet 3.25, ``btMultiBodyDynamicsWorld``; checked against the env 
 ``tests/test_vector_tracking.py``), and what :func:`semi_implicit_euler_step` reproduces:
 
 1. ``q̈ = M(q)⁻¹ (τ − C(q, q̇) q̇ − g(q))`` by Featherstone's articulated-body algorithm (here: the closed form
-   of the 2R arms, :class:`TwoLinkBatch`, or batched RNEA, :class:`RigidBodyBatch`); τ already holds the
+   of the 2R arms, :class:`TwoLinkBatch`, or the batched chain of :mod:`fuzzy_envs.vector.chain`); τ already holds the
    actuator torque minus the spec's friction, computed by the env from the velocity at the start of the step;
 2. ``q̇* = clip(q̇ + h q̈, ±100 rad/s)`` (``btMultiBody::m_maxCoordinateVelocity``);
 3. joint limits: for every joint at or beyond a URDF limit (penetration ``p ≤ 0``), one unilateral
@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from fuzzy_envs.robots.dynamics import RigidBodyModel, rpy_matrix
+from fuzzy_envs.robots.dynamics import rpy_matrix
 from fuzzy_envs.robots.spec import RobotSpec
 
 Array = NDArray[np.float64]
@@ -105,7 +105,9 @@ class TwoLinkBatch:
 
 
 # --- forward dynamics --------------------------------------------------------------------------------------
-def two_link_forward_dynamics(p: TwoLinkBatch, q: Array, qd: Array, tau: Array) -> tuple[Array, Array]:
+def two_link_forward_dynamics(
+    p: TwoLinkBatch, q: Array, qd: Array, tau: Array
+) -> tuple[Array, tuple[Array, Array, Array]]:
     """q̈ [rad/s²] of N 2R arms and the inverse mass matrices: joint-major arrays ``q``, ``qd``, ``tau`` of
     shape (2, N) [rad, rad/s, N·m] → (q̈ (2, N), (M⁻¹₁₁, M⁻¹₁₂, M⁻¹₂₂) each (N,) [1/(kg·m²)])."""
     c2 = np.cos(q[1])
@@ -123,28 +125,6 @@ def two_link_forward_dynamics(p: TwoLinkBatch, q: Array, qd: Array, tau: Array) 
     qdd[0] = (p.d * r1 - m12 * r2) * inv_det
     qdd[1] = (m11 * r2 - m12 * r1) * inv_det
     return qdd, (p.d * inv_det, -m12 * inv_det, m11 * inv_det)
-
-
-class RigidBodyBatch:
-    """Batched forward dynamics q̈ = M⁻¹(τ − C q̇ − g) of one serial spec by RNEA (n + 1 batched RNEA passes
-    and a batched solve); the general path for arms that are not 2R (the seed-000 4R and 7-DOF arms)."""
-
-    def __init__(self, spec: RobotSpec) -> None:
-        self.model = RigidBodyModel(spec, include_friction=False)
-        self.n_dof = spec.n_dof
-
-    def mass_matrix(self, q: Array) -> Array:
-        """M(q) [kg·m²] of arm-major ``q`` (N, n) → (N, n, n)."""
-        return self.model.mass_matrix(q)
-
-    def bias(self, q: Array, qd: Array) -> Array:
-        """C(q, q̇) q̇ + g(q) [N·m], arm-major (N, n)."""
-        return self.model.rnea(q, qd, np.zeros_like(q), gravity=True)
-
-    def forward_dynamics(self, q: Array, qd: Array, tau: Array) -> tuple[Array, Array]:
-        """(q̈ (N, n) [rad/s²], M⁻¹ (N, n, n)) for arm-major ``q``, ``qd``, ``tau`` (N, n)."""
-        m_inv = np.linalg.inv(self.mass_matrix(q))
-        return np.einsum("bij,bj->bi", m_inv, tau - self.bias(q, qd)), m_inv
 
 
 # --- joint limits ------------------------------------------------------------------------------------------

@@ -277,7 +277,8 @@ class KinematicVectorEnv(BatchedArmEnv):
             hit = (q <= self._lower) | (q >= self._upper)
             if hit.any():
                 rows = np.flatnonzero(hit.any(axis=1))
-                dv = joint_limit_impulses(q[rows], qd[rows], np.linalg.inv(mass[rows]), self._lower, self._upper, h)
+                m_inv = np.asarray(np.linalg.inv(mass[rows]), float)
+                dv = joint_limit_impulses(q[rows], qd[rows], m_inv, self._lower, self._upper, h)
                 qd[rows] = clamp_velocity(qd[rows] + dv)
             q += h * qd
         return peak
@@ -290,4 +291,4 @@ def _solve(mass: Array, rhs: Array) -> Array:
         inv_det = 1.0 / (m11 * m22 - m12 * m21)
         first = (m22 * rhs[:, 0] - m12 * rhs[:, 1]) * inv_det
         return np.stack((first, (m11 * rhs[:, 1] - m21 * rhs[:, 0]) * inv_det), 1)
-    return np.linalg.solve(mass, rhs[..., None])[..., 0]
+    return np.asarray(np.linalg.solve(mass, rhs[..., None])[..., 0], float)

@@ -29,7 +29,7 @@ class FixedReferenceTable:
         self.n_dof = reference.n_dof
         self.lookahead = lookahead
         rows = max_steps + lookahead + 2
-        grid = np.arange(rows) * control_dt
+        grid: Array = np.arange(rows, dtype=float) * control_dt
         qg, qdg, qddg = reference(grid)
         table = np.concatenate([qg, qdg, qddg], axis=1)
         if table.shape[1] != 3 * self.n_dof or not np.isfinite(table).all():

@@ -62,7 +62,8 @@ class SB3VecEnv(VecEnv):
         options = [o for o in self._options if o]
         if options and (len(options) != self.num_envs or any(o != options[0] for o in options)):
             raise ValueError("SB3VecEnv: the batched env takes one options dict for all envs, not per-env options")
-        obs, _ = self.env.reset(seed=seeds, options=options[0] if options else None)
+        # a list gives one seed per env (SyncVectorEnv's and the batched envs' rule)
+        obs, _ = self.env.reset(seed=seeds, options=options[0] if options else None)  # type: ignore[arg-type]
         self._reset_seeds()
         self._reset_options()
         self.reset_infos = [{} for _ in range(self.num_envs)]
@@ -166,9 +167,12 @@ def make_sb3_vec_env(
         autoreset_mode=AutoresetMode.SAME_STEP, **env_kwargs,
     )  # fmt: skip
     if rescale_action:
-        n = env.single_action_space.shape[0]
+        box = env.single_action_space
+        if not isinstance(box, gym.spaces.Box):
+            raise TypeError(f"rescale_action needs a Box action space, got {box}")
+        n = box.shape[0]
         ones = np.ones(n, np.float32)
-        unit, _, to_physical = rescale_box(env.single_action_space, -ones, ones)
+        unit, _, to_physical = rescale_box(box, -ones, ones)
         env = TransformAction(env, to_physical, batch_space(unit, env.num_envs), single_action_space=unit)
     venv: VecEnv = SB3VecEnv(env, info_keys=info_keys)
     return VecMonitor(venv) if monitor else venv

@@ -12,6 +12,8 @@ actually used — by restoring the state saved at the block's start and redrawin
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -32,7 +34,7 @@ class NormalStreams:
         n = len(rngs)
         self._buf = np.zeros((n, self.block))
         self._pos = np.full(n, self.block, dtype=np.intp)  # exhausted: the first take draws a block
-        self._start_state: list[dict | None] = [None] * n
+        self._start_state: list[Any] = [None] * n  # bit-generator states
         self._rows = np.arange(n)
 
     def restart(self, i: int) -> None:

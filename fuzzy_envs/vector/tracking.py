@@ -63,6 +63,7 @@ from numpy.typing import NDArray
 from fuzzy_envs import registration
 from fuzzy_envs.envs.tracking import RobotTaskEnv
 from fuzzy_envs.tasks.joint_tracking import RandomSumOfSines
+from fuzzy_envs.tasks.references import SumOfSines
 from fuzzy_envs.vector.base import BatchedArmEnv, env_mask, masked_info, scatter_info
 from fuzzy_envs.vector.dynamics import JointFriction, TwoLinkBatch, TwoLinkPlant
 from fuzzy_envs.vector.references import FixedReferenceTable, SumOfSinesBatch
@@ -160,7 +161,9 @@ class TrackingVectorEnv(BatchedArmEnv):
         self._qd = np.zeros((n, n_envs))
         self._k = np.zeros(n_envs, dtype=np.intp)
         self._k_shared: int | None = 0  # every env at the same step (then one reference column serves all)
-        self._obs_t = np.zeros((self.single_observation_space.shape[0], n_envs), dtype=np.float32)
+        obs_shape = t.observation_space.shape
+        assert obs_shape is not None
+        self._obs_t = np.zeros((obs_shape[0], n_envs), dtype=np.float32)
         self._ref = np.zeros((n, n_envs))
         col = lambda v: np.asarray(v, float).reshape(-1, 1)  # noqa: E731
         self._gain_c, self._emf_c, self._u_high_c = col(self._gain), col(self._emf), col(self._u_high)
@@ -220,7 +223,9 @@ class TrackingVectorEnv(BatchedArmEnv):
             self._streams.rewind(i)
             rng = self._rng(i)
             if self._random_reference:
-                self._references.set(i, self._factory(rng))  # type: ignore[union-attr]
+                ref = self._factory(rng)
+                assert isinstance(self._references, SumOfSinesBatch) and isinstance(ref, SumOfSines)
+                self._references.set(i, ref)
             self.link_scale[i] = rng.uniform(1 - p, 1 + p, n) if p > 0 else 1.0
             e = t.initial_error if err is None else err[i]
             if e_rand > 0:
@@ -281,11 +286,11 @@ class TrackingVectorEnv(BatchedArmEnv):
             for _ in range(self.n_substeps):
                 self._plant.step(q, qd, drive)
             sound = bool(np.isfinite(q).all() and (np.abs(qd) <= self._vel_limit_c).all())
-        failed = None
+        failed: NDArray[np.bool_] | None = None
         if not sound:
             finite = np.isfinite(q).all(axis=0) & np.isfinite(qd).all(axis=0)
             with np.errstate(invalid="ignore"):
-                failed = ~finite | (np.abs(qd) > self._vel_limit_c).any(axis=0)
+                failed = np.asarray(~finite | (np.abs(qd) > self._vel_limit_c).any(axis=0), dtype=bool)
             if stepping is not None:
                 failed &= stepping
             if not failed.any():
@@ -309,9 +314,9 @@ class TrackingVectorEnv(BatchedArmEnv):
             r_effort += applied[j] * applied[j] * self._inv_u2_c[j]
         r_track *= -self._inv_scale2
         r_effort *= -self._effort_weight
-        reward = r_track + r_effort
+        reward: Array = np.asarray(r_track + r_effort, dtype=float)
         truncated = self._k >= self.max_episode_steps
-        terminated = np.zeros(n_envs, dtype=bool) if failed is None else failed.copy()
+        terminated: NDArray[np.bool_] = np.zeros(n_envs, dtype=bool) if failed is None else failed.copy()
         info: dict[str, Any] = {
             "t": self._k * self.control_dt,
             "q": q.T.copy(),
