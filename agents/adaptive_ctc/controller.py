@@ -12,8 +12,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from agents.adaptive_ctc.sets import centres_5, memberships, segment, vector
-from agents.fuzzy import GridRuleBase, SugenoSystem, uniform_triangular
+from agents.adaptive_ctc.sets import centres_5, vector
+from agents.fuzzy import GridRuleBase, SugenoSystem, partition_segment, uniform_triangular
 from fuzzy_envs.controller import Controller
 from fuzzy_envs.policy import check_obs_layout
 
@@ -136,6 +136,8 @@ class AdaptiveFuzzyCTC(Controller):
         self.qd_centres = centres_5(
             "qd_centres", np.radians(QD_CENTRES_DEG_S) if qd_centres is None else qd_centres
         )
+        # the NB..PB partitions (agents.fuzzy); predict reads their active pair by partition_segment
+        self.q_sets, self.qd_sets = uniform_triangular("q", self.q_centres), uniform_triangular("qd", self.qd_centres)
         self._cq, self._cqd = self.q_centres.tolist(), self.qd_centres.tolist()
         self.Q = np.diag(np.concatenate([2 * self.epsilon * self.kp, 2 * (self.kv - self.epsilon)]))
         self.theta_f = np.zeros((2, 5, 5))  # [joint, set of q1, set of q2]   [rad/s²]
@@ -214,8 +216,8 @@ class AdaptiveFuzzyCTC(Controller):
         q, qd = np.asarray(q, dtype=np.float64), np.asarray(qd, dtype=np.float64)
         if q.shape[-1:] != (2,) or qd.shape != q.shape:
             raise ValueError(f"q and qd must have the same shape (..., 2), got {q.shape} and {qd.shape}")
-        mu1, mu2 = memberships(q[..., 0], self.q_centres), memberships(q[..., 1], self.q_centres)
-        nu2 = memberships(qd[..., 1], self.qd_centres)
+        mu1, mu2 = self.q_sets.memberships(q[..., 0]), self.q_sets.memberships(q[..., 1])
+        nu2 = self.qd_sets.memberships(qd[..., 1])
         f_hat = np.einsum("...i,kij,...j->...k", mu1, self.theta_f, mu2)
         g = np.einsum("...i,kij,...j->...k", mu2, self.theta_g, nu2)
         mat = np.stack([g[..., 0], g[..., 1], g[..., 1], g[..., 2]], axis=-1).reshape((*g.shape[:-1], 2, 2))
@@ -230,9 +232,9 @@ class AdaptiveFuzzyCTC(Controller):
         e1, e2 = v[iqr] - q1, v[iqr + 1] - q2
         de1, de2 = v[iqdr] - v[iqd], v[iqdr + 1] - qd2
         # active rules: F̂ on (q1, q2), Ĝ⁻¹ on (q2, q̇2); weights of the four firing rules
-        k1, a1 = segment(q1, self._cq)
-        k2, a2 = segment(q2, self._cq)
-        kd, ad = segment(qd2, self._cqd)
+        k1, a1 = partition_segment(self._cq, q1)  # active sets k, k+1 with grades 1 − a, a
+        k2, a2 = partition_segment(self._cq, q2)
+        kd, ad = partition_segment(self._cqd, qd2)
         wf = ((1 - a1) * (1 - a2), (1 - a1) * a2, a1 * (1 - a2), a1 * a2)
         wg = ((1 - a2) * (1 - ad), (1 - a2) * ad, a2 * (1 - ad), a2 * ad)
         idx_f, idx_g = self._rules_f[k1][k2], self._rules_g[k2][kd]

@@ -105,12 +105,10 @@ class FuzzyVariable:
     _bp_x: Array = field(init=False, repr=False)
     _bp_x_list: list[float] = field(init=False, repr=False)
     _table: Array = field(init=False, repr=False)
-    _slope: Array = field(init=False, repr=False)
     _tabulated: bool = field(init=False, repr=False)
     _bp_width: list[float] = field(init=False, repr=False)
     _sum_change: list[float] = field(init=False, repr=False)
     _table_sum: list[float] = field(init=False, repr=False)
-    _slope_sum: list[float] = field(init=False, repr=False)
     _gauss_idx: tuple[int, ...] = field(init=False, repr=False)
     _gauss_mean: Array = field(init=False, repr=False)
     _gauss_inv_sigma: Array = field(init=False, repr=False)
@@ -155,7 +153,7 @@ class FuzzyVariable:
         xs = sorted({float(p[0]) for i in lin for p in mfs[i].breakpoints})  # type: ignore[attr-defined]
         bp_x = np.asarray(xs, dtype=np.float64)
         table = np.stack([mfs[i](bp_x) for i in lin], axis=-1) if lin else np.zeros((len(xs), 0))
-        slope = np.zeros_like(table)
+        slope = np.zeros_like(table)  # dμ/dx per segment (the last row: past the last breakpoint)
         if len(xs) > 1:
             slope[:-1] = np.diff(table, axis=0) / np.diff(bp_x)[:, None]
         set_ = object.__setattr__
@@ -163,13 +161,11 @@ class FuzzyVariable:
         set_(self, "_bp_x", bp_x)
         set_(self, "_bp_x_list", xs)
         set_(self, "_table", table)
-        set_(self, "_slope", slope)
         set_(self, "_tabulated", len(lin) == len(mfs) and len(xs) >= 2)
         set_(self, "_bp_width", np.diff(bp_x).tolist())
         set_(self, "_table_sum", table.sum(axis=1).tolist())
         # change of Σ_sets μ across each segment (width × slope of the sum; 0 past the last breakpoint)
         set_(self, "_sum_change", (np.append(np.diff(bp_x), 0.0) * slope.sum(axis=1)).tolist())
-        set_(self, "_slope_sum", slope.sum(axis=1).tolist())
         set_(self, "_gauss_idx", tuple(gauss))
         set_(self, "_gauss_mean", np.array([mfs[i].mean for i in gauss], dtype=np.float64))  # type: ignore[attr-defined]
         set_(self, "_gauss_inv_sigma", np.array([1.0 / mfs[i].sigma for i in gauss], dtype=np.float64))  # type: ignore[attr-defined]
@@ -229,14 +225,15 @@ class FuzzyVariable:
 
     def memberships_scalar(self, x: float) -> Array:
         """Fast path of :meth:`memberships` for one Python float: shape ``(n_sets,)``."""
-        if len(self._lin_idx) == self.n_sets:
+        if self._tabulated:
             xs = self._bp_x_list
             if x <= xs[0]:
                 return self._table[0].copy()
             if x >= xs[-1]:
                 return self._table[-1].copy()
             k = bisect.bisect_right(xs, x) - 1
-            return self._table[k] + (x - xs[k]) * self._slope[k]
+            t = (x - xs[k]) / self._bp_width[k]
+            return (1.0 - t) * self._table[k] + t * self._table[k + 1]
         if len(self._gauss_idx) == self.n_sets:
             z = (x - self._gauss_mean) * self._gauss_inv_sigma
             return np.exp(-0.5 * z * z)
@@ -244,15 +241,16 @@ class FuzzyVariable:
 
     def memberships_total_scalar(self, x: float) -> tuple[Array, float]:
         """``(memberships_scalar(x), their sum)`` — the sum without a numpy reduction when tabulated."""
-        if len(self._lin_idx) == self.n_sets:
+        if self._tabulated:
             xs = self._bp_x_list
             if x <= xs[0]:
                 return self._table[0].copy(), self._table_sum[0]
             if x >= xs[-1]:
                 return self._table[-1].copy(), self._table_sum[-1]
             k = bisect.bisect_right(xs, x) - 1
-            dx = x - xs[k]
-            return self._table[k] + dx * self._slope[k], self._table_sum[k] + dx * self._slope_sum[k]
+            t = (x - xs[k]) / self._bp_width[k]
+            mu = (1.0 - t) * self._table[k] + t * self._table[k + 1]
+            return mu, self._table_sum[k] + t * self._sum_change[k]
         if self._gauss_pairs:  # few Gaussian sets: scalar math beats numpy's per-call overhead
             vals = [math.exp(-0.5 * ((x - m) * s) ** 2) for m, s in self._gauss_pairs]
             return np.array(vals), math.fsum(vals)
@@ -298,10 +296,12 @@ class FuzzyVariable:
         return hat @ self._table
 
     def _linear(self, x: Array) -> Array:
-        xs = self._bp_x
-        xc = np.clip(x, xs[0], xs[-1])
-        k = np.clip(np.searchsorted(xs, xc, side="right") - 1, 0, max(len(xs) - 2, 0))
-        return self._table[k] + (xc - xs[k])[..., None] * self._slope[k]
+        """The piecewise-linear sets at ``x``: (1 − t)·μ(b_k) + t·μ(b_k+1) on the breakpoint interval
+        k holding x (:func:`partition_segments`) — exact at every breakpoint, and for a triangular
+        partition exactly the grades 1 − t and t."""
+        k, t = partition_segments(self._bp_x, x)
+        t = t[..., None]
+        return (1.0 - t) * self._table[k] + t * self._table[k + 1]
 
 
 def uniform_triangular(

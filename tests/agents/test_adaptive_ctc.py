@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import bisect
 import math
 from typing import Any
 
@@ -11,7 +12,7 @@ import pytest
 
 import fuzzy_envs  # noqa: F401  (registers the env ids)
 from agents.adaptive_ctc import AdaptiveFuzzyCTC, memberships
-from agents.fuzzy import GridRuleBase, uniform_triangular
+from agents.fuzzy import GridRuleBase, partition_segment, uniform_triangular
 from fuzzy_envs.evaluation import evaluate
 from fuzzy_envs.policy import Policy
 
@@ -284,3 +285,38 @@ def test_parameters_stay_bounded_over_60_s() -> None:
     mats = np.stack([afc.theta_g[0], afc.theta_g[1], afc.theta_g[1], afc.theta_g[2]], -1).reshape(25, 2, 2)
     eig = np.linalg.eigvalsh(mats)
     assert eig.min() > afc.eig_min and eig.max() < 0.1 * afc.eig_max
+
+
+def _old_memberships(x: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """AFC's own triangular partition before issue 12, kept verbatim as the reference."""
+    xa = np.clip(np.asarray(x, dtype=np.float64), c[0], c[-1])
+    k = np.clip(np.searchsorted(c, xa, side="right") - 1, 0, c.size - 2)
+    frac = (xa - c[k]) / (c[k + 1] - c[k])
+    mu = np.zeros((*xa.shape, c.size))
+    np.put_along_axis(mu, k[..., None], (1.0 - frac)[..., None], axis=-1)
+    np.put_along_axis(mu, (k + 1)[..., None], frac[..., None], axis=-1)
+    return mu
+
+
+def _old_segment(x: float, c: list[float]) -> tuple[int, float]:
+    if x <= c[0]:
+        return 0, 0.0
+    if x >= c[-1]:
+        return len(c) - 2, 1.0
+    k = min(bisect.bisect_right(c, x) - 1, len(c) - 2)
+    return k, (x - c[k]) / (c[k + 1] - c[k])
+
+
+def test_partitions_through_agents_fuzzy_are_bit_identical_to_the_old_sets() -> None:
+    afc = _afc()
+    rng = np.random.default_rng(11)
+    for c in (afc.q_centres, afc.qd_centres):
+        x = np.concatenate([rng.uniform(-2.5 * c[-1], 2.5 * c[-1], 3000), c, np.nextafter(c, np.inf),
+                            np.nextafter(c, -np.inf)])
+        np.testing.assert_array_equal(memberships(x, c), _old_memberships(x, c))
+        cl = c.tolist()
+        assert [partition_segment(cl, v) for v in x.tolist()] == [_old_segment(v, cl) for v in x.tolist()]
+    q, qd = rng.uniform(-1.5, 1.5, (50, 2)), rng.uniform(-4.0, 4.0, (50, 2))
+    f_hat, _ = afc.estimates(q, qd)
+    mu1, mu2 = _old_memberships(q[:, 0], afc.q_centres), _old_memberships(q[:, 1], afc.q_centres)
+    np.testing.assert_array_equal(f_hat, np.einsum("...i,kij,...j->...k", mu1, afc.theta_f, mu2))

@@ -100,14 +100,18 @@ def _levels_to_probe() -> np.ndarray:
     return np.clip(np.concatenate([exact, near, rng.uniform(-6.0, 6.0, 2000), [-6.0, 6.0, -0.0]]), -6.0, 6.0)
 
 
-def test_table41_is_an_agents_fuzzy_variable_bit_identical_to_the_old_grades() -> None:
+def test_table41_is_an_agents_fuzzy_variable_equal_to_the_old_grades() -> None:
+    """predict's normalised grades are bit-identical to the old ones (rollouts depend on them); the
+    vectorised table41_memberships (plots, the control surface) interpolates with agents.fuzzy's
+    weights form (1 − t)·μ_k + t·μ_k+1 instead of the old μ_k + t·Δμ_k: at most half an ulp of 1."""
     assert isinstance(TABLE41, FuzzyVariable) and TABLE41.names == LABELS
     assert all(isinstance(mf, Polyline) for mf in TABLE41.sets.values())
     x = _levels_to_probe()
-    np.testing.assert_array_equal(table41_memberships(x), _old_table41_memberships(x))
     levels = x.tolist()
     np.testing.assert_array_equal(TABLE41.normalised_memberships_of([v + 6.0 for v in levels]),
                                   _old_normalised_grades(levels))
+    np.testing.assert_allclose(table41_memberships(x), _old_table41_memberships(x), rtol=0, atol=np.spacing(1.0))
+    np.testing.assert_array_equal(table41_memberships(LEVELS), TABLE_4_1)  # exact at the levels
 
 
 def test_control_surface_through_agents_fuzzy_equals_the_old_einsum_to_the_last_bits() -> None:
