@@ -1,18 +1,19 @@
 """Batched numpy envs (fuzzy_envs.vector) against the PyBullet env, measured in one run (on demand, not a test).
 
-    .venv/bin/python scripts/bench_vector.py [--sizes 1 64 1024 4096] [--seconds 1.0] [--repeats 3]
-                                             [--ppo-steps 65536] [--no-ppo]
+    .venv/bin/python scripts/bench_vector.py [--ids ...] [--sizes 1 64 1024 4096] [--seconds 1.0]
+                                             [--repeats 3] [--ppo-steps 262144] [--torch-threads 1] [--no-ppo]
 
-1. **Env throughput.** For each tracking id at its default control and physics periods: env steps/s and physics
-   steps/s (env steps × physics steps per control step) of ``gym.make_vec(id, num_envs=N,
-   vectorization_mode="vector_entry_point")`` for every N, beside the PyBullet env ``gym.make(id)`` (one env, the
-   same periods), and the ratio of physics steps/s. Interleaved repeats, best of each (the machine is shared).
+1. **Env throughput.** For each tracking id (and the seed-000 Reach ids) at its default control and physics
+   periods: env steps/s and physics steps/s (env steps × physics steps per control step) of
+   ``gym.make_vec(id, num_envs=N, vectorization_mode="vector_entry_point")`` for every N (zero input, default
+   episodes, autoresets included), beside the PyBullet env ``gym.make(id)`` (one env, the same periods), and the
+   ratio of physics steps/s. Interleaved repeats, best of each (the machine is shared).
 2. **PPO.** stable-baselines3 PPO (64×64 networks, VecNormalize, actions rescaled to [−1, 1], ``control_dt`` 10 ms
    as in ``hyperparams/ppo.yml``) on Planar2Track-v0: the vector env with N = 1024 and settings for many envs
    (n_steps 16, batch 4096, 5 epochs), the PyBullet env with the same settings on 64 envs (``DummyVecEnv``; 1024
    PyBullet clients in one process are impractical), and the PyBullet env as ``hyperparams/ppo.yml`` trains it
    today (4 envs, n_steps 512, batch 128, 10 epochs). Env steps/s of ``learn`` and the env's share of its wall
-   time (time inside the VecEnv's step and reset).
+   time (time inside the VecEnv's step and reset). torch runs on ``--torch-threads`` (default 1; see ``ppo``).
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ import numpy as np
 import fuzzy_envs  # noqa: F401 - registers the ids
 
 TRACKING = ("Planar2Track-v0", "DirectDrive2Track-v0", "ScaraTrack-v0")
+KINEMATIC = ("Planar2Reach-v0", "Planar4Reach-v0", "Arm7Reach-v0")  # PathTrack: the same arms and servo
 
 
 def _rate(step: Callable[[], Any], seconds: float) -> float:
@@ -71,11 +73,11 @@ def pybullet_rate(env_id: str, seconds: float) -> float:
     return rate
 
 
-def throughput(sizes: list[int], seconds: float, repeats: int) -> None:
+def throughput(ids: list[str], sizes: list[int], seconds: float, repeats: int) -> None:
     print("## Env throughput (default periods; physics steps/s = env steps/s × physics steps per control step)\n")
     print(f"| {'env':22s} | {'N':>5s} | {'env steps/s':>12s} | {'physics steps/s':>15s} | {'× PyBullet env':>14s} |")
     print(f"|{'-' * 24}|{'-' * 7}|{'-' * 14}|{'-' * 17}|{'-' * 16}|")
-    for env_id in TRACKING:
+    for env_id in ids:
         vec_best = dict.fromkeys(sizes, 0.0)
         pb_best, substeps = 0.0, 1
         for _ in range(repeats):  # interleaved: each repeat sees the same load on both sides
@@ -150,12 +152,14 @@ def ppo_rate(venv: Any, steps: int, **ppo_kwargs: Any) -> tuple[float, float]:
     return model.num_timesteps / wall, timed.env_seconds / wall
 
 
-def ppo(steps: int) -> None:
+def ppo(steps: int, torch_threads: int) -> None:
     import torch
 
     from fuzzy_envs.vector.sb3 import make_sb3_vec_env
 
-    torch.set_num_threads(2)
+    # one thread: on this 2-core machine shared with other jobs, 2 torch threads are oversubscribed and PPO's
+    # update runs ~8x slower (measured); the env itself is single-threaded numpy either way
+    torch.set_num_threads(torch_threads)
     env_id, kw = "Planar2Track-v0", {"control_dt": 0.01}
     many = {"n_steps": 16, "batch_size": 4096, "n_epochs": 5}
     rows = []
@@ -170,7 +174,8 @@ def ppo(steps: int) -> None:
             sde_sample_freq=4,
         )  # fmt: skip
         rows.append(("PyBullet env, 4 × DummyVecEnv", "hyperparams/ppo.yml (n_steps 512, batch 128)", rate, share))
-    print(f"## PPO on {env_id} (control_dt 10 ms, 64×64 MLP, VecNormalize; {steps} steps on the vector env)\n")
+    print(f"## PPO on {env_id} (control_dt 10 ms, 64×64 MLP, VecNormalize, {torch.get_num_threads()} torch thread(s); "
+          f"{steps} steps on the vector env)\n")  # fmt: skip
     print(f"| {'env':32s} | {'PPO settings':46s} | {'env steps/s':>11s} | {'env share':>9s} |")
     print(f"|{'-' * 34}|{'-' * 48}|{'-' * 13}|{'-' * 11}|")
     for name, settings, rate, share in rows:
@@ -181,15 +186,17 @@ def ppo(steps: int) -> None:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--ids", nargs="+", default=[*TRACKING, *KINEMATIC])
     ap.add_argument("--sizes", type=int, nargs="+", default=[1, 64, 1024, 4096])
     ap.add_argument("--seconds", type=float, default=1.0, help="per measurement [s]")
     ap.add_argument("--repeats", type=int, default=3)
-    ap.add_argument("--ppo-steps", type=int, default=65536)
+    ap.add_argument("--ppo-steps", type=int, default=262144, help="env steps of the vector-env PPO run")
+    ap.add_argument("--torch-threads", type=int, default=1)
     ap.add_argument("--no-ppo", action="store_true")
     args = ap.parse_args()
-    throughput(args.sizes, args.seconds, args.repeats)
+    throughput(args.ids, args.sizes, args.seconds, args.repeats)
     if not args.no_ppo:
-        ppo(args.ppo_steps)
+        ppo(args.ppo_steps, args.torch_threads)
 
 
 if __name__ == "__main__":
