@@ -38,6 +38,7 @@ from numpy.typing import NDArray
 from scipy import sparse
 from scipy.sparse import linalg as sparse_linalg
 
+from agents.fuzzy import partition_segments
 from fuzzy_envs.robots.dh import DHTable
 
 Array = NDArray[np.float64]
@@ -162,18 +163,10 @@ def io_table(j_max: float, cfg: GenerationConfig = GenerationConfig()) -> tuple[
     return (jg * tg).ravel(), jg.ravel(), tg.ravel()
 
 
-def _locate(centers: Array, x: Array) -> tuple[Array, Array]:
-    """Left set index and the right set's membership t ∈ [0, 1] of triangular partitions (eq. 14)."""
-    x = np.clip(x, centers[0], centers[-1])
-    idx = np.clip(np.searchsorted(centers, x, side="right") - 1, 0, centers.size - 2)
-    t = (x - centers[idx]) / (centers[idx + 1] - centers[idx])
-    return idx, t
-
-
 def evaluate_element(model: ElementModel, dr: Array, jac: Array) -> Array:
     """Fuzzy model output dθ_ij [rad] (eq. 15) for inputs clipped to the universes of discourse."""
-    qi, tq = _locate(model.dr_centers, np.asarray(dr, dtype=float))
-    ri, tr = _locate(model.j_centers, np.asarray(jac, dtype=float))
+    qi, tq = partition_segments(model.dr_centers, np.asarray(dr, dtype=float))
+    ri, tr = partition_segments(model.j_centers, np.asarray(jac, dtype=float))
     w = model.weights
     return (1 - tq) * ((1 - tr) * w[qi, ri] + tr * w[qi, ri + 1]) + tq * (
         (1 - tr) * w[qi + 1, ri] + tr * w[qi + 1, ri + 1]
@@ -268,8 +261,8 @@ class _Fitter:
 
 def _design(dr_c: Array, j_c: Array, dr: Array, jac: Array) -> tuple[Array, Array, Array]:
     """Active rule indices (4, p), their truth values μ (4, p) (eq. 14) and the region of each vector."""
-    qi, tq = _locate(dr_c, dr)
-    ri, tr = _locate(j_c, jac)
+    qi, tq = partition_segments(dr_c, dr)
+    ri, tr = partition_segments(j_c, jac)
     nj = j_c.size
     base = qi * nj + ri
     idx = np.stack((base, base + 1, base + nj, base + nj + 1))
