@@ -44,14 +44,49 @@ from agents.fikm.gain import AdaptiveGain, GainConfig
 from agents.fikm.generation import GenerationConfig
 from agents.fikm.rulebase import FIKMRuleBase, generate_rule_base
 from fuzzy_envs.controller import Controller
-from fuzzy_envs.policy import KINEMATIC_FIELDS, check_obs_layout, kinematic_contract, kinematic_error, observation_size
+from fuzzy_envs.policy import KINEMATIC_FIELDS, check_obs_layout, kinematic_contract, observation_size
 from fuzzy_envs.robots.dh import DHTable
 
 Array = NDArray[np.float64]
 
-__all__ = ["FuzzyInverseKinematics"]
+__all__ = ["FuzzyInverseKinematics", "indirect_map"]
 
 _DEFAULT_GAIN = GainConfig()
+
+
+def indirect_map(jac: list[list[float]], dr: list[float]) -> list[float]:
+    """Eqs. 28–30 on Python floats: dθ_j = (1/c_j) Σ_i J_ij dr_i / r_i (rows with r_i = 0 dropped,
+    dθ_j = 0 where c_j = 0); ``jac`` the m × n Jacobian as lists [m/rad], ``dr`` the model input [m].
+
+    The whole mapping step: m + n sums of absolute values, m divisions, n dot products of length m
+    and n divisions — no rule look-up (the indirect scheme needs none) and no array.  m = 2 and
+    m = 3 (every seed-000 arm) are unrolled; the sums keep the order (and the leading 0.0) of
+    ``sum()``, so every case gives the same floats as the general loop.
+    """
+    m = len(jac)
+    if m == 2:
+        j0, j1 = jac
+        d0, d1 = dr
+        r0, r1 = sum(map(abs, j0)), sum(map(abs, j1))  # r_i, eq. 23
+        s0 = d0 / r0 if r0 > 0.0 else 0.0
+        s1 = d1 / r1 if r1 > 0.0 else 0.0
+        return [
+            (0.0 + s0 * a + s1 * b) / c if (c := 0.0 + abs(a) + abs(b)) > 0.0 else 0.0  # c_j, eq. 24
+            for a, b in zip(j0, j1, strict=True)
+        ]
+    if m == 3:
+        j0, j1, j2 = jac
+        d0, d1, d2 = dr
+        r0, r1, r2 = sum(map(abs, j0)), sum(map(abs, j1)), sum(map(abs, j2))
+        s0 = d0 / r0 if r0 > 0.0 else 0.0
+        s1 = d1 / r1 if r1 > 0.0 else 0.0
+        s2 = d2 / r2 if r2 > 0.0 else 0.0
+        return [
+            (0.0 + s0 * a + s1 * b + s2 * e) / c if (c := 0.0 + abs(a) + abs(b) + abs(e)) > 0.0 else 0.0
+            for a, b, e in zip(j0, j1, j2, strict=True)
+        ]
+    scaled = [d / r if (r := sum(map(abs, row))) > 0.0 else 0.0 for d, row in zip(dr, jac, strict=True)]
+    return [sum(map(mul, scaled, col)) / c if (c := sum(map(abs, col))) > 0.0 else 0.0 for col in zip(*jac)]
 
 
 class FuzzyInverseKinematics(Controller):
@@ -107,6 +142,17 @@ class FuzzyInverseKinematics(Controller):
         self.obs_layout = None if obs_layout is None else check_obs_layout(obs_layout, KINEMATIC_FIELDS)
         obs_dim = None if self.obs_layout is None else observation_size(self.obs_layout, KINEMATIC_FIELDS)
         super().__init__(obs_dim, self.n, action_low, action_high)
+        # Without the adaptive gain FIKM is the pure mapping of eqs. 28–30: no state, so batches
+        # (N, obs_dim) are allowed (the base reads ``stateful`` per instance through these two).
+        self.stateful = self._stateful = bool(adaptive_gain)  # type: ignore[misc]
+        if self.obs_layout is not None:  # the fields' sizes, checked once for the scalar hot path
+            size = obs_dim or 0
+            lay = self.obs_layout
+            sizes = {k: len(range(*lay[k].indices(size))) for k in ("q", "ee_pos", "ee_ref")}
+            if sizes != {"q": self.n, "ee_pos": self.m, "ee_ref": self.m}:
+                need = f"q: {self.n}, ee_pos/ee_ref: {self.m}"
+                raise ValueError(f"obs_layout field sizes {sizes}; {dh.name!r} needs {need}")
+            self._q_sl, self._pos_sl, self._ref_sl = lay["q"], lay["ee_pos"], lay["ee_ref"]
 
     # ------------------------------------------------------------------ model
     @property
@@ -134,23 +180,21 @@ class FuzzyInverseKinematics(Controller):
         models and eq. 25 (direct).  The Jacobian is computed here (from the DH table).
         """
         ql, dl = self._check(q, dx)
-        lim = self.dr_max
-        dl = [min(lim, max(-lim, v)) for v in dl]
-        return self._resolve(ql, dl)
+        return np.array(self._map(ql, self._clip_dr(dl)))
 
-    def _resolve(self, ql: list[float], dl: list[float]) -> Array:
+    def _clip_dr(self, dl: list[float]) -> list[float]:
+        lim = self.dr_max
+        return [lim if v > lim else -lim if v < -lim else v for v in dl]  # eq. 10's universe
+
+    def _map(self, ql: list[float], dl: list[float]) -> list[float]:
+        """dq (Python floats) for the clipped model input dl at ql: Jacobian, then eqs. 28–30 or eq. 25."""
         _, jac = self.dh.position_and_jacobian_lists(ql)
         if self.method == "direct":
-            return self._direct(np.array(jac), np.array(dl))
-        scaled = []
-        for d, row in zip(dl, jac, strict=True):  # eq. 29: dr_i / r_i, rows with r_i = 0 dropped
-            r = sum(map(abs, row))  # r_i, eq. 23
-            scaled.append(d / r if r > 0.0 else 0.0)
-        dq = []
-        for col in zip(*jac, strict=True):
-            c = sum(map(abs, col))  # c_j, eq. 24
-            dq.append(sum(map(mul, scaled, col)) / c if c > 0.0 else 0.0)  # eqs. 29–30
-        return np.array(dq)
+            return self._direct(np.array(jac), np.array(dl)).tolist()
+        return indirect_map(jac, dl)
+
+    def _resolve(self, ql: list[float], dl: list[float]) -> Array:
+        return np.array(self._map(ql, dl))
 
     def _direct(self, jac: Array, dr: Array) -> Array:
         """Eq. 25 with the generated fuzzy models (the seed's direct scheme)."""
@@ -162,26 +206,48 @@ class FuzzyInverseKinematics(Controller):
         return np.divide(terms.sum(axis=0), c, out=np.zeros(self.n), where=c > 0)
 
     # ------------------------------------------------------------------ stateful controller
+    def _cycle(self, ql: list[float], dl: list[float]) -> list[float]:
+        """One cycle on Python floats: clip (eq. 10), gain and filters (eqs. 26–27), mapping,
+        oscillation bookkeeping (Fig. 6) — the whole of :meth:`control` after its checks."""
+        dl = self._clip_dr(dl)
+        if self.adaptive_gain:
+            dl = self.gain.filter_list(dl)
+        dq = self._map(ql, dl)
+        if self.adaptive_gain:
+            self.gain.observe_list(dq)
+        return dq
+
     def control(self, q: ArrayLike, dx: ArrayLike) -> Array:
         """One cycle of the full FIKM of the seed: gain, filters, mapping, oscillation bookkeeping."""
         ql, dl = self._check(q, dx)
-        lim = self.dr_max
-        dr = np.clip(np.array(dl), -lim, lim)
-        if self.adaptive_gain:
-            dr = self.gain.filter(dr)
-        dq = self._resolve(ql, dr.tolist())
-        if self.adaptive_gain:
-            self.gain.observe(dq)
-        return dq
+        return np.array(self._cycle(ql, dl))
 
     def reset(self) -> None:
         """Reset the adaptive-gain and filter state (start of an episode)."""
         self.gain.reset()
 
-    def _act(self, obs: NDArray[Any], values: list[float]) -> Array:
-        """One cycle of :meth:`control` on the observation's q and dx (module docstring)."""
-        q, dx, _ = kinematic_error(obs, self.obs_layout)  # type: ignore[arg-type]  # obs_dim None: never called
-        return self.control(q, dx)
+    def _act(self, obs: NDArray[Any], values: list[float]) -> list[float]:
+        """One cycle of :meth:`control` on the observation's q and dx = ee_ref − ee_pos, read from
+        ``values`` (the base has checked that they are finite) without numpy."""
+        dx = [r - p for r, p in zip(values[self._ref_sl], values[self._pos_sl])]
+        return self._cycle(values[self._q_sl], dx)
+
+    def _act_batch(self, obs: Array) -> Array:
+        """Stateless FIKM (``adaptive_gain=False``) on ``N`` observations at once: the batched
+        Jacobian and eqs. 28–30 in numpy (equal row by row to single calls up to rounding)."""
+        layout = self.obs_layout
+        assert layout is not None  # obs_dim None: never called
+        dx = np.clip(obs[:, layout["ee_ref"]] - obs[:, layout["ee_pos"]], -self.dr_max, self.dr_max)
+        q = obs[:, layout["q"]]
+        if self.method == "direct":
+            return np.array([self._map(qi, di) for qi, di in zip(q.tolist(), dx.tolist(), strict=True)])
+        _, jac = self.dh.position_and_jacobian(q)  # (N, m, n)
+        absj = np.abs(jac)
+        r = absj.sum(axis=2)  # (N, m), eq. 23
+        c = absj.sum(axis=1)  # (N, n), eq. 24
+        scaled = np.divide(dx, r, out=np.zeros_like(dx), where=r > 0.0)  # eq. 29, rows with r_i = 0 dropped
+        num = np.einsum("bi,bij->bj", scaled, jac)
+        return np.divide(num, c, out=np.zeros_like(num), where=c > 0.0)  # eqs. 29–30
 
     @classmethod
     def from_env(cls, env: Any, **overrides: Any) -> FuzzyInverseKinematics:

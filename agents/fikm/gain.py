@@ -72,50 +72,113 @@ class GainConfig:
 
 
 class AdaptiveGain:
-    """Stateful adaptive gain + filters of seed §II-F for ``m`` Cartesian and ``n`` joint components."""
+    """Stateful adaptive gain + filters of seed §II-F for ``m`` Cartesian and ``n`` joint components.
+
+    The state is kept in Python floats and lists (m ≤ 3, n ≤ 7: scalar arithmetic is several times
+    cheaper than numpy's per-call overhead): the last ``window`` |dr_i| per component (ē_i), the
+    sign-change flags of the last ``window − 1`` pairs of consecutive dθ_j and their per-joint counts
+    (updated incrementally, so the oscillation degree costs O(n) per cycle).  :meth:`filter_list` and
+    :meth:`observe_list` are the controller's hot path; :meth:`filter` / :meth:`observe` take arrays.
+    K_fuzzy is the Table I weighted sum evaluated left to right in double precision (the earlier
+    numpy matmul could round it 1 ulp differently, depending on the BLAS kernel).
+    """
 
     def __init__(self, m: int, n: int, config: GainConfig = GainConfig()) -> None:
         self.m, self.n, self.config = m, n, config
-        self._table = np.asarray(config.table, dtype=float)
+        (self._off_s, self._off_m, self._off_b), (self._on_s, self._on_m, self._on_b) = (
+            tuple(float(v) for v in row) for row in config.table
+        )
+        self._a_gain, self._a_input = float(config.alpha_gain), float(config.alpha_input)
+        self._b_gain, self._b_input = 1 - self._a_gain, 1 - self._a_input
+        self._window = int(config.window)
+        self._on_at = int(config.osc_changes)
         self.reset()
 
     def reset(self) -> None:
         """Forget the error and sign histories; K = 1 and dr_prev = 0 (start of an episode)."""
-        w = self.config.window
-        self._errors: deque[Array] = deque(maxlen=w)
-        self._signs: deque[Array] = deque(maxlen=w)
-        self.k_applied = np.ones(self.m)
-        self.dr_filtered = np.zeros(self.m)
+        w = self._window
+        self._errors: deque[list[float]] = deque(maxlen=w)
+        self._pairs: deque[list[bool]] = deque(maxlen=w - 1)
+        self._counts = [0] * self.n
+        self._last_sign: list[float] | None = None
+        self._k = [1.0] * self.m
+        self._drf = [0.0] * self.m
         self.oscillation = 0.0
+
+    @property
+    def k_applied(self) -> Array:
+        """K_applied per Cartesian component (eq. 26) [1]."""
+        return np.array(self._k)
+
+    @property
+    def dr_filtered(self) -> Array:
+        """The filtered fuzzy-model input (eq. 27) [m]."""
+        return np.array(self._drf)
+
+    def _fuzzy_gain(self, e: list[float]) -> list[float]:
+        errs = self._errors
+        on = self.oscillation
+        off = 1.0 - on
+        out = []
+        cnt = len(errs)
+        for i, ei in enumerate(e):
+            x = 0.0
+            if cnt:
+                total = 0.0
+                for row in errs:  # numpy's axis-0 mean: rows added in order, then divided
+                    total += row[i]
+                mean = total / cnt
+                if mean > 1e-12:
+                    x = ei / mean - 1.0
+                    x = -1.0 if x < -1.0 else 1.0 if x > 1.0 else x
+            s = 0.0 if -x < 0.0 else -x
+            b = 0.0 if x < 0.0 else x
+            mm = 1.0 - abs(x)
+            k_off = self._off_s * s + self._off_m * mm + self._off_b * b
+            k_on = self._on_s * s + self._on_m * mm + self._on_b * b
+            out.append(off * k_off + on * k_on)
+        return out
 
     def fuzzy_gain(self, dr: Array) -> Array:
         """K_fuzzy per Cartesian component (Fig. 5, Fig. 6, Table I) for the raw error ``dr`` [m]."""
-        e = np.abs(dr)
-        if self._errors:
-            mean = np.mean(self._errors, axis=0)
-            x = np.divide(e, mean, out=np.ones_like(e), where=mean > 1e-12) - 1.0
-            x = np.clip(x, -1.0, 1.0)
-        else:
-            x = np.zeros_like(e)
-        mu_err = np.stack((np.maximum(0.0, -x), 1.0 - np.abs(x), np.maximum(0.0, x)))  # S, M, B
-        on = self.oscillation
-        return (1.0 - on) * (self._table[0] @ mu_err) + on * (self._table[1] @ mu_err)
+        return np.array(self._fuzzy_gain([abs(v) for v in np.asarray(dr, dtype=float).tolist()]))
+
+    def filter_list(self, dr: list[float]) -> list[float]:
+        """Eqs. 26–27 on the raw error ``dr`` [m] (Python floats); returns the fuzzy-model input [m]."""
+        e = [abs(v) for v in dr]
+        kf = self._fuzzy_gain(e)
+        ag, bg, ai, bi = self._a_gain, self._b_gain, self._a_input, self._b_input
+        k = [ag * f + bg * kp for f, kp in zip(kf, self._k)]
+        self._k = k
+        self._drf = drf = [ai * ki * d + bi * p for ki, d, p in zip(k, dr, self._drf)]
+        self._errors.append(e)
+        return drf
 
     def filter(self, dr: Array) -> Array:
         """Apply eqs. 26–27 to the raw error ``dr`` [m]; returns the fuzzy-model input [m]."""
-        cfg = self.config
-        self.k_applied = cfg.alpha_gain * self.fuzzy_gain(dr) + (1 - cfg.alpha_gain) * self.k_applied
-        self.dr_filtered = cfg.alpha_input * self.k_applied * dr + (1 - cfg.alpha_input) * self.dr_filtered
-        self._errors.append(np.abs(dr))
-        return self.dr_filtered
+        return np.array(self.filter_list(np.asarray(dr, dtype=float).tolist()))
+
+    def observe_list(self, dq: list[float]) -> None:
+        """Record this cycle's joint increments (Python floats); update the oscillation degree (Fig. 6)."""
+        sign = [(v > 0.0) - (v < 0.0) for v in dq]  # np.sign (0 for 0, NaN never reaches here)
+        last = self._last_sign
+        self._last_sign = sign
+        if last is None:
+            self.oscillation = 0.0
+            return
+        pairs, counts = self._pairs, self._counts
+        if len(pairs) == pairs.maxlen:  # the oldest pair leaves the window
+            for j, c in enumerate(pairs[0]):
+                if c:
+                    counts[j] -= 1
+        flags = [a * b < 0 for a, b in zip(last, sign)]  # zeros do not count as a change
+        pairs.append(flags)
+        for j, c in enumerate(flags):
+            if c:
+                counts[j] += 1
+        # ON = clip(changes − (osc_changes − 1), 0, 1) per joint, the arm as its worst joint
+        self.oscillation = 1.0 if max(counts) >= self._on_at else 0.0
 
     def observe(self, dq: Array) -> None:
         """Record the joint increments of this cycle and update the oscillation degree (Fig. 6)."""
-        self._signs.append(np.sign(dq))
-        if len(self._signs) < 2:
-            self.oscillation = 0.0
-            return
-        s = np.asarray(self._signs)
-        changes = np.sum(s[1:] * s[:-1] < 0, axis=0)  # per joint, zeros do not count as a change
-        on = np.clip(changes - (self.config.osc_changes - 1), 0, 1)
-        self.oscillation = float(on.max())
+        self.observe_list(np.asarray(dq, dtype=float).tolist())

@@ -182,3 +182,34 @@ def test_policy_contract_from_env() -> None:
 def test_rule_base_generation_arm7_converges() -> None:
     rb = generate_rule_base(arm7())
     assert all(e.converged for e in rb.elements) and rb.max_inference_error <= 0.0013
+
+
+def test_fast_paths_equal_the_reference_forms() -> None:
+    """The unrolled m = 2/3 mapping equals the general loop, predict equals control on the same
+    (q, dx), and the stateless batch (adaptive_gain=False) equals N single calls row by row."""
+    from agents.fikm.controller import indirect_map
+
+    rng = np.random.default_rng(3)
+    for dh in (planar2r_kin(), planar4r_kin(), arm7()):
+        n, m = dh.n_joints, dh.task_dim
+        for _ in range(20):
+            _, jac = dh.position_and_jacobian_lists(rng.uniform(-np.pi, np.pi, n).tolist())
+            dr = rng.uniform(-0.1, 0.1, m).tolist()
+            scaled = [d / sum(map(abs, row)) for d, row in zip(dr, jac, strict=True)]
+            general = [sum(s * v for s, v in zip(scaled, col, strict=True)) / sum(map(abs, col)) for col in zip(*jac)]
+            np.testing.assert_array_equal(indirect_map(jac, dr), general)
+        env = _FakeEnv(dh)
+        pol, ref = FuzzyInverseKinematics.from_env(env), FuzzyInverseKinematics(dh)
+        obs = rng.uniform(-1, 1, size=(30, n + 2 * m))
+        for row in obs:
+            dq, _ = pol.predict(row)
+            lay = env.obs_layout
+            want = np.clip(ref.control(row[lay["q"]], row[lay["ee_ref"]] - row[lay["ee_pos"]]), -0.2, 0.2)
+            np.testing.assert_array_equal(dq, want)
+        flat = FuzzyInverseKinematics.from_env(env, adaptive_gain=False)
+        batch, _ = flat.predict(obs)
+        single = np.array([flat.predict(row)[0] for row in obs])
+        assert batch.shape == (30, n)
+        np.testing.assert_allclose(batch, single, rtol=1e-12, atol=1e-15)
+        with pytest.raises(ValueError, match="stateful"):
+            pol.predict(obs)
