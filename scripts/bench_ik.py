@@ -1,8 +1,11 @@
-"""Benchmark of one resolved-rate IK step for the 7-DOF arm: FIKM vs pseudo-inverse vs DLS (seed 000).
+"""Benchmark of one resolved-rate IK step on the three seed-000 arms: FIKM vs pseudo-inverse vs DLS.
 
-Every timed call includes the Jacobian (computed from the DH table inside ``step``), as the seed's
-Table IV counts it.  All three run in the same process, interleaved, on the same configurations, so
-the ratios are meaningful even on a loaded machine.  Also reports the rule-generation time per arm
+Per arm (Planar2Reach, Planar4Reach, Arm7Reach): the full ``predict`` of each policy (observation
+split, Jacobian from the DH table — as the seed's Table IV counts it —, FIKM's adaptive gain,
+oscillation detection and filters, action clipping), then the resolution step alone on a given
+Jacobian (FIKM's eqs. 28–30, ``pinv(J) @ dx``, the DLS solve) and the Jacobian alone.  All methods
+run in the same process, interleaved round by round, on the same observations, so the ratios are
+meaningful even on a loaded machine.  Also reports the rule-generation time per arm
 (seed Fig. 2, not needed by the indirect step) and optionally writes Figs. 7–8 and Table II.
 
     .venv/bin/python scripts/bench_ik.py [--repeats 20000] [--no-generation] [--out results/fikm]
@@ -15,13 +18,18 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+import gymnasium as gym
 import numpy as np
 
+import fuzzy_envs  # noqa: F401  (registers the env ids)
 from agents.fikm import FuzzyInverseKinematics, generate_rule_base
+from agents.fikm.controller import indirect_map
 from agents.fikm.plots import plot_membership_functions
 from baselines.ik import DampedLeastSquaresIK, PseudoInverseIK
 from fuzzy_envs.io import write_text_atomic
-from fuzzy_envs.robots.dh import arm7, planar2r_kin, planar4r_kin
+from fuzzy_envs.robots.dh import DHTable, arm7, planar2r_kin, planar4r_kin
+
+ARMS = ("Planar2Reach-v0", "Planar4Reach-v0", "Arm7Reach-v0")
 
 
 @dataclass(frozen=True)
@@ -41,44 +49,91 @@ class Options:
     out: str = ""
 
 
-def time_steps(steps: dict, qs: np.ndarray, dxs: np.ndarray, opts: Options) -> dict[str, float]:
-    """Median over rounds of the mean time per call [µs], methods interleaved round by round."""
+def time_steps(steps: dict, args: list[tuple], opts: Options) -> dict[str, float]:
+    """Median over rounds of the mean time per call [µs], methods interleaved round by round, every
+    method called on the same argument tuples."""
     per = max(1, opts.repeats // opts.rounds)
     samples: dict[str, list[float]] = {k: [] for k in steps}
     for r in range(opts.rounds):
-        q, dx = qs[r % len(qs)], dxs[r % len(dxs)]
+        a = args[r % len(args)]
         for name, fn in steps.items():
             t0 = time.perf_counter()
             for _ in range(per):
-                fn(q, dx)
+                fn(*a)
             samples[name].append((time.perf_counter() - t0) / per * 1e6)
     return {k: float(np.median(v)) for k, v in samples.items()}
 
 
-def main(opts: Options) -> None:
-    dh = arm7()
+def arm_observations(env_id: str, count: int = 16) -> tuple[object, list[np.ndarray]]:
+    """The env (kinematic servo) and ``count`` observations of it: random joint angles in ±1 rad and
+    targets 1–5 cm from the end effector, so FIKM, pinv and DLS see exactly the same inputs."""
+    env = gym.make(env_id, servo="kinematic")
+    env.reset(seed=0)
+    base = env.unwrapped
+    dh, lay = base.dh_table, base.obs_layout
+    size = max(s.stop for s in lay.values())
     rng = np.random.default_rng(0)
-    qs = rng.uniform(-1.0, 1.0, size=(16, dh.n_joints))
-    dxs = rng.uniform(-0.05, 0.05, size=(16, 3))
-    fikm, pinv, dls = FuzzyInverseKinematics(dh), PseudoInverseIK(dh), DampedLeastSquaresIK(dh)
-    steps = {
-        "FIKM (indirect, eqs. 28-30)": fikm.step,
-        "pseudo-inverse": pinv.step,
-        "DLS": dls.step,
-        "Jacobian only": lambda q, dx: dh.position_and_jacobian_lists(q.tolist()),
+    out = []
+    for _ in range(count):
+        q = rng.uniform(-1.0, 1.0, dh.n_joints)
+        x = dh.forward_kinematics(q)
+        obs = np.zeros(size, np.float32)
+        obs[lay["q"]], obs[lay["ee_pos"]] = q, x
+        obs[lay["ee_ref"]] = x + rng.uniform(-0.05, 0.05, dh.task_dim)
+        out.append(obs)
+    return env, out
+
+
+def mapping_steps(dh: DHTable, q0: list[float], rcond: float, damping: float) -> dict:
+    """The resolution step alone on a given Jacobian (lists for FIKM, arrays for pinv and DLS, as
+    each policy holds it) and the Jacobian alone; each takes (jac, dx, jac array, dx array)."""
+    lam2 = damping**2 * np.eye(dh.task_dim)
+    return {
+        "Jacobian": lambda jac, dx, ja, da: dh.position_and_jacobian_lists(q0),
+        "FIKM map": lambda jac, dx, ja, da: indirect_map(jac, dx),
+        "pinv map": lambda jac, dx, ja, da: np.linalg.pinv(ja, rcond=rcond) @ da,
+        "DLS map": lambda jac, dx, ja, da: ja.T @ np.linalg.solve(ja @ ja.T + lam2, da),
     }
-    for fn in steps.values():  # warm-up
-        fn(qs[0], dxs[0])
-    res = time_steps(steps, qs, dxs, opts)
-    base = res["FIKM (indirect, eqs. 28-30)"]
+
+
+def main(opts: Options) -> None:
     print(
-        f"One resolved-rate step of the 7-DOF arm incl. Jacobian (median of {opts.rounds} rounds, "
-        f"{opts.repeats} calls each method)"
+        f"µs per call, median of {opts.rounds} interleaved rounds ({opts.repeats} calls per method), same "
+        "observations for every method"
     )
-    for name, us in res.items():
-        print(f"  {name:<30s} {us:8.2f} µs   ratio to FIKM {us / base:5.2f}")
-    goal = "met" if base <= 30.0 and base < res["pseudo-inverse"] else "NOT met"
-    print(f"  goal FIKM ≤ 30 µs and cheaper than pinv: {goal}")
+    print(f"  {'arm':<16s} {'FIKM':>7s} {'pinv':>7s} {'DLS':>7s} {'FIKM/pinv':>9s}   "
+          f"{'Jacobian':>8s} {'FIKM map':>8s} {'pinv map':>8s} {'DLS map':>8s}")  # fmt: skip
+    met = True
+    for env_id in ARMS:
+        env, observations = arm_observations(env_id)
+        base = env.unwrapped  # type: ignore[attr-defined]
+        dh, lay = base.dh_table, base.obs_layout
+        fikm = FuzzyInverseKinematics.from_env(env)
+        pinv, dls = PseudoInverseIK.from_env(env), DampedLeastSquaresIK.from_env(env)
+        jacs = []
+        for obs in observations:
+            _, jac = dh.position_and_jacobian_lists(obs[lay["q"]].astype(float).tolist())
+            dx = (obs[lay["ee_ref"]].astype(float) - obs[lay["ee_pos"]].astype(float)).tolist()
+            jacs.append((jac, dx, np.array(jac), np.array(dx)))
+        predict = {"FIKM": fikm.predict, "pinv": pinv.predict, "DLS": dls.predict}
+        q0 = observations[0][lay["q"]].astype(float).tolist()
+        mapping = mapping_steps(dh, q0, pinv.rcond, dls.damping)
+        for obs in observations[:2]:  # warm-up
+            for fn in predict.values():
+                fn(obs)
+        fikm.reset()
+        res = time_steps(predict, [(o,) for o in observations], opts)
+        res |= time_steps(mapping, jacs, opts)
+        ratio = res["FIKM"] / res["pinv"]
+        met &= ratio < 1.0 and res["FIKM map"] <= 10.0
+        print(
+            f"  {env_id:<16s} {res['FIKM']:7.2f} {res['pinv']:7.2f} {res['DLS']:7.2f} {ratio:9.2f}   "
+            f"{res['Jacobian']:8.2f} {res['FIKM map']:8.2f} {res['pinv map']:8.2f} {res['DLS map']:8.2f}"
+        )
+        env.close()
+    print(
+        f"  goal FIKM predict < pinv predict on every arm and FIKM mapping step <= 10 µs: {'met' if met else 'NOT met'}"
+    )
     if not opts.generation:
         return
     print("Rule generation from DH parameters (seed Fig. 2), per arm:")
