@@ -9,9 +9,10 @@
    episodes, autoresets included), beside the PyBullet env ``gym.make(id)`` (one env, the same periods), and the
    ratio of physics steps/s. Interleaved repeats, best of each (the machine is shared).
 2. **PPO.** stable-baselines3 PPO (64×64 networks, VecNormalize, actions rescaled to [−1, 1], ``control_dt`` 10 ms
-   as in ``hyperparams/ppo.yml``) on Planar2Track-v0: the vector env with N = 1024 and settings for many envs
-   (n_steps 16, batch 4096, 5 epochs), the PyBullet env with the same settings on 64 envs (``DummyVecEnv``; 1024
-   PyBullet clients in one process are impractical), and the PyBullet env as ``hyperparams/ppo.yml`` trains it
+   as in ``hyperparams/ppo.yml``) on Planar2Track-v0: the vector env with N = 1024 and rollouts sized for many
+   envs (n_steps 16, batch 4096; 10 epochs as in ppo.yml, and 5), the PyBullet env with the same settings on 64
+   envs (``DummyVecEnv``; 1024 PyBullet clients in one process are impractical), and the PyBullet env as
+   ``hyperparams/ppo.yml`` trains it
    today (4 envs, n_steps 512, batch 128, 10 epochs). Env steps/s of ``learn`` and the env's share of its wall
    time (time inside the VecEnv's step and reset). torch runs on ``--torch-threads`` (default 1; see ``ppo``).
 """
@@ -161,14 +162,16 @@ def ppo(steps: int, torch_threads: int) -> None:
     # update runs ~8x slower (measured); the env itself is single-threaded numpy either way
     torch.set_num_threads(torch_threads)
     env_id, kw = "Planar2Track-v0", {"control_dt": 0.01}
-    many = {"n_steps": 16, "batch_size": 4096, "n_epochs": 5}
+    many = {"n_steps": 16, "batch_size": 4096, "n_epochs": 10}  # ppo.yml's epochs; rollouts sized for 1024 envs
     rows = []
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         rate, share = ppo_rate(make_sb3_vec_env(env_id, 1024, **kw), steps, **many)
+        rows.append(("vector env, N = 1024", "n_steps 16, batch 4096, 10 epochs", rate, share))
+        rate, share = ppo_rate(make_sb3_vec_env(env_id, 1024, **kw), steps, **{**many, "n_epochs": 5})
         rows.append(("vector env, N = 1024", "n_steps 16, batch 4096, 5 epochs", rate, share))
         rate, share = ppo_rate(_pybullet_venv(env_id, 64, kw), max(8192, steps // 8), **{**many, "n_steps": 64})
-        rows.append(("PyBullet env, 64 × DummyVecEnv", "n_steps 64, batch 4096, 5 epochs", rate, share))
+        rows.append(("PyBullet env, 64 × DummyVecEnv", "n_steps 64, batch 4096, 10 epochs", rate, share))
         rate, share = ppo_rate(
             _pybullet_venv(env_id, 4, kw), 4096, n_steps=512, batch_size=128, n_epochs=10, use_sde=True,
             sde_sample_freq=4,
@@ -180,8 +183,8 @@ def ppo(steps: int, torch_threads: int) -> None:
     print(f"|{'-' * 34}|{'-' * 48}|{'-' * 13}|{'-' * 11}|")
     for name, settings, rate, share in rows:
         print(f"| {name:32s} | {settings:46s} | {rate:11,.0f} | {share:9.1%} |")
-    print(f"\nvector / PyBullet with the same settings: {rows[0][2] / rows[1][2]:.1f}×; "
-          f"vs today's ppo.yml: {rows[0][2] / rows[2][2]:.1f}×")  # fmt: skip
+    print(f"\nvector / PyBullet with the same settings: {rows[0][2] / rows[2][2]:.1f}×; "
+          f"vs today's ppo.yml: {rows[0][2] / rows[3][2]:.1f}×")  # fmt: skip
 
 
 def main() -> None:

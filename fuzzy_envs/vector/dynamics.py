@@ -244,7 +244,18 @@ class TwoLinkPlant:
         self._uniform = bool(np.all(self.lower == self.lower[0]) and np.all(self.upper == self.upper[0]))
         self.dt = float(dt)
 
-    def step(self, q: Array, qd: Array, drive: Array) -> None:
+    def advance(self, q: Array, qd: Array, drive: Array, n_steps: int) -> None:
+        """``n_steps`` physics steps of every arm under a constant drive, in place (see :meth:`step`).
+
+        The joint-limit test is skipped where it cannot fire: with every velocity clamped to ±100 rad/s, no joint
+        moves more than n_steps·h·100 rad, so if all joints start farther than that from their limits, no limit
+        row can appear during these steps (the same result as testing every step)."""
+        travel = n_steps * self.dt * MAX_COORDINATE_VELOCITY + 1e-9
+        far = bool(q.max() + travel < self.upper.min() and q.min() - travel > self.lower.max())
+        for _ in range(n_steps):
+            self.step(q, qd, drive, limits=not far)
+
+    def step(self, q: Array, qd: Array, drive: Array, limits: bool = True) -> None:
         """One physics step of every arm, in place: joint-major ``q``, ``qd`` (2, N) [rad, rad/s] and the
         actuator drive (2, N) [N·m] (gain·input + disturbance, before damping and friction).
 
@@ -268,7 +279,9 @@ class TwoLinkPlant:
         qd0 += (p.d * r1 - m12 * r2) * dt_det
         qd1 += (m11 * r2 - m12 * r1) * dt_det
         clamp_velocity(qd)
-        if self._uniform:  # one limit pair for both joints: two reductions instead of a (2, N) test
+        if not limits:
+            hit_any = False
+        elif self._uniform:  # one limit pair for both joints: two reductions instead of a (2, N) test
             hit_any = q.max() >= self.upper[0] or q.min() <= self.lower[0]
         else:
             hit_any = bool(((q <= self._lo_col) | (q >= self._hi_col)).any())

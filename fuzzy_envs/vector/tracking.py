@@ -283,8 +283,7 @@ class TrackingVectorEnv(BatchedArmEnv):
         q, qd = self._q, self._qd
         q_prev, qd_prev = q.copy(), qd.copy()
         with np.errstate(all="ignore"):
-            for _ in range(self.n_substeps):
-                self._plant.step(q, qd, drive)
+            self._plant.advance(q, qd, drive, self.n_substeps)
             sound = bool(np.isfinite(q).all() and (np.abs(qd) <= self._vel_limit_c).all())
         failed: NDArray[np.bool_] | None = None
         if not sound:
