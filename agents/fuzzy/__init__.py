@@ -1,7 +1,7 @@
 """Fuzzy-logic core shared by every fuzzy method of the project (seeds 000–004).
 
 Membership functions (:mod:`~agents.fuzzy.membership`), linguistic variables and partitions
-(:mod:`~agents.fuzzy.variable`), grid and list rule bases with product/min t-norms
+(:mod:`~agents.fuzzy.variable`), grid, list and cluster rule bases with product/min t-norms
 (:mod:`~agents.fuzzy.rules`), Takagi–Sugeno and Mamdani inference
 (:mod:`~agents.fuzzy.inference`) and plots (:mod:`~agents.fuzzy.plotting`, imported on
 demand so matplotlib is not loaded by controllers). All evaluation is numpy-vectorised:
@@ -32,9 +32,10 @@ from agents.fuzzy.membership import (
     Polyline,
     RightShoulder,
     Trapezoidal,
+    TrapezoidBank,
     Triangular,
 )
-from agents.fuzzy.rules import GridRuleBase, ListRuleBase, RuleBase, TNorm
+from agents.fuzzy.rules import ClusterRuleBase, GridRuleBase, ListRuleBase, RuleBase, TNorm
 from agents.fuzzy.variable import (
     FuzzyVariable,
     default_set_names,
@@ -44,6 +45,7 @@ from agents.fuzzy.variable import (
 )
 
 __all__ = [
+    "ClusterRuleBase",
     "FuzzyVariable",
     "Gaussian",
     "GridRuleBase",
@@ -58,6 +60,7 @@ __all__ = [
     "RuleBase",
     "SugenoSystem",
     "TNorm",
+    "TrapezoidBank",
     "Trapezoidal",
     "Triangular",
     "centre_average",

@@ -30,6 +30,7 @@ __all__ = [
     "PiecewiseLinear",
     "Polyline",
     "RightShoulder",
+    "TrapezoidBank",
     "Trapezoidal",
     "Triangular",
 ]
@@ -259,3 +260,56 @@ class Gaussian:
     @property
     def peak(self) -> float:
         return float(self.mean)
+
+
+class TrapezoidBank:
+    """Many trapezoids evaluated at once: the array form of :class:`Trapezoidal`,
+    :class:`LeftShoulder` and :class:`RightShoulder` (the same arithmetic, element by element).
+
+    Args:
+        corners: corners ``a <= b <= c <= d`` per set: ``(n_sets, 4)`` for sets on one axis, or
+            ``(n_rules, n_inputs, 4)`` for rules that each carry their own set per input (seed 001).
+            ``a = −inf`` opens the left side (membership 1 for every x <= c, as a left shoulder),
+            ``d = +inf`` the right side; ``a == b`` / ``c == d`` are vertical edges, as in
+            :class:`Trapezoidal`.
+
+    ``bank(x)``: ``x`` of any shape → ``(..., n_sets)``; or ``x`` ``(..., n_inputs)`` →
+    ``(..., n_rules, n_inputs)``; memberships in [0, 1].
+    """
+
+    def __init__(self, corners: ArrayLike) -> None:
+        c = np.array(corners, dtype=np.float64)
+        if c.ndim not in (2, 3) or c.shape[-1] != 4:
+            raise ValueError(
+                f"TrapezoidBank: corners must have shape (n_sets, 4) or (n_rules, n_inputs, 4), got {c.shape}"
+            )
+        a, b, cc, d = (c[..., i] for i in range(4))
+        if np.any(np.isnan(c)) or not (np.all(a <= b) and np.all(b <= cc) and np.all(cc <= d)):
+            raise ValueError("TrapezoidBank: corners must satisfy a <= b <= c <= d, without NaN")
+        if not (np.all(np.isfinite(b) | ~np.isfinite(a)) and np.all(np.isfinite(cc) | ~np.isfinite(d))):
+            raise ValueError("TrapezoidBank: b (c) may be infinite only on an open left (right) side")
+        self.corners = c
+        self._vert_l = np.isfinite(a) & (a == b)
+        self._vert_r = np.isfinite(d) & (cc == d)
+        # An open side keeps its infinite corner with width 1: (x + inf) / 1 clips to 1 for every
+        # finite x, so shoulders need no pass of their own; a vertical edge gets width 1 and a step.
+        plain_l, plain_r = np.isfinite(a) & ~self._vert_l, np.isfinite(d) & ~self._vert_r
+        with np.errstate(invalid="ignore"):  # inf − inf on open sides, not used
+            self._width_l, self._width_r = np.where(plain_l, b - a, 1.0), np.where(plain_r, d - cc, 1.0)
+        self._a, self._d = a.copy(), d.copy()
+        self._any_vert_l, self._any_vert_r = bool(self._vert_l.any()), bool(self._vert_r.any())
+
+    def __call__(self, x: ArrayLike) -> Array:
+        x = np.asarray(x, dtype=np.float64)
+        xe = x[..., None, :] if self.corners.ndim == 3 else x[..., None]
+        rise = xe - self._a  # in place from here on: this is the hot loop of a fuzzy model's evaluation
+        rise /= self._width_l
+        np.clip(rise, 0.0, 1.0, out=rise)
+        if self._any_vert_l:
+            rise = np.where(self._vert_l, (xe >= self._a).astype(np.float64), rise)
+        fall = self._d - xe
+        fall /= self._width_r
+        np.clip(fall, 0.0, 1.0, out=fall)
+        if self._any_vert_r:
+            fall = np.where(self._vert_r, (xe <= self._d).astype(np.float64), fall)
+        return np.minimum(rise, fall, out=rise)

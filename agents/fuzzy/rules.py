@@ -1,12 +1,15 @@
 """Rule bases: the antecedent side of a fuzzy system (which sets each rule combines, and how).
 
-Two shapes cover every method of the project:
+Three shapes cover every method of the project:
 
 * :class:`GridRuleBase` — one rule per combination of input sets (C order: the first input
-  varies slowest), the lookup-table rule base of fuzzy PD controllers and of the seed-004
-  adaptive fuzzy systems (5 × 5 = 25 rules on each pair of inputs);
+  varies slowest), the lookup-table rule base of fuzzy PD controllers, of the seed-003
+  self-organizing table and of the seed-004 adaptive fuzzy systems (5 × 5 = 25 rules on each pair
+  of inputs);
 * :class:`ListRuleBase` — explicit rules naming sets by name, e.g. the four rules of the
-  seed-002 Table 2, with optional don't-care inputs and rule weights (seed 001).
+  seed-002 Table 2, with optional don't-care inputs and rule weights;
+* :class:`ClusterRuleBase` — every rule with its own trapezoid on every input, the antecedents of
+  a fuzzy model identified by clustering (seed 001: each rule is a cluster projected on the inputs).
 
 Both return firing strengths ``(..., n_rules)`` for one input ``(n_inputs,)`` or a batch
 ``(N, n_inputs)``, with a fixed number of numpy operations per *input* (never a Python loop over
@@ -24,12 +27,13 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from agents.fuzzy.membership import TrapezoidBank
 from agents.fuzzy.variable import FuzzyVariable
 
 Array = NDArray[np.float64]
 TNorm = Literal["product", "min"]
 
-__all__ = ["GridRuleBase", "ListRuleBase", "RuleBase", "TNorm"]
+__all__ = ["ClusterRuleBase", "GridRuleBase", "ListRuleBase", "RuleBase", "TNorm"]
 
 _TNORMS = ("product", "min")
 
@@ -274,3 +278,53 @@ class ListRuleBase(RuleBase):
                 w = np.minimum(w, m)
         assert w is not None
         return w * self.weights
+
+
+class ClusterRuleBase:
+    """Rules that each carry their own set on every input: rule i is "x_1 is A_i1 and … and x_r is
+    A_ir" with trapezoids A_ij (:class:`~agents.fuzzy.membership.TrapezoidBank`), product t-norm.
+
+    The rule base of a fuzzy model identified by clustering (seed 001, eqs. 5 and 9: A_ij is the
+    projection of output cluster i on input j), where no two rules need share a partition.
+
+    Args:
+        corners: ``(n_rules, n_inputs, 4)`` trapezoids (a, b, c, d) in input units; ``a = −inf`` /
+            ``d = +inf`` open a side (shoulders).
+        floor: lower bound of every membership before the product (≥ 0), so that Σ ω > 0 even far
+            outside all supports (the rules then share according to how many of their sets miss).
+
+    Inputs are not clipped: beyond the outermost corners every membership is constant anyway.
+    """
+
+    def __init__(self, corners: ArrayLike, floor: float = 0.0) -> None:
+        self.sets = TrapezoidBank(corners)
+        if self.sets.corners.ndim != 3:
+            raise ValueError(f"corners must have shape (n_rules, n_inputs, 4), got {self.sets.corners.shape}")
+        if not (math.isfinite(floor) and 0.0 <= floor < 1.0):
+            raise ValueError(f"floor={floor!r} must lie in [0, 1)")
+        self.floor = float(floor)
+
+    @property
+    def n_rules(self) -> int:
+        return int(self.sets.corners.shape[0])
+
+    @property
+    def n_inputs(self) -> int:
+        return int(self.sets.corners.shape[1])
+
+    def memberships(self, x: ArrayLike) -> Array:
+        """Floored memberships of every rule's sets ``(..., n_rules, n_inputs)`` for ``x`` ``(..., n_inputs)``."""
+        mu = self.sets(x)
+        return np.fmax(mu, self.floor, out=mu) if self.floor > 0.0 else mu
+
+    def firing_strengths(self, x: ArrayLike) -> Array:
+        """ω_i = Π_j μ_ij(x_j) ``(..., n_rules)``."""
+        return np.prod(self.memberships(x), axis=-1)
+
+    def activations(self, x: ArrayLike) -> Array:
+        """Normalised firing strengths ξ_i = ω_i / Σ_l ω_l ``(..., n_rules)`` (the fuzzy basis
+        functions); NaN where no rule fires (impossible with ``floor > 0``)."""
+        w = self.firing_strengths(x)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            w /= w.sum(axis=-1, keepdims=True)
+        return w

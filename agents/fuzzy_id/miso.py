@@ -13,12 +13,14 @@ The flowchart of the seed, per actuator output y with candidate inputs x (q, q̇
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import NDArray
 
+from agents.fuzzy import ClusterRuleBase
 from agents.fuzzy_id.clustering import fcm_memberships, select_n_clusters
-from agents.fuzzy_id.rules import normalized_rule_outputs, tune_weights_batch
+from agents.fuzzy_id.rules import antecedents, tune_weights_batch
 from agents.fuzzy_id.structure import (
     core_bounds,
     peak_masks,
@@ -116,9 +118,16 @@ class MisoFuzzyModel:
         """Number of rules c."""
         return int(self.y_rep.size)
 
+    @cached_property
+    def rule_base(self) -> ClusterRuleBase:
+        """The antecedents (eqs. 5, 9) as an :class:`agents.fuzzy.ClusterRuleBase` (built once)."""
+        return antecedents(self.corners)
+
     def rule_outputs(self, x: Array) -> Array:
-        """y*_i for candidate inputs ``x`` of shape ``(..., r0)`` → ``(..., c)`` [N·m or N]."""
-        return normalized_rule_outputs(np.asarray(x)[..., self.inputs], self.corners, self.y_rep)
+        """y*_i = ξ_i(x) y°_i for candidate inputs ``x`` of shape ``(..., r0)`` → ``(..., c)`` [N·m or N]."""
+        out = self.rule_base.activations(np.asarray(x)[..., self.inputs])
+        out *= self.y_rep
+        return out
 
     def predict(self, x: Array) -> Array:
         """ŷ = Σ W_i y*_i (eq. 10) for candidate inputs ``(..., r0)`` → ``(...)``."""

@@ -15,12 +15,18 @@ applied to a batch (offline) or to each new sample with N = 1 (online, at the co
 Weights are projected back onto W ≥ 0 after every step. To make the seed's learning rate
 0 < α ≤ 1 meaningful for torques of any size, targets and y° are divided by a fixed output
 scale s (max |y| of the structure data): then ‖y*_k‖ ≤ 1 and the iteration is stable for α ≤ 1.
+
+The antecedents and their evaluation (trapezoids, product AND, normalisation) are agents.fuzzy's
+:class:`~agents.fuzzy.ClusterRuleBase`; this module adds the seed's membership floor and the
+weight tuning.
 """
 
 from __future__ import annotations
 
 import numpy as np
 from numpy.typing import NDArray
+
+from agents.fuzzy import ClusterRuleBase
 
 Array = NDArray[np.float64]
 
@@ -29,33 +35,11 @@ MEMBERSHIP_FLOOR = 1e-12
 (the rules then share the output according to how many of their sets are missed)."""
 
 
-def trapezoid_membership(x: Array, corners: Array) -> Array:
-    """Trapezoidal membership μ(x) for corners a ≤ b ≤ c ≤ d (a = −inf / d = +inf: shoulder).
-
-    Args:
-        x: values of shape ``(..., r)``.
-        corners: ``(n_rules, r, 4)``.
-
-    Returns:
-        ``(..., n_rules, r)`` memberships in [0, 1].
-    """
-    xe = np.asarray(x, dtype=np.float64)[..., None, :]
-    a, b, c, d = (corners[..., k] for k in range(4))
-    # rise = (x − a)/(b − a) = 1 + (x − b)·s_l with slope s_l = 1/(b − a) (0 for a shoulder, huge for a
-    # vertical edge); the same for the fall. Two multiply-adds and a clip per element.
-    with np.errstate(divide="ignore", invalid="ignore"):
-        s_l = np.where(np.isfinite(a), np.fmin(1.0 / (b - a), 1e300), 0.0)
-        s_r = np.where(np.isfinite(d), np.fmin(1.0 / (d - c), 1e300), 0.0)
-    b = np.where(s_l > 0.0, b, 0.0)  # a shoulder's b and c only multiply a zero slope: keep them finite
-    c = np.where(s_r > 0.0, c, 0.0)
-    rise = xe - b  # in-place from here on: this is the hot loop of inverse_dynamics
-    rise *= s_l
-    rise += 1.0
-    fall = c - xe
-    fall *= s_r
-    fall += 1.0
-    np.minimum(rise, fall, out=rise)
-    return np.clip(rise, 0.0, 1.0, out=rise)
+def antecedents(corners: Array) -> ClusterRuleBase:
+    """The antecedents of eq. 5 as an :class:`agents.fuzzy.ClusterRuleBase`: rule i's trapezoid on
+    every selected input (``corners`` ``(c, r, 4)``, a = −inf / d = +inf: shoulders), product AND,
+    memberships floored at :data:`MEMBERSHIP_FLOOR`."""
+    return ClusterRuleBase(corners, MEMBERSHIP_FLOOR)
 
 
 def normalized_rule_outputs(x: Array, corners: Array, y_rep: Array) -> Array:
@@ -69,12 +53,9 @@ def normalized_rule_outputs(x: Array, corners: Array, y_rep: Array) -> Array:
     Returns:
         ``(..., c)``.
     """
-    mu = trapezoid_membership(x, corners)
-    omega = np.prod(np.fmax(mu, MEMBERSHIP_FLOOR, out=mu), axis=-1)
-    total = omega.sum(axis=-1, keepdims=True)
-    omega *= y_rep
-    omega /= total
-    return omega
+    out = antecedents(corners).activations(x)
+    out *= y_rep
+    return out
 
 
 def tune_weights_batch(

@@ -12,6 +12,7 @@ import skfuzzy as skf
 from skfuzzy import control as ctrl
 
 from agents.fuzzy import (
+    ClusterRuleBase,
     FuzzyVariable,
     Gaussian,
     GridRuleBase,
@@ -23,6 +24,7 @@ from agents.fuzzy import (
     Rule,
     SugenoSystem,
     Trapezoidal,
+    TrapezoidBank,
     Triangular,
     centroid,
     partition_segment,
@@ -393,3 +395,37 @@ def test_normalised_memberships_of_values_are_memberships_over_their_sum() -> No
     values = [-1.0, 0.0, 0.3, 1.0, 2.5, 3.99, 4.0, 7.0]
     mu = var.memberships(np.array(values))
     np.testing.assert_allclose(var.normalised_memberships_of(values), mu / mu.sum(-1, keepdims=True), atol=1e-15)
+
+
+# ----------------------------------------------------------------------------- trapezoid banks, cluster rules
+def test_trapezoid_bank_is_the_array_form_of_the_trapezoidal_sets() -> None:
+    x = np.concatenate([np.linspace(-4.0, 6.0, 2001), [-1.0, 0.0, 0.5, 1.0, 1.7, 2.0, 3.0, 1e300, -1e300]])
+    sets = [Trapezoidal(-1, 0.5, 1, 3), LeftShoulder(0.0, 2.0), RightShoulder(1.0, 1.7), Triangular(0, 1, 2),
+            Trapezoidal(0, 0, 1, 2), Trapezoidal(0, 1, 2, 2)]
+    corners = [(-1, 0.5, 1, 3), (-np.inf, -np.inf, 0.0, 2.0), (1.0, 1.7, np.inf, np.inf), (0, 1, 1, 2),
+               (0, 0, 1, 2), (0, 1, 2, 2)]
+    mu = TrapezoidBank(corners)(x)
+    assert mu.shape == (x.size, len(sets))
+    for i, mf in enumerate(sets):  # bit for bit, vertical edges and shoulders included
+        np.testing.assert_array_equal(mu[:, i], mf(x), err_msg=repr(mf))
+    for bad in ([(0.0, 2.0, 1.0, 3.0)], [(0.0, 1.0, 2.0)], [(np.nan, 0.0, 1.0, 2.0)], [(0.0, 1.0, np.inf, 2.0)]):
+        with pytest.raises(ValueError, match="TrapezoidBank"):
+            TrapezoidBank(bad)
+
+
+def test_cluster_rule_base_products_floor_and_activations() -> None:
+    corners = np.array([[[-np.inf, -np.inf, 0.0, 1.0], [0.0, 1.0, 2.0, 3.0]],
+                        [[0.0, 1.0, 2.0, 3.0], [2.0, 3.0, np.inf, np.inf]]])
+    rb = ClusterRuleBase(corners)
+    x = np.array([[0.5, 1.5], [1.5, 2.5], [9.0, -9.0]])
+    np.testing.assert_allclose(rb.firing_strengths(x), [[0.5, 0.0], [0.0, 0.5], [0.0, 0.0]])
+    act = rb.activations(x)
+    np.testing.assert_allclose(act[:2], [[1.0, 0.0], [0.0, 1.0]])
+    assert np.all(np.isnan(act[2]))  # no rule fires
+    floored = ClusterRuleBase(corners, floor=1e-12).activations(x)
+    np.testing.assert_allclose(floored.sum(axis=-1), 1.0)
+    assert rb.n_rules == 2 and rb.n_inputs == 2
+    with pytest.raises(ValueError, match="n_rules, n_inputs"):
+        ClusterRuleBase(corners[0])
+    with pytest.raises(ValueError, match="floor"):
+        ClusterRuleBase(corners, floor=1.0)

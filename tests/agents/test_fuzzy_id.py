@@ -11,6 +11,7 @@ import pytest
 import skfuzzy
 from scipy.optimize import nnls
 
+from agents.fuzzy import ClusterRuleBase, TrapezoidBank
 from agents.fuzzy_id import (
     FitSettings,
     FuzzyInverseDynamics,
@@ -25,7 +26,7 @@ from agents.fuzzy_id import (
     select_n_clusters,
     split_indices,
 )
-from agents.fuzzy_id.rules import normalized_rule_outputs, trapezoid_membership, tune_weights_batch
+from agents.fuzzy_id.rules import MEMBERSHIP_FLOOR, normalized_rule_outputs, tune_weights_batch
 from agents.fuzzy_id.structure import core_bounds, peak_masks
 from fuzzy_envs.policy import DynamicsModel
 
@@ -177,10 +178,36 @@ def test_pi_index_picks_true_inputs() -> None:
 # --------------------------------------------------------------------------- rules, eqs 10-13
 def test_trapezoid_and_rule_outputs() -> None:
     corners = np.array([[[-np.inf, -np.inf, 0.0, 1.0]], [[0.0, 1.0, 2.0, 3.0]]])
-    mu = trapezoid_membership(np.array([[-5.0], [0.5], [1.5], [2.5], [9.0]]), corners)
+    mu = TrapezoidBank(corners)(np.array([[-5.0], [0.5], [1.5], [2.5], [9.0]]))
     np.testing.assert_allclose(mu[:, :, 0], [[1, 0], [0.5, 0.5], [0, 1], [0, 0.5], [0, 0]])
     ys = normalized_rule_outputs(np.array([[0.5]]), corners, np.array([2.0, 4.0]))
     np.testing.assert_allclose(ys, [[1.0, 2.0]])
+
+
+def _old_normalized_rule_outputs(x: np.ndarray, corners: np.ndarray, y_rep: np.ndarray) -> np.ndarray:
+    """The seed-001 code's own trapezoids and reasoning before issue 12, kept as the reference."""
+    xe = np.asarray(x, dtype=np.float64)[..., None, :]
+    a, b, c, d = (corners[..., k] for k in range(4))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s_l = np.where(np.isfinite(a), np.fmin(1.0 / (b - a), 1e300), 0.0)
+        s_r = np.where(np.isfinite(d), np.fmin(1.0 / (d - c), 1e300), 0.0)
+    b, c = np.where(s_l > 0.0, b, 0.0), np.where(s_r > 0.0, c, 0.0)
+    mu = np.clip(np.minimum(1.0 + (xe - b) * s_l, 1.0 + (c - xe) * s_r), 0.0, 1.0)
+    omega = np.prod(np.fmax(mu, MEMBERSHIP_FLOOR), axis=-1)
+    return omega * y_rep / omega.sum(axis=-1, keepdims=True)
+
+
+def test_rules_through_agents_fuzzy_equal_the_old_reasoning_to_the_last_bits(fitted: FuzzyInverseDynamics) -> None:
+    """The antecedents are agents.fuzzy (ClusterRuleBase over a TrapezoidBank, the arithmetic of
+    agents.fuzzy.Trapezoidal: (x − a)/(b − a) instead of the old 1 + (x − b)/(b − a)), so y* may move in
+    the last bits; no rollout of the fingerprint set uses a fitted fuzzy model."""
+    rng = np.random.default_rng(5)
+    for mdl in fitted.models:
+        x = rng.normal(0.0, 2.0, (3000, 6)) * np.r_[1.0, 1.0, 3.0, 3.0, 10.0, 10.0]
+        new = mdl.rule_outputs(x)
+        old = _old_normalized_rule_outputs(x[:, mdl.inputs], mdl.corners, mdl.y_rep)
+        np.testing.assert_allclose(new, old, rtol=1e-13, atol=1e-13 * np.abs(mdl.y_rep).max())
+        assert isinstance(mdl.rule_base, ClusterRuleBase) and mdl.rule_base.n_rules == mdl.n_rules
 
 
 def test_batch_gradient_descent_reaches_nonnegative_least_squares() -> None:
