@@ -1,7 +1,9 @@
 """Batched (numpy) simulation: N arms of one env id stepped as arrays, as ``gymnasium.vector.VectorEnv``\\ s.
 
 ``gym.make_vec(id, num_envs=N, vectorization_mode="vector_entry_point", **kwargs)`` builds them for the ids in
-:data:`VECTOR_IDS` (their ``vector_entry_point`` is ``fuzzy_envs.vector:make_vector_<id>``). Env i of a vector
+:data:`VECTOR_IDS` (their ``vector_entry_point`` is ``fuzzy_envs.vector:make_vector_<id>``): the three joint-tracking
+ids (:mod:`fuzzy_envs.vector.tracking`) and the six seed-000 Reach/PathTrack ids (:mod:`fuzzy_envs.vector.kinematic`);
+the wire-actuated digger has none (out of scope). Env i of a vector
 env is the PyBullet env ``gym.make(id, **kwargs)`` reset with seed s + i, to round-off (the module docstrings
 list every difference). :mod:`fuzzy_envs.vector.sb3` adapts them to stable-baselines3 (import it only with the
 ``rl`` extra installed).

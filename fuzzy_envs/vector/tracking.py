@@ -28,16 +28,22 @@ per env, ``None`` keeps the generators (random entropy at the first reset). ``op
 ``effort``), ``failure`` (a string where a physics failure ended the episode, ``None`` elsewhere); after a
 reset ``t``, ``q_ref``, ``error`` and ``link_scale``.
 
+**Public attributes** (the single env's, batched): ``obs_layout``, ``control_dt``, ``physics_dt``,
+``n_substeps``, ``n_dof``, ``robot_name``, ``base_spec``, ``metric_t0``, ``action_unit``, ``max_episode_steps``,
+``nominal_model()``; per env ``payload_kg`` (N,), ``link_scale`` (N, n) and ``plant_spec(i)`` (a method: the
+single env's ``plant_spec`` property of env i).
+
 **Extension.** ``payload_kg=(lo, hi)`` draws each episode's payload per env from U(lo, hi) [kg] with a second
 per-env generator (``SeedSequence(s + i).spawn(1)[0]``), so every other draw still equals the single env
 with that env's payload (``vec.payload_kg[i]``).
 
 **Differences from the PyBullet env** (all measured by the tests):
 
-* round-off: the closed-form M⁻¹ instead of Featherstone's recursion (≈1e-16 rad per step; over 10 s of PD
-  tracking with exploration the largest |Δq| measured is 5e-12 rad, on the Stribeck-friction DirectDrive2 plant,
-  and ≤ 5e-15 rad on the other two). Round-off is amplified while a joint rests on a limit (PyBullet's Baumgarte
-  term 0.2/h = 400 s⁻¹ acts on the penetration every step of contact): in a 3 s bang-bang run that keeps hitting
+* round-off: the closed-form M⁻¹ instead of Featherstone's recursion (≈1e-16 rad per step; over 2 s of PD
+  tracking with exploration the largest |Δq| measured is 9e-15 rad, over 10 s 7e-12 rad on the DirectDrive2
+  'paper' plant, whose Stribeck/tanh friction is stiff, and ≤ 5e-15 rad on the other two). Round-off is
+  amplified while a joint rests on a limit (PyBullet's Baumgarte term 0.2/h = 400 s⁻¹ acts on the penetration
+  every step of contact): in a 3 s bang-bang run that keeps hitting
   the SCARA's limits the two plants drift apart to ~4e-4 rad; 1 s of limit contact stays below 1e-9 rad (tested);
 * joint limits: the URDF limits (planar2 ±2.6, direct_drive2 ±3.0, scara ±2.5 rad) are PyBullet's, reproduced
   above. No paper reference reaches them under PD tracking (closest: DirectDrive2Track's joint 2 peaks at
