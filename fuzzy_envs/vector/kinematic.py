@@ -16,8 +16,11 @@ integrates it (semi-implicit Euler, ±100 rad/s clamp, joint-limit rows; :mod:`f
 
 **Differences from the PyBullet env** (measured by ``tests/test_vector_kinematic.py``):
 
-* joint angles agree to round-off (≤ 1e-9 rad over the tested episodes); the mass matrix and bias come from
-  the spec instead of Featherstone's recursion;
+* joint angles agree to round-off (≤ 1e-14 rad over the tested episodes, ≤ 1e-9 rad asserted): the mass matrix
+  and bias come from the spec instead of Featherstone's recursion. Where joints rest on their limits round-off
+  can decide whether a limit row exists in a step (a row exists only at or past the limit) and the runs then
+  separate: in a 13 s run of large random increments that keeps Arm7's joints on their limits the largest
+  |Δq| was 2.4e-7 rad (3 s of such contact: below 1e-9 rad, tested);
 * the tool position: PyBullet reports a link's world frame (``getLinkState``) in single precision — its
   position is off by up to ~6e-8 m while the COM frame it reports agrees with ours to 1e-16 — so the PyBullet
   env's ``ee_pos`` carries that error and this env's (double precision FK of the same URDF frames) does not:
