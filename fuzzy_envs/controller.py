@@ -105,6 +105,9 @@ class Controller:
             if any(a > b for a, b in zip(lo, hi, strict=True)):
                 raise ValueError(f"action_low={lo} must be <= action_high={hi}")
             self._clip = list(zip(lo, hi, strict=True))
+        # the bounds as arrays with ±inf for an open side, for numpy's clip (same values as None there)
+        self._clip_low = np.full(n_actions, -math.inf) if self.action_low is None else self.action_low
+        self._clip_high = np.full(n_actions, math.inf) if self.action_high is None else self.action_high
         self._finite_clip = self._clip is not None and all(map(math.isfinite, (b for pair in self._clip for b in pair)))
         self._clip_rows = tuple((i, lo, hi) for i, (lo, hi) in enumerate(self._clip or ()))
         self._who = f"{type(self).__name__}.predict"
@@ -212,7 +215,7 @@ class Controller:
         if type(u) is not np.ndarray:
             u = np.asarray(u, dtype=np.float64)
         if self._clip is not None:
-            u = u.clip(self.action_low, self.action_high)  # the method: same ufunc, ~0.9 µs less than np.clip
+            u = u.clip(self._clip_low, self._clip_high)  # the method: same ufunc, ~0.9 µs less than np.clip
         if not all_finite(u):
             self._refuse_action(u.tolist())
         return u.astype(self._dtype)
@@ -220,7 +223,7 @@ class Controller:
     def clip_action(self, u: Array) -> Array:
         """``u`` [action unit] clipped to the bounds (unchanged without bounds), for a control law
         whose own bookkeeping needs the action that is actually applied."""
-        return u if self._clip is None else u.clip(self.action_low, self.action_high)
+        return u if self._clip is None else u.clip(self._clip_low, self._clip_high)
 
     def _refuse_action(self, action: Any) -> None:
         raise ValueError(

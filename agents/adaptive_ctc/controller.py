@@ -111,7 +111,7 @@ class AdaptiveFuzzyCTC(Controller):
         self.f0 = vector("f0", f0, 2, positive=False)
         if np.any(np.abs(self.f0) > self.f_bound):
             raise ValueError(f"f0={self.f0.tolist()} must lie within ±f_bound={self.f_bound}")
-        u_max = np.minimum(np.abs(self.action_low), np.abs(self.action_high))
+        u_max = np.minimum(np.abs(low), np.abs(high))
         self.ginv0 = vector("ginv0", u_max / a_design if ginv0 is None else ginv0, 2)
         if estimate not in ("G_inv", "G"):
             raise ValueError(f"estimate={estimate!r} not supported; allowed: 'G_inv', 'G'")
@@ -152,7 +152,7 @@ class AdaptiveFuzzyCTC(Controller):
         self._rules_f = [[rules(2, k, m) for m in range(4)] for k in range(4)]
         self._rules_g = [[rules(3, k, m) for m in range(4)] for k in range(4)]
         self._gains = (*self.kp.tolist(), *self.kv.tolist())
-        self._bounds = (*self.action_low.tolist(), *self.action_high.tolist())
+        self._bounds = (*low.tolist(), *high.tolist())
         dt = self.control_dt
         sg = -dt if self._inverse else dt  # sign of the G law: − for G (3.24), + for G⁻¹
         self._steps = (

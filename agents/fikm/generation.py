@@ -259,7 +259,7 @@ class _Fitter:
         self._relocate()
 
 
-def _design(dr_c: Array, j_c: Array, dr: Array, jac: Array) -> tuple[Array, Array, Array]:
+def _design(dr_c: Array, j_c: Array, dr: Array, jac: Array) -> tuple[NDArray[np.intp], Array, NDArray[np.intp]]:
     """Active rule indices (4, p), their truth values μ (4, p) (eq. 14) and the region of each vector."""
     qi, tq = partition_segments(dr_c, dr)
     ri, tr = partition_segments(j_c, jac)

@@ -110,6 +110,13 @@ class FuzzyModelBasedController(Controller):
     """
 
     stateful = True
+    #: feedback gains (set from the arguments or :func:`default_gains`, per joint, shape (4,))
+    kp: Array
+    kd: Array
+    ks: Array
+    lam: Array
+    ctc_kp: Array
+    ctc_kv: Array
 
     def __init__(
         self,
