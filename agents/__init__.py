@@ -1,5 +1,12 @@
 """The papers' fuzzy methods, each a :class:`fuzzy_envs.policy.Policy` or ``DynamicsModel``.
 
+One package per method, its docstring laying out the method and its ``controller`` module holding
+the policy — a :class:`fuzzy_envs.controller.Controller`, which owns ``predict`` (checks, batches,
+``episode_start``, clipping) so that each controller writes only its control law:
+:mod:`agents.lyapunov_pd` (seed 002), :mod:`agents.adaptive_ctc` (004), :mod:`agents.sofc` (003),
+:mod:`agents.fikm` (000), :mod:`agents.fuzzy_id` (001: the identified model and its controller).
+Every fuzzy method takes its membership functions and rule evaluation from :mod:`agents.fuzzy`.
+
 Imports are lazy so that ``import agents`` stays cheap and one method's optional
 dependencies never break another's.
 """
