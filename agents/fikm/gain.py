@@ -49,6 +49,16 @@ class GainConfig:
         osc_changes: sign changes in the window at which oscillation is fully ON (seed: 4).
         alpha_gain: weight of the new value in eq. 26 (seed: 1/3).
         alpha_input: weight of the new value in eq. 27 (seed: 1/3).
+        error_input: how Fig. 5's input is formed from |dr_i| and ē_i — ``"ratio"`` (default):
+            x = |dr_i|/ē_i − 1, so M at |dr_i| = ē_i and fully B from 2ē_i on; ``"text"``: x =
+            2|dr_i|/ē_i − 1, so fully B as soon as |dr_i| ≥ ē_i (the seed's sentence "if the present
+            error is greater than the averaged error … big (B)", M at ē_i/2) — an ablation.
+        mean_includes_current: ē_i over the last ten cycles including this one (ablation; default:
+            the ten before it).
+        error_norm: one gain for all components from ‖dr‖ and its mean (ablation; default: per i).
+        input_previous: what eq. 27's dr_i,previous is — ``"filtered"`` (default: the previous
+            model input, a first-order IIR low-pass of DC gain K) or ``"raw"`` (the previous raw
+            error, a two-tap FIR) — an ablation of the OCR's ambiguity.
     """
 
     table: tuple[tuple[float, float, float], tuple[float, float, float]] = ((1.0, 2.6, 0.8), (0.1, 0.4, 0.03))
@@ -56,6 +66,10 @@ class GainConfig:
     osc_changes: int = 4
     alpha_gain: float = 1.0 / 3.0
     alpha_input: float = 1.0 / 3.0
+    error_input: str = "ratio"
+    mean_includes_current: bool = False
+    error_norm: bool = False
+    input_previous: str = "filtered"
 
     def __post_init__(self) -> None:
         tab = np.asarray(self.table, dtype=float)
@@ -66,6 +80,10 @@ class GainConfig:
                 f"window = {self.window}, osc_changes = {self.osc_changes}; "
                 "need window ≥ 2 and 1 ≤ osc_changes < window"
             )
+        if self.input_previous not in ("filtered", "raw"):
+            raise ValueError(f"input_previous = {self.input_previous!r}; allowed: 'filtered', 'raw'")
+        if self.error_input not in ("ratio", "text"):
+            raise ValueError(f"error_input = {self.error_input!r}; allowed: 'ratio', 'text'")
         for name in ("alpha_gain", "alpha_input"):
             if not 0 < getattr(self, name) <= 1:
                 raise ValueError(f"{name} = {getattr(self, name)!r}; must be in (0, 1]")
@@ -92,6 +110,7 @@ class AdaptiveGain:
         self._b_gain, self._b_input = 1 - self._a_gain, 1 - self._a_input
         self._window = int(config.window)
         self._on_at = int(config.osc_changes)
+        self._raw_previous = config.input_previous == "raw"
         self.reset()
 
     def reset(self) -> None:
@@ -103,6 +122,7 @@ class AdaptiveGain:
         self._last_sign: list[float] | None = None
         self._k = [1.0] * self.m
         self._drf = [0.0] * self.m
+        self._prev = self._drf  # eq. 27's dr_previous: the last model input (or raw error, ablation)
         self.oscillation = 0.0
 
     @property
@@ -116,6 +136,9 @@ class AdaptiveGain:
         return np.array(self._drf)
 
     def _fuzzy_gain(self, e: list[float]) -> list[float]:
+        cfg = self.config
+        if cfg.error_norm or cfg.mean_includes_current or cfg.error_input != "ratio":
+            return self._fuzzy_gain_variant(e)
         errs = self._errors
         on = self.oscillation
         off = 1.0 - on
@@ -139,6 +162,31 @@ class AdaptiveGain:
             out.append(off * k_off + on * k_on)
         return out
 
+    def _fuzzy_gain_variant(self, e: list[float]) -> list[float]:
+        """K_fuzzy under the ablation readings of :class:`GainConfig` (not the hot path)."""
+        cfg = self.config
+        hist = [list(r) for r in self._errors]
+        cur = list(e)
+        if cfg.error_norm:
+            cur = [sum(v * v for v in e) ** 0.5]
+            hist = [[sum(v * v for v in r) ** 0.5] for r in hist]
+        if cfg.mean_includes_current:
+            hist = [*hist, cur][-self._window :]
+        on = self.oscillation
+        out = []
+        for i, ei in enumerate(cur):
+            x = 0.0
+            if hist:
+                mean = sum(r[i] for r in hist) / len(hist)
+                if mean > 1e-12:
+                    x = (2.0 * ei / mean - 1.0) if cfg.error_input == "text" else (ei / mean - 1.0)
+                    x = min(1.0, max(-1.0, x))
+            s, b, mm = max(0.0, -x), max(0.0, x), 1.0 - abs(x)
+            k_off = self._off_s * s + self._off_m * mm + self._off_b * b
+            k_on = self._on_s * s + self._on_m * mm + self._on_b * b
+            out.append((1.0 - on) * k_off + on * k_on)
+        return out * len(e) if cfg.error_norm else out
+
     def fuzzy_gain(self, dr: Array) -> Array:
         """K_fuzzy per Cartesian component (Fig. 5, Fig. 6, Table I) for the raw error ``dr`` [m]."""
         return np.array(self._fuzzy_gain([abs(v) for v in np.asarray(dr, dtype=float).tolist()]))
@@ -150,7 +198,8 @@ class AdaptiveGain:
         ag, bg, ai, bi = self._a_gain, self._b_gain, self._a_input, self._b_input
         k = [ag * f + bg * kp for f, kp in zip(kf, self._k)]
         self._k = k
-        self._drf = drf = [ai * ki * d + bi * p for ki, d, p in zip(k, dr, self._drf)]
+        self._drf = drf = [ai * ki * d + bi * p for ki, d, p in zip(k, dr, self._prev)]
+        self._prev = dr if self._raw_previous else drf
         self._errors.append(e)
         return drf
 

@@ -29,7 +29,7 @@ import numpy as np
 import pandas as pd
 
 import fuzzy_envs  # noqa: F401  (registers the env ids)
-from agents.fikm import FuzzyInverseKinematics
+from agents.fikm import FuzzyInverseKinematics, GainConfig
 from baselines.ik import DampedLeastSquaresIK, PseudoInverseIK
 from fuzzy_envs import metrics
 from fuzzy_envs.evaluation import write_csv_atomic
@@ -185,6 +185,145 @@ def interleaved_timing(factories: dict[str, Any], repeats: int, cache: PolicyCac
     return rows
 
 
+# ------------------------------------------------------------------------------------ FIKM ablation
+#: (name, what the seed says about it, env kwargs, FIKM kwargs): one difference from the default at a time,
+#: each a reading of the seed's text (§II-F, §III, §IV-B) or a part of its method switched off (§V-A)
+ABLATIONS: list[tuple[str, str, dict[str, Any], dict[str, Any]]] = [
+    ("default (adopted reading)", "Fig. 5 input |dr_i|/e_avg,i - 1 on [-1, 1], e_avg over the 10 previous cycles, "
+     "eq. 27 IIR on the model input, Table I, osc. ON from 4 sign changes in 10", {}, {}),
+    ("Fig. 5: B from |dr_i| >= e_avg,i", "'if the present error is greater than the averaged error ... big (B)' "
+     "read as fully B (x = 2|dr|/e_avg - 1)", {}, {"gain_config": GainConfig(error_input="text")}),
+    ("e_avg incl. this cycle", "'average error ... over the last ten control cycles' read as including the present",
+     {}, {"gain_config": GainConfig(mean_includes_current=True)}),
+    ("gain from ||dr||", "one gain from the error norm (the seed: per dr_i)", {},
+     {"gain_config": GainConfig(error_norm=True)}),
+    ("eq. 27: dr_prev = raw dr", "'dr_i,previous' read as the previous raw error (two-tap FIR)", {},
+     {"gain_config": GainConfig(input_previous="raw")}),
+    ("no eq. 27 filter", "§V-A: removing §II-F's modifications raises the errors", {},
+     {"gain_config": GainConfig(alpha_input=1.0)}),
+    ("no eq. 26 filter", "§V-A", {}, {"gain_config": GainConfig(alpha_gain=1.0)}),
+    ("no oscillation detection", "Table I row ON = row OFF", {},
+     {"gain_config": GainConfig(table=((1.0, 2.6, 0.8), (1.0, 2.6, 0.8)))}),
+    ("no gain, no filters (K = 1)", "§V-A", {}, {"adaptive_gain": False}),
+    ("no increment limit", "the seed's kinematic simulation bounds no dq (env max_increment 0.2 -> 10 rad)",
+     {"max_increment": 10.0}, {}),
+    ("direct scheme (rules)", "§IV-B: 'results nearly identical', indirect slightly better", {},
+     {"method": "direct"}),
+]  # fmt: skip
+
+
+def _fikm_run(env_id: str, env_kwargs: dict[str, Any], fikm_kwargs: dict[str, Any], cache: PolicyCache) -> dict:
+    """One FIKM rollout on the kinematic plant; e_max, e_avg, e_ss [cm] (path) and the final state."""
+    env = gym.make(env_id, servo="kinematic", **env_kwargs)
+    try:
+        key = ("FIKM-ablation", env_id, repr(sorted(fikm_kwargs.items())))
+        if key not in cache:
+            cache[key] = FuzzyInverseKinematics.from_env(env, **fikm_kwargs)
+        pol = cache[key]
+        obs, info = env.reset(seed=0)
+        pol.reset()
+        t, err = [info["t"]], [info["cartesian_error"]]
+        while True:
+            action, _ = pol.predict(obs)
+            obs, _, term, trunc, info = env.step(action)
+            t.append(info["t"])
+            err.append(info["cartesian_error"])
+            if term or trunc:
+                break
+        path = env.unwrapped.path  # type: ignore[attr-defined]
+        m = metrics.cartesian_metrics(np.asarray(t), np.asarray(err), float(path.duration), hold=0.4)
+        return {k: CM * float(m[k]) for k in ("e_max", "e_avg", "e_ss")}
+    finally:
+        env.close()
+
+
+def fikm_ablation(cache: PolicyCache) -> list[dict[str, Any]]:
+    """FIKM on every path and Table III speed (kinematic plant) under each :data:`ABLATIONS` entry:
+    e_avg / e_max / e_ss [cm] per case, the Table III ratio e_avg(46.77) / e_avg(9.35)."""
+    rows = []
+    for name, basis, env_kw, pol_kw in ABLATIONS:
+        row: dict[str, Any] = {"variant": name}
+        for case, env_id, kwargs, _ in PATH_CASES:
+            r = _fikm_run(env_id, {**kwargs, **env_kw}, pol_kw, cache)
+            row[case.split(" (")[0] + " e_avg/e_max/e_ss"] = f"{r['e_avg']:.2f}/{r['e_max']:.2f}/{r['e_ss']:.3f}"
+            row.setdefault("_e_avg", []).append(r["e_avg"])
+            row.setdefault("_e_ss", []).append(r["e_ss"])
+        t3 = [_fikm_run("Arm7PathTrack-v0", {"path": "line", "path_speed": v / CM, **env_kw}, pol_kw, cache)
+              for v in TABLE3]  # fmt: skip
+        row["T3 e_avg 9.35/18.71/46.77"] = "/".join(f"{r['e_avg']:.2f}" for r in t3)
+        row["T3 ratio"] = round(t3[-1]["e_avg"] / t3[0]["e_avg"], 2)
+        row["max e_avg"] = round(max(row.pop("_e_avg")), 2)
+        row["max e_ss"] = round(max(row.pop("_e_ss")), 3)
+        row["seed basis"] = basis
+        rows.append(row)
+    return rows
+
+
+def weak_direction(env_id: str, cache: PolicyCache, **env_kwargs: Any) -> dict[str, Any]:
+    """Where FIKM ends (kinematic plant): the per-step Cartesian gain A = J C^-1 J^T R^-1 of eqs. 28-30
+    (x_{k+1} - x_k = A dr), its smallest eigenvalue, the residual error's share along that eigenvector and
+    J's smallest singular value — the analysis of slow convergence (Arm7Reach, the path ends)."""
+    env = gym.make(env_id, servo="kinematic", **env_kwargs)
+    try:
+        pol = _policy(cache, "FIKM", FuzzyInverseKinematics.from_env, env, env_id)
+        obs, info = env.reset(seed=0)
+        pol.reset()
+        while True:
+            action, _ = pol.predict(obs)
+            obs, _, term, trunc, info = env.step(action)
+            if term or trunc:
+                break
+        dh = env.unwrapped.dh_table  # type: ignore[attr-defined]
+        jac = dh.jacobian(np.asarray(info["q"], float))
+        a = jac @ np.diag(1 / np.abs(jac).sum(0)) @ jac.T @ np.diag(1 / np.abs(jac).sum(1))
+        w, v = np.linalg.eig(a)
+        w, v = w.real, v.real
+        k = int(np.argmin(w))
+        e = np.asarray(info["ee_ref"], float) - np.asarray(info["ee_pos"], float)
+        along = float(np.linalg.solve(v, e)[k] * np.linalg.norm(v[:, k]))
+        return {"env": env_id, **{k2: str(v2) for k2, v2 in env_kwargs.items()},
+                "final_error_mm": _r(1e3 * float(np.linalg.norm(e)), 3),
+                "eig_A": str(np.round(np.sort(w), 4).tolist()), "error_along_weakest_mm": _r(1e3 * abs(along), 3),
+                "sigma_min_J": _r(float(np.linalg.svd(jac, compute_uv=False).min()), 3)}  # fmt: skip
+    finally:
+        env.close()
+
+
+def random_reach(cache: PolicyCache, factories: dict[str, Any], episodes: int = 30) -> list[dict[str, Any]]:
+    """Planar2Reach, target="random", seeds 0..episodes-1 (kinematic plant): the error after the episode per
+    method, and how FIKM's misses split into 'elbow pinned at its joint limit' vs 'slow near the reach
+    boundary'."""
+    env = gym.make("Planar2Reach-v0", servo="kinematic", target="random")
+    rows = []
+    try:
+        dh = env.unwrapped.dh_table  # type: ignore[attr-defined]
+        q_hi = np.asarray(dh.q_max, float)
+        for name, f in factories.items():
+            pol = f(env)
+            errs, at_limit, near_boundary = [], 0, 0
+            for seed in range(episodes):
+                obs, info = env.reset(seed=seed)
+                pol.reset()
+                while True:
+                    action, _ = pol.predict(obs)
+                    obs, _, term, trunc, info = env.step(action)
+                    if term or trunc:
+                        break
+                err = float(info["cartesian_error"])
+                errs.append(err)
+                if err > 1e-3:
+                    at_limit += bool(np.any(np.abs(info["q"]) >= q_hi - 1e-6))
+                    near_boundary += bool(np.linalg.norm(info["ee_ref"]) > 0.97 * dh.reach)
+            e = np.asarray(errs)
+            rows.append({"method": name, "episodes": episodes, "mean_error_m": _r(e.mean(), 4),
+                         "max_error_m": _r(e.max(), 4), "within_1mm": int((e <= 1e-3).sum()),
+                         "misses_at_joint_limit": at_limit,
+                         "misses_target_within_3pct_of_reach": near_boundary})  # fmt: skip
+    finally:
+        env.close()
+    return rows
+
+
 # ------------------------------------------------------------------------------------ plots
 def _plot_xy(curves: dict[str, dict[str, np.ndarray]], path: Path, title: str) -> Path:
     import matplotlib.pyplot as plt
@@ -263,6 +402,9 @@ def run(out: Path, quick: bool = False) -> dict[str, Any]:
         .to_dict("records")
     )
     timing = interleaved_timing(factories, 200 if quick else 2000, cache)
+    ablation = fikm_ablation(cache)
+    analysis = [weak_direction("Arm7Reach-v0", cache), weak_direction("Arm7PathTrack-v0", cache, path="line")]
+    random_2r = random_reach(cache, factories, 30)
     claims = _claims(steps, paths, table3)
     for name, rows in (("large_steps", steps), ("paths", paths), ("table3", table3)):
         write_csv_atomic(pd.DataFrame(rows), out / f"{name}.csv")
@@ -279,6 +421,9 @@ def run(out: Path, quick: bool = False) -> dict[str, Any]:
         "table3": table3,
         "cost": cost,
         "timing_interleaved": timing,
+        "fikm_ablation": ablation,
+        "fikm_weak_direction": analysis,
+        "random_reach_2r": random_2r,
         "claims": claims,
         "paper_table4_mult_div": PAPER_OPS,
         "plots": plots,
@@ -364,6 +509,15 @@ def _report(res: dict[str, Any]) -> str:
         "\nInterleaved timing on one observation per arm (µs per predict):\n",
         markdown_table(res["timing_interleaved"]),
         f"\nSeed Table IV (mult./div. per step): {res['paper_table4_mult_div']}\n",
+        "\n## FIKM ablation (kinematic plant; one difference from the default at a time; cm)\n",
+        markdown_table(res["fikm_ablation"]),
+        "\n## Why FIKM converges slowly at some configurations (eqs. 28-30 are a scaled transpose)\n",
+        "Per step the end effector moves by A dr with A = J C^-1 J^T R^-1 (R, C: the row and column sums of |J|,"
+        " eqs. 23-24). Where A has a small eigenvalue the error along its eigenvector shrinks by only ~K·λ_min per"
+        " step, whatever the gain law does:\n",
+        markdown_table(res["fikm_weak_direction"]),
+        "\nPlanar2Reach with random targets (30 seeds, 1 s episodes):\n",
+        markdown_table(res["random_reach_2r"]),
         "\n## Claims (paper vs ours)\n",
         markdown_table(res["claims"]),
     ]  # fmt: skip
