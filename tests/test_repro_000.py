@@ -71,3 +71,18 @@ def test_table3_error_grows_with_speed(quick_run: tuple[Path, dict[str, Any]]) -
         assert np.all(np.diff([r["e_avg_cm"] for r in rows]) > 0), rows
     assert any(c["claim"].startswith("Table III") for c in res["claims"])
     assert {r["method"] for r in res["timing_interleaved"]} == set(res["methods"])
+
+
+def test_fikm_ablation_and_diagnosis_in_the_report(quick_run: tuple[Path, dict[str, Any]]) -> None:
+    out, res = quick_run
+    rows = res["fikm_ablation"]
+    assert [r["variant"] for r in rows] == [a[0] for a in paper000.ABLATIONS]
+    default = rows[0]
+    assert default["variant"].startswith("default") and default["T3 ratio"] > 1.0
+    assert all(r["seed basis"] for r in rows)
+    # the weak direction explains the slow end of Arm7Reach: (almost) all the residual lies along it
+    for r in res["fikm_weak_direction"]:
+        assert r["error_along_weakest_mm"] == pytest.approx(r["final_error_mm"], rel=0.05)
+    assert {r["method"] for r in res["random_reach_2r"]} == set(res["methods"])
+    text = (out / "report.md").read_text()
+    assert "FIKM ablation" in text and "weak" in text.lower()

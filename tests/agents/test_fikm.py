@@ -10,6 +10,7 @@ import pytest
 from agents.fikm import (
     FIKMRuleBase,
     FuzzyInverseKinematics,
+    GainConfig,
     GenerationConfig,
     generate_element_model,
     generate_rule_base,
@@ -213,3 +214,20 @@ def test_fast_paths_equal_the_reference_forms() -> None:
         np.testing.assert_allclose(batch, single, rtol=1e-12, atol=1e-15)
         with pytest.raises(ValueError, match="stateful"):
             pol.predict(obs)
+
+
+def test_gain_ablation_readings_change_only_what_they_name() -> None:
+    from agents.fikm import AdaptiveGain
+
+    base = AdaptiveGain(2, 2)
+    for dr in ([0.02, -0.01], [0.01, 0.01], [0.03, 0.0]):
+        base.filter_list(list(dr))
+    assert base._fuzzy_gain([0.0, 0.0]) == [1.0, 1.0]  # error vanished: S, K = 1 (Table I OFF row)
+    text = AdaptiveGain(2, 2, GainConfig(error_input="text"))
+    text.filter_list([0.01, 0.01])
+    assert text._fuzzy_gain([0.01, 0.01]) == pytest.approx([0.8, 0.8])  # |dr| = e_avg: fully B
+    with pytest.raises(ValueError, match="input_previous"):
+        GainConfig(input_previous="other")
+    raw = AdaptiveGain(1, 1, GainConfig(input_previous="raw"))
+    raw.filter_list([0.03])
+    assert raw.filter_list([0.0]) == pytest.approx([0.02])  # ⅔ of the previous *raw* error
