@@ -119,7 +119,7 @@ class AdaptiveGain:
         self._errors: deque[list[float]] = deque(maxlen=w)
         self._pairs: deque[list[bool]] = deque(maxlen=w - 1)
         self._counts = [0] * self.n
-        self._last_sign: list[float] | None = None
+        self._last_sign: list[int] | None = None
         self._k = [1.0] * self.m
         self._drf = [0.0] * self.m
         self._prev = self._drf  # eq. 27's dr_previous: the last model input (or raw error, ablation)
