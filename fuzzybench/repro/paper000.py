@@ -7,7 +7,11 @@ Settings (seed §IV, SPEC §2; envs of :mod:`fuzzy_envs.envs.kinematic`, 50 Hz, 
 * paths (Figs. 11–16, eqs. 32–41): 2R curved, 4R curved, 7-DOF complex, curved and straight line, each run
   t_f + 0.4 s; figures e_max, e_avg over 0 ≤ t ≤ t_f and e_ss at t_f + 0.4 s (:func:`cartesian_metrics`);
 * Table III: the 7-DOF line at 9.35, 18.71, 46.77 cm/s;
-* cost: controller compute time per step measured in the same rollouts (µs, mean and p99).
+* cost: controller compute time per step measured in the same rollouts (µs, mean and p99);
+* FIKM ablation (kinematic plant): each reading of the seed's §II-F / §IV-B that the text leaves open, and
+  each part of §II-F switched off, one at a time (:data:`ABLATIONS`), on every path and Table III speed;
+  the per-step Cartesian gain A = J C⁻¹ Jᵀ R⁻¹ of eqs. 28–30 where FIKM ends slowly; Planar2Reach with
+  random targets (which misses come from the elbow's joint limit, which from the reach boundary).
 
 Two plants: ``servo="kinematic"`` (q ← q + Δq exactly, the seed's kinematic simulation — the like-for-like
 comparison) and, in the full run, ``servo="pd"`` (the PyBullet arm driven by the env's stiff joint servo).

@@ -211,7 +211,7 @@ def test_fast_paths_equal_the_reference_forms() -> None:
         batch, _ = flat.predict(obs)
         single = np.array([flat.predict(row)[0] for row in obs])
         assert batch.shape == (30, n)
-        np.testing.assert_allclose(batch, single, rtol=1e-12, atol=1e-15)
+        np.testing.assert_allclose(batch, single, rtol=1e-12, atol=1e-14)  # batched Jacobian: rounding only
         with pytest.raises(ValueError, match="stateful"):
             pol.predict(obs)
 
