@@ -5,6 +5,14 @@ episodes, records (t, q, q_ref, u, ...), times each ``predict`` call in the same
 each rollout into the metrics of :mod:`fuzzy_envs.metrics` — the same code for PD, CTC, fuzzy
 policies and SB3 models. ``compare`` runs policies × conditions × seeds into one table, writes a
 CSV atomically and plots error curves.
+
+``evaluate(..., backend="batched")`` scores every seed in one batched rollout on the numpy vector env
+(:mod:`fuzzy_envs.vector`, the tracking and Reach/PathTrack ids): env i is reset with seed ``seeds[i]``
+(a list of seeds, so any seeds work, repeated ones too), and the rows are the PyBullet evaluation's to
+round-off (``tests/test_evaluate_batched.py``). A stateless controller (``stateful = False``: PD, CTC,
+IK, the fuzzy PD) gets the whole ``(N, obs_dim)`` batch per step; any other policy (AFC, SOFC, FIKM,
+SB3 models — whatever does not declare ``stateful = False``) needs a factory ``env -> Policy``, called
+once per seed, and each instance drives its own env (a loop over controllers, not over envs).
 """
 
 from __future__ import annotations
@@ -165,6 +173,8 @@ def evaluate(
     policy_name: str | None = None,
     csv_path: str | Path | None = None,
     trajectories: list[Trajectory] | None = None,
+    backend: str = "pybullet",
+    batch_size: int | None = None,
     **env_kwargs: Any,
 ) -> pd.DataFrame:
     """Evaluate ``policy`` for one episode per seed; returns a DataFrame with a row per episode.
@@ -172,7 +182,22 @@ def evaluate(
     ``env_or_id``: an env (used as is) or an id (made with ``env_kwargs`` and closed after).
     ``trajectories``: if a list is given, each episode's :class:`Trajectory` is appended to it.
     ``csv_path``: also write the table there (atomically).
+    ``backend``: ``"pybullet"`` (one episode after another on the env) or ``"batched"`` (all seeds at
+    once on ``fuzzy_envs.vector``'s env of the same id and kwargs — an env instance gives its
+    ``spec``; module docstring). ``batch_size``: batched only, the most seeds per rollout (default:
+    all; memory ≈ 8 · steps · seeds · (5 n + 2) bytes, 0.8 GB for 1000 seeds of Planar2Track's 10 000
+    steps). ``compute_mean_us``/``compute_p99_us`` are then the per-env share of each batched
+    ``predict`` (its time / N), or each instance's own time for per-env instances.
     """
+    if backend == "batched":
+        df = _evaluate_batched(policy, env_or_id, list(seeds), policy_name, trajectories, batch_size, env_kwargs)
+        if csv_path is not None:
+            write_csv_atomic(df, csv_path)
+        return df
+    if backend != "pybullet":
+        raise ValueError(f"backend must be 'pybullet' or 'batched', got {backend!r}")
+    if batch_size is not None:
+        raise ValueError("batch_size applies to backend='batched' only")
     env, owned = _as_env(env_or_id, env_kwargs)
     try:
         pol = _as_policy(policy, env)
@@ -198,6 +223,154 @@ def evaluate(
     if csv_path is not None:
         write_csv_atomic(df, csv_path)
     return df
+
+
+def _evaluate_batched(
+    policy: PolicyLike,
+    env_or_id: gym.Env | str,
+    seeds: list[int],
+    policy_name: str | None,
+    trajectories: list[Trajectory] | None,
+    batch_size: int | None,
+    env_kwargs: Mapping[str, Any],
+) -> pd.DataFrame:
+    """``evaluate(..., backend="batched")``: the rows of the seeds, ``batch_size`` seeds per rollout."""
+    from fuzzy_envs.vector import VECTOR_IDS, make_vector  # the batched envs only when asked for
+
+    if isinstance(env_or_id, str):
+        env_id, kwargs, single = env_or_id, dict(env_kwargs), None
+    else:
+        if env_kwargs:
+            raise ValueError("env_kwargs are only used with an env id; got an env instance and kwargs")
+        if env_or_id.spec is None:
+            raise ValueError("backend='batched' needs an env made by gym.make (its spec names the id and kwargs)")
+        env_id, kwargs, single = env_or_id.spec.id, dict(env_or_id.spec.kwargs), env_or_id
+    if env_id not in VECTOR_IDS:
+        raise ValueError(f"backend='batched': no batched env for {env_id!r}; available: {list(VECTOR_IDS)}")
+    if not seeds:
+        return pd.DataFrame()
+    if batch_size is not None and (isinstance(batch_size, bool) or not isinstance(batch_size, int) or batch_size < 1):
+        raise ValueError(f"batch_size must be an integer >= 1 or None, got {batch_size!r}")
+    size = len(seeds) if batch_size is None else batch_size
+    # the factory gets what the PyBullet evaluation gives it: a single env of the same id and kwargs
+    probe = single if single is not None else gym.make(env_id, **kwargs)
+    try:
+        first = _as_policy(policy, probe)
+        shared = getattr(first, "stateful", True) is False
+        if not shared and len(seeds) > 1 and hasattr(policy, "predict"):
+            raise ValueError(
+                f"backend='batched': {type(first).__name__} is stateful (or does not declare stateful = False), so "
+                "one instance cannot drive N plants; pass a factory env -> Policy (e.g. Cls.from_env), which is "
+                "called once per seed"
+            )
+        rows: list[dict[str, Any]] = []
+        for start in range(0, len(seeds), size):
+            chunk = seeds[start : start + size]
+            pols = [first] if shared else [first if j == 0 else _as_policy(policy, probe) for j in range(len(chunk))]
+            venv = make_vector(env_id, num_envs=len(chunk), **kwargs)
+            try:
+                trajs = batched_rollout(pols, venv, chunk)
+            finally:
+                venv.close()
+            t0 = float(getattr(venv, "metric_t0", 0.0))
+            motion_end = getattr(venv, "motion_end_time", None)
+            for seed, traj in zip(chunk, trajs, strict=True):
+                if trajectories is not None:
+                    trajectories.append(traj)
+                row: dict[str, Any] = {
+                    "policy": policy_name or type(first).__name__,
+                    "env_id": env_id,
+                    "seed": int(seed),
+                }
+                row.update(episode_metrics(traj, t0=t0, motion_end=motion_end))
+                rows.append(row)
+    finally:
+        if single is None:
+            probe.close()
+    return pd.DataFrame(rows)
+
+
+def batched_rollout(policies: list[Policy], venv: Any, seeds: list[int]) -> list[Trajectory]:
+    """One episode per seed on the vector env ``venv`` (``num_envs == len(seeds)``, NEXT_STEP autoreset):
+    env i reset with ``seeds[i]``, recorded as :func:`rollout` records the single env. ``policies``: one
+    stateless policy for the whole ``(N, obs_dim)`` batch, or one policy per env."""
+    n_envs = venv.num_envs
+    if len(seeds) != n_envs or len(policies) not in (1, n_envs):
+        raise ValueError(f"need {n_envs} seeds and 1 or {n_envs} policies, got {len(seeds)} and {len(policies)}")
+    obs, _ = venv.reset(seed=[int(s) for s in seeds])
+    for pol in policies:
+        if hasattr(pol, "reset"):
+            pol.reset()
+    n_steps = int(venv.max_episode_steps)
+    n_act = int(venv.single_action_space.shape[0])
+    active = np.ones(n_envs, dtype=bool)
+    n_rec = np.zeros(n_envs, dtype=np.intp)  # recorded steps (a failing step counts in the return only)
+    n_rew = np.zeros(n_envs, dtype=np.intp)
+    rewards = np.zeros((n_envs, n_steps))
+    comp = np.zeros((n_envs, n_steps))
+    failure: list[str | None] = [None] * n_envs
+    rec: dict[str, NDArray[Any]] = {}
+    clock = time.perf_counter
+    for k in range(n_steps):
+        start = np.array([k == 0])
+        if len(policies) == 1:
+            t0 = clock()
+            action = np.asarray(policies[0].predict(obs, state=None, episode_start=start, deterministic=True)[0])
+            comp[:, k] = (clock() - t0) / n_envs
+        else:
+            action = np.zeros((n_envs, n_act))
+            for i in np.flatnonzero(active).tolist():
+                t0 = clock()
+                a, _ = policies[i].predict(_row(obs, i), state=None, episode_start=start, deterministic=True)
+                comp[i, k] = clock() - t0
+                action[i] = np.asarray(a, float).reshape(-1)
+        obs, reward, terminated, truncated, info = venv.step(action)
+        failed = active & np.asarray(info.get("_failure", np.zeros(n_envs, dtype=bool)), dtype=bool)
+        rewards[active, k] = reward[active]
+        n_rew[active] += 1
+        for i in np.flatnonzero(failed).tolist():
+            failure[i] = str(info["failure"][i])
+        keep = active & ~failed
+        if "applied_input" not in info and "applied_action" in info:
+            info = {**info, "applied_input": info["applied_action"], "_applied_input": info["_applied_action"]}
+        for key in (*_SIGNALS, *_EXTRA_SIGNALS):
+            if key not in info:
+                continue
+            values = np.asarray(info[key])
+            if key not in rec:
+                width = int(np.prod(values.shape[1:], dtype=int))
+                rec[key] = np.zeros((n_envs, n_steps, width), dtype=bool if key == "saturated" else float)
+            rec[key][keep, k] = values[keep].reshape(int(keep.sum()), -1)
+        n_rec[keep] += 1
+        active &= ~(terminated | truncated | failed)
+        if not active.any():
+            break
+
+    def signal(key: str, i: int) -> Array:
+        dtype = bool if key == "saturated" else float
+        return rec[key][i, : n_rec[i]] if key in rec and n_rec[i] else np.zeros((0, 0), dtype)
+
+    return [
+        Trajectory(
+            t=signal("t", i).reshape(-1),
+            q=signal("q", i),
+            q_ref=signal("q_ref", i),
+            error=signal("error", i),
+            action=signal("action", i),
+            applied=signal("applied_input", i),
+            saturated=signal("saturated", i),
+            compute_s=comp[i, : n_rew[i]],
+            rewards=rewards[i, : n_rew[i]],
+            failure=failure[i],
+            extra={k: signal(k, i) for k in _EXTRA_SIGNALS if k in rec and n_rec[i]},
+        )
+        for i in range(n_envs)
+    ]
+
+
+def _row(obs: Any, i: int) -> Any:
+    """Env ``i``'s observation of a batched (array or ``Dict``) observation."""
+    return {k: v[i] for k, v in obs.items()} if isinstance(obs, Mapping) else obs[i]
 
 
 def write_csv_atomic(df: pd.DataFrame, path: str | Path) -> None:
