@@ -198,13 +198,13 @@ class Controller:
                 f"{type(self).__name__}.from_env(env)"
             )
         if obs.ndim not in (1, 2) or obs.shape[-1] < self.obs_dim:
-            rows = "1" if self.stateful else "N"
+            rows = "1" if self._stateful else "N"
             raise ValueError(
                 f"{self._who}: observation shape {obs.shape} not allowed; expected (obs_dim,) or ({rows}, obs_dim) "
                 f"with obs_dim >= {self.obs_dim} (from obs_layout)"
             )
         arr = finite_observation(obs, self._who)
-        if self.stateful:
+        if self._stateful:
             if arr.shape[0] != 1:
                 raise ValueError(
                     f"{self._who}: observation batch of shape {arr.shape} not allowed: {type(self).__name__} is "
