@@ -164,6 +164,11 @@ def _train_arguments(ap: argparse.ArgumentParser) -> None:
     ap.add_argument("--env-kwargs", nargs="+", action="extend", default=None, help="key:value items for gym.make")
     ap.add_argument("--hyperparams", "-params", nargs="+", action="extend", default=None, help="key:value overrides")
     ap.add_argument("--vec-env", choices=("auto", "dummy", "subproc"), default="auto")
+    ap.add_argument(
+        "--backend", choices=("pybullet", "batched"), default=None,
+        help="simulation: pybullet envs (default) or the batched numpy envs of fuzzy_envs.vector",
+    )  # fmt: skip
+    ap.add_argument("--n-envs", type=int, default=None, help="parallel envs (overrides the YAML's n_envs)")
     ap.add_argument("--save-freq", type=int, default=10_000)
     ap.add_argument("--no-tensorboard", action="store_true")
     ap.add_argument("--no-progress", action="store_true")
@@ -188,6 +193,7 @@ def _train(a: argparse.Namespace, call: Invocation) -> int:
         hyperparams=_literal_items(a.hyperparams, ":", "--hyperparams"),
         vec_env=a.vec_env, save_freq=a.save_freq, tensorboard=not a.no_tensorboard, progress=not a.no_progress,
         residual_base=a.residual_base, residual_fraction=a.residual_fraction, threads=a.threads, verbose=a.verbose,
+        backend=a.backend, n_envs=a.n_envs,
     )
     try:
         spec = build_spec(args, call.command)

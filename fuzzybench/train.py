@@ -37,6 +37,8 @@ class TrainArgs:
     residual_fraction: float = 0.2  #: correction bound, fraction of the half actuator range
     threads: int = 1
     verbose: int = 0
+    backend: str | None = None  #: pybullet or batched; None: the YAML's ``backend`` key (default pybullet)
+    n_envs: int | None = None  #: overrides the YAML's n_envs (e.g. 64-1024 arms on the batched backend)
 
 
 def build_spec(args: TrainArgs, command: str) -> Any:
@@ -54,6 +56,10 @@ def build_spec(args: TrainArgs, command: str) -> Any:
     overrides = dict(args.hyperparams)
     if args.n_timesteps > 0:
         overrides["n_timesteps"] = args.n_timesteps
+    if args.n_envs is not None:
+        overrides["n_envs"] = args.n_envs
+    if args.backend is not None:
+        overrides["backend"] = args.backend
     config = preprocess(
         args.algo, args.env, read_entry(conf, args.env), source=str(conf), overrides=overrides
     )
@@ -79,6 +85,7 @@ def build_spec(args: TrainArgs, command: str) -> Any:
         command=command,
         torch_threads=args.threads,
         verbose=args.verbose,
+        backend=config.backend,
     )
 
 

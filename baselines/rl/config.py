@@ -17,6 +17,11 @@ key                meaning (zoo semantics)
 ``policy_kwargs``  Python dict expression (``nn`` = ``torch.nn``)
 ``noise_type``     ``normal`` / ``ornstein-uhlenbeck`` with ``noise_std`` (off-policy only)
 ``learning_rate``  number or ``lin_<initial>`` (linear schedule); same for ``clip_range``
+``backend``        *ours, not the zoo's*: ``pybullet`` (default: ``gym.make`` envs in SB3's
+                   ``DummyVecEnv``/``SubprocVecEnv``) or ``batched`` (``n_envs`` arms of
+                   :mod:`fuzzy_envs.vector` in one process, :mod:`fuzzy_envs.vector.sb3`). The
+                   zoo would hand it to the algorithm's constructor and fail, so the shipped
+                   files leave it out; ``--backend`` sets it from the command line
 =================  ==========================================================================
 
 Every other key must be an argument of the algorithm's constructor (checked here, so a typo is
@@ -89,7 +94,10 @@ ZOO_KEYS = (
     "noise_std",
     "callback",
     "vec_env_wrapper",
+    "backend",
 )
+#: simulation backends of a training run (the ``backend`` key)
+BACKENDS = ("pybullet", "batched")
 
 
 def algo_class(algo: str) -> Any:
@@ -172,6 +180,7 @@ class ZooConfig:
     frame_stack: int | None = None
     monitor_kwargs: dict[str, Any] = field(default_factory=dict)
     noise: tuple[str, float] | None = None
+    backend: str = "pybullet"
 
 
 def read_entry(conf_file: str | Path, env_id: str) -> dict[str, Any]:
@@ -331,6 +340,9 @@ def preprocess(
     frame_stack = hp.pop("frame_stack", None)
     wrappers = parse_wrappers(hp.pop("env_wrapper", None))
     noise = _preprocess_noise(hp, algo, source)
+    backend = hp.pop("backend", "pybullet")
+    if backend not in BACKENDS:
+        raise ValueError(f"{source}: backend must be one of {BACKENDS}, got {backend!r}")
     if isinstance(hp.get("policy"), str) and "." in hp["policy"]:
         hp["policy"] = get_class_by_name(hp["policy"])
     return ZooConfig(
@@ -347,6 +359,7 @@ def preprocess(
         frame_stack=frame_stack,
         monitor_kwargs=monitor,
         noise=noise,
+        backend=backend,
     )
 
 

@@ -9,6 +9,19 @@ Pipeline of one training env (the zoo's ``create_envs`` order)::
     → env_wrapper chain from the YAML       # e.g. gymnasium.wrappers.RescaleAction to [-1, 1]
     → DummyVecEnv / SubprocVecEnv(n_envs) → [VecNormalize] → [VecFrameStack]
 
+With ``backend="batched"`` (``TrainSpec.backend``, the YAML's ``backend`` key or ``--backend``) the
+training env is instead the batched env of the id (:mod:`fuzzy_envs.vector`: ``n_envs`` arms stepped
+as arrays in this process)::
+
+    gym.make_vec(env_id, num_envs=n_envs, vectorization_mode="vector_entry_point", **env_kwargs)
+    → [the RescaleAction to [-1, 1] of the YAML, applied to the whole batch]   # the only wrapper allowed
+    → SB3VecEnv → VecMonitor(info_keywords) to monitor/ → [VecNormalize] → [VecFrameStack]
+
+Everything else (algorithm, callbacks, checkpoints, the model folder) is the same; the metadata records
+``backend`` and the probe of the single env, so the model loads with :class:`SB3Policy` against
+``gym.make(env_id, **env_kwargs)`` (same observation layout, action bounds and control period). Residual
+RL and env wrappers other than that RescaleAction are refused on the batched backend.
+
 A goal-conditioned ``Dict`` observation (``observation``/``achieved_goal``/``desired_goal``)
 switches off-policy algorithms to ``HerReplayBuffer`` (``n_sampled_goal=4``, ``future``, unless
 the entry sets ``replay_buffer_kwargs``) and the policy to ``MultiInputPolicy``.
@@ -92,6 +105,7 @@ class TrainSpec:
     device: str = "cpu"
     torch_threads: int = 1  #: torch intra-op threads (the machine is shared)
     verbose: int = 0
+    backend: str = "pybullet"  #: pybullet (gym.make envs) or batched (fuzzy_envs.vector, module docstring)
 
 
 def _versions() -> dict[str, str]:
@@ -203,6 +217,10 @@ def train(spec: TrainSpec) -> Path:
         raise ValueError(f"unknown env id {spec.env_id!r}; registered tracking ids: {fuzzy_envs.ENV_IDS}")
     if spec.vec_env not in ("auto", "dummy", "subproc"):
         raise ValueError(f"vec_env must be auto, dummy or subproc, got {spec.vec_env!r}")
+    if spec.backend == "batched":
+        _check_batched(spec)
+    elif spec.backend != "pybullet":
+        raise ValueError(f"backend must be 'pybullet' or 'batched', got {spec.backend!r}")
     out = Path(spec.out)
     check_output_dir(out)
     probe = probe_env(spec)
@@ -226,9 +244,14 @@ def train(spec: TrainSpec) -> Path:
 
 
 def _vec_env_class(spec: TrainSpec) -> type:
-    """SubprocVecEnv for ``vec_env="subproc"`` or ``"auto"`` with ``n_envs > 1``, else DummyVecEnv."""
+    """SubprocVecEnv for ``vec_env="subproc"`` or ``"auto"`` with ``n_envs > 1``, else DummyVecEnv;
+    the batched backend's SB3VecEnv."""
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
+    if spec.backend == "batched":
+        from fuzzy_envs.vector.sb3 import SB3VecEnv
+
+        return SB3VecEnv
     if spec.vec_env == "subproc" or (spec.vec_env == "auto" and spec.config.n_envs > 1):
         return SubprocVecEnv
     return DummyVecEnv
@@ -282,24 +305,72 @@ def _learn_and_save(spec: TrainSpec, venv: Any, model: Any, meta: Mapping[str, A
         raise KeyboardInterrupt(f"training interrupted; model saved to {out}")
 
 
+#: the one env wrapper the batched backend applies (to the whole batch, in fuzzy_envs.vector.sb3)
+BATCHED_RESCALE = ("gymnasium.wrappers.RescaleAction", {"min_action": -1.0, "max_action": 1.0})
+
+
+def _check_batched(spec: TrainSpec) -> None:
+    """What the batched backend cannot run, refused before anything is written."""
+    from fuzzy_envs.vector import VECTOR_IDS
+
+    if spec.env_id not in VECTOR_IDS:
+        raise ValueError(f"backend 'batched': no batched env for {spec.env_id!r}; available: {list(VECTOR_IDS)}")
+    if spec.residual is not None:
+        raise ValueError("backend 'batched' does not run residual RL (the base policy acts per env); use pybullet")
+    wrappers = [(name, {k: float(v) for k, v in kw.items()}) for name, kw in spec.config.wrappers]
+    if wrappers not in ([], [BATCHED_RESCALE]):
+        raise ValueError(
+            "backend 'batched' applies no env wrapper but RescaleAction to [-1, 1]; "
+            f"the entry has {spec.config.wrappers}"
+        )
+    unknown = sorted(set(spec.config.monitor_kwargs) - {"info_keywords"})
+    if unknown:
+        raise ValueError(f"backend 'batched': VecMonitor takes info_keywords only, not monitor_kwargs {unknown}")
+
+
+def _batched_vec_env(spec: TrainSpec, cfg: ZooConfig, out: Path) -> Any:
+    """The batched backend's SB3 VecEnv (module docstring), seeded s + i like make_vec_env."""
+    from stable_baselines3.common.vec_env import VecMonitor
+
+    from fuzzy_envs.vector.sb3 import make_sb3_vec_env
+
+    keywords = tuple(cfg.monitor_kwargs.get("info_keywords", ()))
+    info_keys = tuple(dict.fromkeys((*keywords, "error", "saturated", "t")))  # + what TrackingMetricsCallback reads
+    venv = make_sb3_vec_env(
+        spec.env_id,
+        cfg.n_envs,
+        rescale_action=bool(cfg.wrappers),
+        monitor=False,
+        info_keys=info_keys,
+        **dict(spec.env_kwargs),
+    )
+    (out / "monitor").mkdir(parents=True, exist_ok=True)
+    venv = VecMonitor(venv, filename=str(out / "monitor" / "batched"), info_keywords=keywords)
+    venv.seed(spec.seed)
+    return venv
+
+
 def _vec_env(
     spec: TrainSpec, cfg: ZooConfig, make_env: Callable[..., gym.Env], vec_cls: type, out: Path
 ) -> Any:
-    """The vectorised training env: make_vec_env (Monitor to ``out/monitor``, then :func:`make_wrapper`),
-    then VecNormalize and VecFrameStack if the entry asks for them."""
+    """The vectorised training env: make_vec_env (Monitor to ``out/monitor``, then :func:`make_wrapper`)
+    or the batched env, then VecNormalize and VecFrameStack if the entry asks for them."""
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import VecFrameStack, VecNormalize
 
-    venv = make_vec_env(
-        make_env,
-        n_envs=cfg.n_envs,
-        seed=spec.seed,
-        env_kwargs=dict(spec.env_kwargs),
-        monitor_dir=str(out / "monitor"),
-        wrapper_class=make_wrapper(spec),
-        vec_env_cls=vec_cls,
-        monitor_kwargs=dict(cfg.monitor_kwargs),
-    )
+    if spec.backend == "batched":
+        venv = _batched_vec_env(spec, cfg, out)
+    else:
+        venv = make_vec_env(
+            make_env,
+            n_envs=cfg.n_envs,
+            seed=spec.seed,
+            env_kwargs=dict(spec.env_kwargs),
+            monitor_dir=str(out / "monitor"),
+            wrapper_class=make_wrapper(spec),
+            vec_env_cls=vec_cls,
+            monitor_kwargs=dict(cfg.monitor_kwargs),
+        )
     if cfg.normalize:
         venv = VecNormalize(venv, **cfg.normalize_kwargs)
     if cfg.frame_stack:
@@ -351,6 +422,7 @@ def _metadata(
         "hyperparams": cfg.saved,
         "hyperparams_file": cfg.source,
         "n_envs": cfg.n_envs,
+        "backend": spec.backend,
         "vec_env": vec_cls.__name__,
         "n_timesteps": cfg.n_timesteps,
         "seed": spec.seed,
