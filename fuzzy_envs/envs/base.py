@@ -10,11 +10,13 @@ copy protocol and continue identically (same state, same random generator).
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
+from numpy.typing import NDArray
 
 from fuzzy_envs import validation as check
 from fuzzy_envs.policy import build_obs_layout
@@ -31,6 +33,7 @@ class ArmEnv(gym.Env):
     """Base of the tracking, kinematic and digger envs (lifecycle and numeric guards only)."""
 
     sim: Any
+    n_dof: int
     _ready: bool = False
     control_dt: float
     physics_dt: float
@@ -64,10 +67,24 @@ class ArmEnv(gym.Env):
         self.sim = Simulation(self.physics_dt, render_mode=self.render_mode, gravity=gravity)
         return self.sim
 
-    def _begin_reset(self) -> None:
-        """Refuse a reset after :meth:`close` with a clear error (a closed client cannot be stepped)."""
+    def _begin_reset(
+        self, seed: int | None, options: Mapping[str, Any] | None, allowed: tuple[str, ...]
+    ) -> dict[str, Any]:
+        """The start of every ``reset``: refuse a reset after :meth:`close`, check the options (only
+        ``allowed`` names; an ``initial_error`` checked like the constructor's), then seed ``np_random``."""
         if not self.sim.connected:
             raise RuntimeError(f"{type(self).__name__}: reset() after close(); make a new env")
+        checked = check.reset_options(options, allowed)
+        if "initial_error" in checked:
+            checked["initial_error"] = self._initial_error(checked["initial_error"])
+        super().reset(seed=seed)
+        return checked
+
+    def _initial_error(self, value: Any) -> NDArray[np.float64]:
+        """An initial error: a scalar or one value per joint, each at most half a turn [rad]."""
+        return check.per_joint(
+            "initial_error", value, self.n_dof, -MAX_INITIAL_ERROR, MAX_INITIAL_ERROR, unit="rad"
+        )
 
     def _check_ready(self) -> None:
         if not self.sim.connected:

@@ -12,7 +12,7 @@ from gymnasium import spaces
 from numpy.typing import NDArray
 
 from fuzzy_envs import validation as check
-from fuzzy_envs.envs.base import MAX_INITIAL_ERROR, MAX_SENSOR_NOISE, ArmEnv
+from fuzzy_envs.envs.base import MAX_SENSOR_NOISE, ArmEnv
 from fuzzy_envs.robots.dynamics import FrictionModel
 from fuzzy_envs.robots.wire_digger import (
     SCOOP_CAPACITY_M3,
@@ -189,10 +189,6 @@ class WireDiggerEnv(ArmEnv):
         self._reset_stats()
 
     # --- models ------------------------------------------------------------------------------------
-    def _initial_error(self, value: Any) -> Array:
-        """An initial error: a scalar or one value per joint, each at most half a turn [rad]."""
-        return check.per_joint("initial_error", value, 4, -MAX_INITIAL_ERROR, MAX_INITIAL_ERROR, unit="rad")
-
     def nominal_model(self, include_payload: bool = False, include_friction: bool = True) -> WireDiggerModel:
         """The analytic :class:`WireDiggerModel` (joint DynamicsModel + wire Jacobian) without the
         payload (unless ``include_payload``), without drum friction and without the soil."""
@@ -210,10 +206,8 @@ class WireDiggerEnv(ArmEnv):
     def reset(
         self, *, seed: int | None = None, options: Mapping[str, Any] | None = None
     ) -> tuple[NDArray[np.float32], dict[str, Any]]:
-        self._begin_reset()
-        options = check.reset_options(options, ("initial_error",))
-        err = self._initial_error(options["initial_error"]) if "initial_error" in options else self.initial_error
-        super().reset(seed=seed)
+        options = self._begin_reset(seed, options, ("initial_error",))
+        err = options.get("initial_error", self.initial_error)
         rng = self.np_random
         if self._random_reference:
             self.reference = SumOfSines.sample(

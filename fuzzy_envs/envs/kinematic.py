@@ -259,9 +259,7 @@ class KinematicArmEnv(ArmEnv):
 
     # --- gymnasium API ----------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: Mapping[str, Any] | None = None) -> tuple[Any, dict]:
-        self._begin_reset()
-        options = check.reset_options(options, ("target",))
-        super().reset(seed=seed)
+        options = self._begin_reset(seed, options, ("target",))
         if "target" in options:
             if self.task != "reach":
                 raise ValueError("reset option 'target' applies to task='reach' only")

@@ -226,10 +226,6 @@ class RobotTaskEnv(ArmEnv):
         self._load_plant(self._plant_for(np.ones(n)))
 
     # --- plant construction ---------------------------------------------------------------------
-    def _initial_error(self, value: Any) -> Array:
-        """An initial error: a scalar or one value per joint, each at most half a turn [rad]."""
-        return check.per_joint("initial_error", value, self.n_dof, -MAX_INITIAL_ERROR, MAX_INITIAL_ERROR, unit="rad")
-
     def _check_integration_stability(self) -> None:
         """Refuse a ``physics_dt`` at which the explicit integration of the linear joint damping
         (back-EMF + viscous, D) diverges: it needs λ_max(M(q)⁻¹ D)·dt < 2 for every posture, checked
@@ -306,10 +302,8 @@ class RobotTaskEnv(ArmEnv):
     def reset(
         self, *, seed: int | None = None, options: Mapping[str, Any] | None = None
     ) -> tuple[NDArray[np.float32], dict[str, Any]]:
-        self._begin_reset()
-        options = check.reset_options(options, ("initial_error",))
-        err = self._initial_error(options["initial_error"]) if "initial_error" in options else self.initial_error
-        super().reset(seed=seed)
+        options = self._begin_reset(seed, options, ("initial_error",))
+        err = options.get("initial_error", self.initial_error)
         rng = self.np_random
         if self._random_reference or self.reference is None:
             self.reference = self._reference_factory(rng)
