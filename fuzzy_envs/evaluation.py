@@ -394,12 +394,14 @@ def compare(
     seeds: Iterable[int] = (0, 1, 2, 3, 4),
     out_dir: str | Path | None = None,
     plot: bool = True,
+    backend: str = "pybullet",
 ) -> pd.DataFrame:
     """Run every policy on every condition for every seed: one tidy table (a row per episode).
 
     ``policies``: name → Policy or factory ``env -> Policy`` (factories are called per condition,
     so each policy gets the preset for that env). With ``out_dir``: writes ``results.csv`` and,
     if ``plot``, ``<condition>_tracking.png`` overlaying every policy's first-seed episode.
+    ``backend``: as in :func:`evaluate` (``"batched"``: all seeds of a cell in one batched rollout).
     """
     from fuzzy_envs.plotting import plot_tracking  # matplotlib only when needed (not a cycle)
 
@@ -409,12 +411,17 @@ def compare(
     for cond in conds:
         curves: dict[str, Trajectory] = {}
         for name, policy in policies.items():
-            env = gym.make(cond.env_id, **dict(cond.env_kwargs))
-            try:
-                trajs: list[Trajectory] = []
-                df = evaluate(policy, env, seeds, policy_name=name, trajectories=trajs)
-            finally:
-                env.close()
+            trajs: list[Trajectory] = []
+            if backend == "batched":
+                df = evaluate(
+                    policy, cond.env_id, seeds, policy_name=name, trajectories=trajs, backend=backend, **cond.env_kwargs
+                )
+            else:
+                env = gym.make(cond.env_id, **dict(cond.env_kwargs))
+                try:
+                    df = evaluate(policy, env, seeds, policy_name=name, trajectories=trajs, backend=backend)
+                finally:
+                    env.close()
             df.insert(1, "condition", cond.name)
             frames.append(df)
             if trajs:

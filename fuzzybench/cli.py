@@ -128,6 +128,10 @@ def _evaluate_arguments(ap: argparse.ArgumentParser) -> None:
     ap.add_argument("--seeds", type=int, nargs="+", default=[0])
     ap.add_argument("--kw", nargs="*", default=[], help="env kwargs as name=value")
     ap.add_argument("--out", type=Path, default=Path("results/eval"))
+    ap.add_argument(
+        "--backend", choices=("pybullet", "batched"), default="pybullet",
+        help="batched: every seed in one rollout on the numpy envs of fuzzy_envs.vector (tracking, Reach, PathTrack)",
+    )  # fmt: skip
 
 
 def _evaluate(args: argparse.Namespace, call: Invocation) -> int:
@@ -144,7 +148,14 @@ def _evaluate(args: argparse.Namespace, call: Invocation) -> int:
     except KeyError as exc:
         raise SystemExit(exc.args[0]) from exc
     kwargs = _literal_items(args.kw, "=", "--kw")
-    table = compare({args.policy: factory}, [Condition(args.env, args.env, kwargs)], seeds=args.seeds, out_dir=args.out)
+    try:
+        table = compare({args.policy: factory}, [Condition(args.env, args.env, kwargs)], seeds=args.seeds,
+                        out_dir=args.out, backend=args.backend)  # fmt: skip
+    except ValueError as exc:
+        if args.backend != "batched":
+            raise
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
     cols = [c for c in table.columns if c.startswith(("rms_", "max_error", "l2_deg", "peak_input", "compute_mean"))]
     print(table[["policy", "seed", *cols]].to_string(index=False))
     print(f"wrote {args.out / 'results.csv'}")

@@ -118,3 +118,19 @@ def test_timing_1000_seeds(capsys):
             f"\n1000 seeds of PD on Planar2Track-v0: batched {t_batched:.1f} s, PyBullet {t_single:.0f} s "
             f"(20 seeds × 50), ×{t_single / t_batched:.0f}"
         )
+
+
+def test_evaluate_command_batched(tmp_path, capsys):
+    """``fuzzy-envs evaluate --backend batched`` (= scripts/evaluate.py): the same table as the PyBullet run."""
+    import pandas as pd
+
+    from fuzzybench.cli import run_command
+
+    common = ["--policy", "PD", "--env", "Planar2Track-v0", "--seeds", "0", "4", "--kw", "duration=0.2"]
+    assert run_command("evaluate", [*common, "--out", str(tmp_path / "b"), "--backend", "batched"]) == 0
+    assert run_command("evaluate", [*common, "--out", str(tmp_path / "p")]) == 0
+    batched, single = (pd.read_csv(tmp_path / k / "results.csv") for k in ("b", "p"))
+    max_relative(single.drop(columns="condition"), batched.drop(columns="condition"))
+    args = ["--policy", "PD", "--env", "WireDiggerTrack-v0", "--out", str(tmp_path / "d"), "--backend", "batched"]
+    assert run_command("evaluate", args) == 2
+    assert "no batched env" in capsys.readouterr().err
