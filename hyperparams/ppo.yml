@@ -4,6 +4,11 @@
 # and for:    python scripts/train.py --algo ppo --env Planar2Track-v0 --env-kwargs control_dt:0.01
 # Action repeat is the env's control period passed as an env kwarg (zoo: --env-kwargs), see sac.yml.
 # 4 envs in parallel (SubprocVecEnv), rollouts of 4 x 512 steps, small networks.
+# Batched simulation (fuzzy_envs.vector, tracking/Reach/PathTrack ids; README "Batched simulation"):
+#   python scripts/train.py --algo ppo --env Planar2Track-v0 --env-kwargs control_dt:0.01 \
+#       --backend batched --n-envs 256 --hyperparams n_steps:8    # the same 2048-step rollouts
+# An entry may also set `backend: batched` (with `n_envs: 256`): scripts/train.py reads it, rl_zoo3 would
+# hand it to PPO() and fail, so the shipped entries leave it out (tests/baselines/test_rl.py runs the zoo).
 
 Planar2Track-v0:
   n_envs: 4

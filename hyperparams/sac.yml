@@ -10,6 +10,10 @@
 # ~15 min on the shared 2-core machine (67-390 env steps/s measured). The shipped residual model
 # uses this entry as is; the shipped pure SAC adds -n 90000 and norm_reward=True on the command
 # line (without reward normalisation SAC learned far slower here; see models/README.md).
+# Batched simulation (fuzzy_envs.vector, tracking/Reach/PathTrack ids): add --backend batched --n-envs N
+# to scripts/train.py (train_freq/gradient_steps count per vectorised step, so scale them with N). An
+# entry may also set `backend: batched`: scripts/train.py reads it, rl_zoo3 would hand it to SAC()
+# and fail, so the shipped entries leave it out.
 
 Planar2Track-v0:
   n_timesteps: 30000

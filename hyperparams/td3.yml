@@ -7,6 +7,10 @@
 # planar2 (10 actuator-level steps of its 1 ms paper rate), 4 on direct_drive2 (2.5 ms), 10 on scara (1 ms).
 # Small networks and train_freq 8 / gradient_steps 4 (0.5 gradient steps per env step) keep a
 # run inside ~15 min on the 2-core machine this project was built on.
+# Batched simulation (fuzzy_envs.vector, tracking/Reach/PathTrack ids): add --backend batched --n-envs N
+# to scripts/train.py (train_freq/gradient_steps count per vectorised step, so scale them with N). An
+# entry may also set `backend: batched`: scripts/train.py reads it, rl_zoo3 would hand it to TD3()
+# and fail, so the shipped entries leave it out.
 
 Planar2Track-v0:
   n_timesteps: 60000
