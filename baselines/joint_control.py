@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from fuzzy_envs import validation as check
 from fuzzy_envs.controller import Controller
 from fuzzy_envs.policy import DynamicsModel, check_obs_layout, observation_fields, observation_size
 
@@ -35,15 +36,6 @@ CTC_PRESETS: dict[str, tuple[tuple[float, ...], tuple[float, ...]]] = {
     "direct_drive2": ((1500.0, 1500.0), (77.5, 77.5)),
     "scara": ((1600.0, 1600.0), (80.0, 80.0)),
 }
-
-
-def _gains(name: str, value: Sequence[float] | float | Array, n: int | None = None) -> Array:
-    arr = np.atleast_1d(np.asarray(value, dtype=float))
-    if n is not None and arr.shape == (1,):
-        arr = np.full(n, arr[0])
-    if arr.ndim != 1 or (n is not None and arr.shape != (n,)) or not np.all(np.isfinite(arr)) or np.any(arr < 0):
-        raise ValueError(f"{name} must be {n or 'n'} finite values >= 0, got {value!r}")
-    return arr
 
 
 def _robot(env: Any) -> str:
@@ -89,7 +81,8 @@ class PD(_JointController):
         action_high: Array,
     ) -> None:
         super().__init__(obs_layout, action_low, action_high)
-        self.kp, self.kd = _gains("kp", kp, self.n_actions), _gains("kd", kd, self.n_actions)
+        self.kp = check.per_joint("kp", kp, self.n_actions, 0.0)
+        self.kd = check.per_joint("kd", kd, self.n_actions, 0.0)
 
     @classmethod
     def _preset_kwargs(cls, env: Any) -> dict[str, Any]:
@@ -150,7 +143,7 @@ class ComputedTorque(_JointController):
         super().__init__(obs_layout, action_low, action_high)
         n = self.n_actions
         self.model = model
-        self.kp, self.kv = _gains("kp", kp, n), _gains("kv", kv, n)
+        self.kp, self.kv = check.per_joint("kp", kp, n, 0.0), check.per_joint("kv", kv, n, 0.0)
         self.input_gain = None if input_gain is None else np.asarray(input_gain, float)
         self.velocity_damping = np.zeros(n) if velocity_damping is None else np.asarray(velocity_damping, float)
 

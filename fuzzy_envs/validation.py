@@ -91,13 +91,14 @@ def per_joint(
     lo_open: bool = False,
     unit: str = "",
 ) -> Array:
-    """A scalar (broadcast) or ``n`` finite values inside the bounds, as a fresh float array of shape (n,)."""
+    """A scalar or one-element sequence (broadcast), or ``n`` finite values inside the bounds, as a
+    fresh float array of shape (n,)."""
     try:
         arr = np.array(value, dtype=float)
     except (TypeError, ValueError):
         arr = None
-    if arr is not None and arr.ndim == 0:
-        arr = np.full(n, float(arr))
+    if arr is not None and (arr.ndim == 0 or arr.shape == (1,)):
+        arr = np.full(n, float(arr.reshape(-1)[0]))
     ok = arr is not None and arr.shape == (n,) and bool(np.all(np.isfinite(arr)))
     if ok and lo is not None:
         ok = bool(np.all(arr > lo) if lo_open else np.all(arr >= lo))

@@ -13,6 +13,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from agents.fuzzy import FuzzyVariable, Gaussian, GridRuleBase, SugenoSystem
+from fuzzy_envs import validation as check
 from fuzzy_envs.controller import Controller
 
 Array = NDArray[np.float64]
@@ -45,19 +46,6 @@ def lyapunov_fuzzy_pd_law(
     """
     e_p, e_v = np.asarray(e_p, dtype=np.float64), np.asarray(e_v, dtype=np.float64)
     return np.asarray(a_u) * (np.tanh(np.asarray(a_ep) * e_p) + np.tanh(np.asarray(a_ev) * e_v))
-
-
-def _per_joint(name: str, value: float | Sequence[float] | ArrayLike, n: int, positive: bool = True) -> Array:
-    arr = np.asarray(value, dtype=np.float64)
-    if arr.ndim == 0:
-        arr = np.full(n, float(arr))
-    if arr.shape != (n,):
-        raise ValueError(
-            f"{name}={np.asarray(value).tolist()} must be a scalar or {n} values (one per joint)"
-        )
-    if not np.all(np.isfinite(arr)) or (positive and not np.all(arr > 0)):
-        raise ValueError(f"{name}={arr.tolist()} must be finite{' and > 0' if positive else ''}")
-    return arr
 
 
 def _joint_rule_system(a_ep: float, a_ev: float, a_u: float) -> SugenoSystem:
@@ -139,11 +127,11 @@ class LyapunovFuzzyPD(Controller):
         self.n_joints = n
         self.form = form
         self.obs_layout = dict(obs_layout)
-        self.a_ep = _per_joint("a_ep", a_ep, n)
-        self.a_ev = _per_joint("a_ev", a_ev, n)
-        self.a_u = _per_joint("a_u", a_u, n)
-        self.action_low = _per_joint("action_low", action_low, n, positive=False)
-        self.action_high = _per_joint("action_high", action_high, n, positive=False)
+        self.a_ep = check.per_joint("a_ep", a_ep, n, 0.0, lo_open=True)
+        self.a_ev = check.per_joint("a_ev", a_ev, n, 0.0, lo_open=True)
+        self.a_u = check.per_joint("a_u", a_u, n, 0.0, lo_open=True)
+        self.action_low = check.per_joint("action_low", action_low, n)
+        self.action_high = check.per_joint("action_high", action_high, n)
         if not np.all(self.action_low < self.action_high):
             raise ValueError(
                 f"action_low={self.action_low.tolist()} must be < action_high={self.action_high.tolist()}"

@@ -18,6 +18,7 @@ from agents.fuzzy import GridRuleBase, SugenoSystem
 from agents.sofc.io import plot_rule_table, read_rule_table, write_rule_table
 from agents.sofc.learning import modify_rules, penalty, rescaled_gains
 from agents.sofc.tables import CORRECTION_FRACTION, LABELS, TABLE41, initial_rule_table
+from fuzzy_envs import validation as check
 from fuzzy_envs.controller import Controller
 from fuzzy_envs.policy import check_obs_layout
 
@@ -35,22 +36,6 @@ GAIN_PRESETS: dict[str, tuple[tuple[float, ...], tuple[float, ...]]] = {
     "direct_drive2": ((400.0, 40.0), (40.0, 4.0)),
     "planar2": ((40.0, 30.0), (0.01, 0.005)),
 }
-
-
-def _per_joint(name: str, value: Any, n: int, positive: bool = True) -> Array:
-    arr = np.asarray(value, dtype=np.float64)
-    if arr.ndim == 0:
-        arr = np.full(n, float(arr))
-    if arr.shape != (n,) or not np.all(np.isfinite(arr)) or (positive and np.any(arr <= 0)):
-        rule = " and > 0" if positive else ""
-        raise ValueError(f"{name}={np.asarray(value).tolist()!r} must be a scalar or {n} finite values{rule}")
-    return arr
-
-
-def _check_number(name: str, value: Any, low: float, high: float, integer: bool = False) -> None:
-    kind = int if integer else (int, float)
-    if isinstance(value, bool) or not isinstance(value, kind) or not low <= value <= high:
-        raise ValueError(f"{name}={value!r} must be {'an int' if integer else 'a number'} in [{low}, {high}]")
 
 
 class SelfOrganizingFuzzy(Controller):
@@ -117,21 +102,22 @@ class SelfOrganizingFuzzy(Controller):
         idx = [np.arange(*obs_layout[k].indices(10**9)) for k in _FIELDS]
         self._ref_idx = np.concatenate([idx[2], idx[3]])  # (q_ref, qd_ref)
         self._meas_idx = np.concatenate([idx[0], idx[1]])  # (q, qd)
-        self.ge0, self.gc0 = _per_joint("ge", ge, n), _per_joint("gc", gc, n)
-        self.gu = _per_joint("gu", gu, n)
-        self.action_low = _per_joint("action_low", action_low, n, positive=False)
-        self.action_high = _per_joint("action_high", action_high, n, positive=False)
+        self.ge0 = check.per_joint("ge", ge, n, 0.0, lo_open=True)
+        self.gc0 = check.per_joint("gc", gc, n, 0.0, lo_open=True)
+        self.gu = check.per_joint("gu", gu, n, 0.0, lo_open=True)
+        self.action_low = check.per_joint("action_low", action_low, n)
+        self.action_high = check.per_joint("action_high", action_high, n)
         if not np.all(self.action_low < self.action_high):
             low, high = self.action_low.tolist(), self.action_high.tolist()
             raise ValueError(f"action_low={low} must be < action_high={high}")
         super().__init__(int(max(i.max() for i in idx)) + 1, n, self.action_low, self.action_high)
-        _check_number("learning_gain", learning_gain, 0.0, 10.0)
-        _check_number("delay", delay, 0, 1000, integer=True)
-        _check_number("correction_fraction", correction_fraction, 0.0, 1.0)
-        _check_number("scaling_target", scaling_target, 1e-6, 6.0)
-        _check_number("scaling_step", scaling_step, 1.0, 10.0)
+        check.real_number("learning_gain", learning_gain, 0.0, 10.0)
+        check.integer("delay", delay, 0, 1000)
+        check.real_number("correction_fraction", correction_fraction, 0.0, 1.0)
+        check.real_number("scaling_target", scaling_target, 1e-6, 6.0)
+        check.real_number("scaling_step", scaling_step, 1.0, 10.0)
         if scaling_interval is not None:
-            _check_number("scaling_interval", scaling_interval, 1, 10**7, integer=True)
+            check.integer("scaling_interval", scaling_interval, 1, 10**7)
         bounds = []
         for name, pair in (("scaling_bounds", scaling_bounds), ("rate_scaling_bounds", rate_scaling_bounds)):
             try:
@@ -142,7 +128,7 @@ class SelfOrganizingFuzzy(Controller):
                 raise ValueError(f"{name}={pair!r} must satisfy 0 < low <= 1 <= high < inf")
             bounds.append((lo, hi))
         if convergence_gate is not None:
-            _check_number("convergence_gate", convergence_gate, 0.0, 6.0)
+            check.real_number("convergence_gate", convergence_gate, 0.0, 6.0)
         for flag, value in (("adapt_scaling", adapt_scaling), ("keep_learning", keep_learning)):
             if not isinstance(value, bool):
                 raise TypeError(f"{flag} must be bool, got {value!r}")

@@ -40,6 +40,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from fuzzy_envs import validation as check
 from fuzzy_envs.robots.dh import DHTable
 
 Array = NDArray[np.float64]
@@ -67,12 +68,6 @@ def _point(name: str, value: ArrayLike, dim: int | None = None) -> Array:
     if not np.all(np.isfinite(arr)):
         raise ValueError(f"{name} = {arr.tolist()} contains NaN/inf; coordinates must be finite [m]")
     return arr
-
-
-def _positive(name: str, value: float) -> float:
-    if not (isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value) and value > 0):
-        raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
-    return float(value)
 
 
 class CartesianPath:
@@ -132,7 +127,7 @@ class PolylinePath(CartesianPath):
             raise ValueError(
                 f"consecutive points must differ; zero-length segments at {np.flatnonzero(seg <= 0).tolist()}"
             )
-        _positive("duration", self.duration)
+        check.positive("duration", self.duration)
         object.__setattr__(self, "_pts", pts)
         object.__setattr__(self, "_cum", np.concatenate(([0.0], np.cumsum(seg))))
 
@@ -172,7 +167,7 @@ class CirclePath(CartesianPath):
         p = _point("start_point", self.start_point, c.size)
         if c.size not in (2, 3):
             raise ValueError(f"center must have 2 or 3 coordinates [m], got {c.tolist()}")
-        _positive("duration", self.duration)
+        check.positive("duration", self.duration)
         r_vec = np.zeros(3)
         r_vec[: c.size] = p - c
         radius = float(np.linalg.norm(r_vec))
@@ -333,8 +328,8 @@ def seed000_path(robot: str, name: str, duration: float | None = None, speed: fl
         raise ValueError("give either duration [s] or speed [m/s], not both")
     build, tf, _ = PATHS[(robot, name)]
     if duration is not None:
-        tf = _positive("duration", duration)
+        tf = check.positive("duration", duration)
     path = build(tf)
     if speed is not None:
-        path = build(path.length / _positive("speed", speed))
+        path = build(path.length / check.positive("speed", speed, unit="m/s"))
     return path

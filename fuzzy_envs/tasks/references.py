@@ -35,13 +35,6 @@ def _out(values: tuple[Array, Array, Array], scalar: bool) -> Triple:
     return values
 
 
-def _vec(x: tuple[float, ...] | float, n: int, name: str) -> Array:
-    arr = np.broadcast_to(np.asarray(x, dtype=float), (n,)).copy()
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be finite, got {x!r}")
-    return arr
-
-
 @dataclass(frozen=True)
 class ParabolicBlend:
     """Linear segment with parabolic blends (LSPB) from ``q0`` to ``qf`` [rad] in ``t_final`` [s]
