@@ -17,16 +17,15 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from numpy.typing import NDArray
 
+from fuzzy_envs import validation as check
+
 Vec3 = tuple[float, float, float]
 
 
 def _finite(name: str, value: float, *, positive: bool = False, nonneg: bool = False) -> None:
-    if not math.isfinite(value):
-        raise ValueError(f"{name} must be finite, got {value!r}")
-    if positive and value <= 0:
-        raise ValueError(f"{name} must be > 0, got {value!r}")
-    if nonneg and value < 0:
-        raise ValueError(f"{name} must be >= 0, got {value!r}")
+    """:func:`fuzzy_envs.validation.real_number` with the spec's two kinds of bound."""
+    lo = 0.0 if positive or nonneg else None
+    check.real_number(name, value, lo, lo_open=positive)
 
 
 @dataclass(frozen=True)
