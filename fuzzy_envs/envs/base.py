@@ -76,11 +76,11 @@ class ArmEnv(gym.Env):
             raise RuntimeError(f"{type(self).__name__}: reset() after close(); make a new env")
         checked = check.reset_options(options, allowed)
         if "initial_error" in checked:
-            checked["initial_error"] = self._initial_error(checked["initial_error"])
+            checked["initial_error"] = self.check_initial_error(checked["initial_error"])
         super().reset(seed=seed)
         return checked
 
-    def _initial_error(self, value: Any) -> NDArray[np.float64]:
+    def check_initial_error(self, value: Any) -> NDArray[np.float64]:
         """An initial error: a scalar or one value per joint, each at most half a turn [rad]."""
         return check.per_joint(
             "initial_error", value, self.n_dof, -MAX_INITIAL_ERROR, MAX_INITIAL_ERROR, unit="rad"

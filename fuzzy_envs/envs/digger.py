@@ -117,7 +117,7 @@ class WireDiggerEnv(ArmEnv):
         # --- task --------------------------------------------------------------------------------
         if not isinstance(n_cycles, int) or isinstance(n_cycles, bool) or n_cycles < 1:
             raise ValueError(f"n_cycles must be an int >= 1, got {n_cycles!r}")
-        self._random_reference = False
+        self.random_reference = False
         if task == "dig":
             if trajectory not in (None, "dig"):
                 raise ValueError(f"trajectory for task 'dig' must be None or 'dig', got {trajectory!r}")
@@ -129,7 +129,7 @@ class WireDiggerEnv(ArmEnv):
         elif trajectory in (None, "harmonic"):
             self.reference, default_duration = harmonic_excitation(), 20.0
         elif trajectory == "random":
-            self._random_reference, default_duration = True, 20.0
+            self.random_reference, default_duration = True, 20.0
             self.reference = harmonic_excitation()
         elif callable(trajectory) and getattr(trajectory, "n_dof", None) == 4:
             self.reference, default_duration = trajectory, 20.0
@@ -150,7 +150,7 @@ class WireDiggerEnv(ArmEnv):
         self._init_timing(control_dt, default_physics if physics_dt is None else physics_dt)
         self._init_episode(check.positive("duration", default_duration if duration is None else duration, unit="s"))
         self.metric_t0 = 0.0
-        self.initial_error = self._initial_error(initial_error)
+        self.initial_error = self.check_initial_error(initial_error)
         check.choice("velocity_estimate", velocity_estimate, VELOCITY_ESTIMATES)
         res = None
         if encoder_resolution is not None:
@@ -209,7 +209,7 @@ class WireDiggerEnv(ArmEnv):
         options = self._begin_reset(seed, options, ("initial_error",))
         err = options.get("initial_error", self.initial_error)
         rng = self.np_random
-        if self._random_reference:
+        if self.random_reference:
             self.reference = SumOfSines.sample(
                 rng, np.asarray(EXCITATION_CENTER), np.asarray(EXCITATION_AMPLITUDE), 1.4, n_terms=4
             )

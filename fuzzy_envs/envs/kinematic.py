@@ -90,6 +90,10 @@ class KinematicArmEnv(ArmEnv):
     ``goal_conditioned``, ``max_increment`` [rad], ``servo``, ``servo_bandwidth`` [rad/s], ``action_cost``,
     ``control_dt`` (0.02 s), ``physics_dt`` (0.001 s), ``render_mode`` (``rgb_array``/``human``).
 
+    **Public helpers** (reused by :mod:`fuzzy_envs.vector`): ``default_target``, ``random_target``,
+    ``random_path``, ``check_target(x)`` (a reachable target or ``ValueError``), ``sample_reachable()``
+    (a random reachable target from ``np_random``).
+
     **Version history.**  v0: initial release.
     """
 
@@ -135,7 +139,7 @@ class KinematicArmEnv(ArmEnv):
 
         default_q, default_target = REACH_DEFAULTS[robot]
         self.path: CartesianPath | None = None
-        self._random_target = self._random_path = False
+        self.random_target = self.random_path = False
         if task == "reach":
             if path is not None or path_duration is not None or path_speed is not None:
                 raise ValueError("path, path_duration and path_speed apply to task='path' only")
@@ -143,9 +147,9 @@ class KinematicArmEnv(ArmEnv):
             if isinstance(target, str):
                 if target != "random":
                     raise ValueError(f"target must be None, 'random' or {m} coordinates [m], got {target!r}")
-                self._random_target = True
+                self.random_target = True
                 target = default_target
-            self.target = self._check_target(default_target if target is None else target)
+            self.target = self.check_target(default_target if target is None else target)
             episode = 1.0 if duration is None else check.positive("duration", duration, unit="s")
         else:
             if target is not None:
@@ -158,7 +162,7 @@ class KinematicArmEnv(ArmEnv):
                 if path_speed is not None:
                     raise ValueError("path='random_line' has a random length: give path_duration [s], not path_speed")
                 base_path = seed000_path(robot, DEFAULT_PATH[robot], path_duration)
-                self._random_path = True  # a new end point every reset, from the default path's start
+                self.random_path = True  # a new end point every reset, from the default path's start
                 self.path = line_path(base_path.start, default_target, base_path.duration)
             else:
                 self.path = seed000_path(
@@ -180,7 +184,7 @@ class KinematicArmEnv(ArmEnv):
         if q0.shape != (n,) or not np.all(np.isfinite(q0)) or np.any(q0 < self._q_lo) or np.any(q0 > self._q_hi):
             raise ValueError(f"start_q must be {n} finite angles inside the joint limits [rad], got {start_q!r}")
         self.q_start = np.array(q0, dtype=float)  # a private copy (the cached IK result is read-only)
-        self._default_target = self.target  # a reset option's target holds for that episode only
+        self.default_target = self.target  # a reset option's target holds for that episode only
         self._init_episode(episode)
         # when the reference stops [s], read by fuzzy_envs.evaluation (e_ss is taken HOLD_TIME later): the
         # path's t_f; for a reach (a step at t = 0) duration − 0.4 s, so e_ss is the error at the run's end
@@ -208,7 +212,7 @@ class KinematicArmEnv(ArmEnv):
         self._q, self._qd = q0.copy(), np.zeros(n)
 
     # --- helpers ----------------------------------------------------------------------------------
-    def _check_target(self, target: Any) -> Array:
+    def check_target(self, target: Any) -> Array:
         x = np.asarray(target, dtype=float).reshape(-1)
         if x.size != self.task_dim or not np.all(np.isfinite(x)):
             raise ValueError(f"target must be {self.task_dim} finite coordinates [m], got {target!r}")
@@ -219,7 +223,7 @@ class KinematicArmEnv(ArmEnv):
             )
         return x
 
-    def _sample_reachable(self) -> Array:
+    def sample_reachable(self) -> Array:
         """FK of q ~ U(0.9·q_min, 0.9·q_max) from ``np_random``, ≥ 5 cm from the start (reachable by
         construction) [m]."""
         x0 = self.dh_table.forward_kinematics(self.q_start)
@@ -263,14 +267,14 @@ class KinematicArmEnv(ArmEnv):
         if "target" in options:
             if self.task != "reach":
                 raise ValueError("reset option 'target' applies to task='reach' only")
-            self.target = self._check_target(options["target"])
-        elif self._random_target:
-            self.target = self._sample_reachable()
+            self.target = self.check_target(options["target"])
+        elif self.random_target:
+            self.target = self.sample_reachable()
         else:
-            self.target = self._default_target
-        if self._random_path:
+            self.target = self.default_target
+        if self.random_path:
             assert self.path is not None
-            self.path = line_path(self.path.start, self._sample_reachable(), self.path.duration)
+            self.path = line_path(self.path.start, self.sample_reachable(), self.path.duration)
         self._q, self._qd = self.q_start.copy(), np.zeros(self.n_dof)
         self.sim.reset_state(self._q, self._qd)
         self.t = 0.0

@@ -83,7 +83,10 @@ class RobotTaskEnv(ArmEnv):
     **Public attributes** (what controllers and scripts may read): ``obs_layout``, ``control_dt``
     [s], ``physics_dt`` [s], ``n_dof``, ``robot_name``, ``base_spec`` (the robot's RobotSpec without
     payload or perturbation), ``plant_spec`` (this episode's plant), ``nominal_model()``,
-    ``metric_t0`` [s], ``action_unit``, ``max_episode_steps``, ``reference`` (this episode's q_d(t)).
+    ``metric_t0`` [s], ``action_unit``, ``max_episode_steps``, ``reference`` (this episode's q_d(t)),
+    ``reference_factory`` (rng → reference) and ``random_reference`` (drawn anew each reset),
+    ``plant_for(scale)`` (the plant spec for link scales ``scale``), ``check_initial_error(value)``
+    (what the batched envs of :mod:`fuzzy_envs.vector` reuse, so both draw and check alike).
     ``reset(options={"initial_error": [...]})`` overrides the initial error for one episode.
     ``physics_dt`` is refused if the explicit integration of the joint damping would diverge, or if a
     control step would need more than 10 000 physics steps. Bounds: ``initial_error`` and
@@ -137,15 +140,15 @@ class RobotTaskEnv(ArmEnv):
                     "or a JointReference instance"
                 )
             choice = setting.trajectories[trajectory]
-            self._reference_factory, default_duration = choice.factory, choice.duration
-            self._random_reference = choice.random
+            self.reference_factory, default_duration = choice.factory, choice.duration
+            self.random_reference = choice.random
         elif callable(trajectory) and getattr(trajectory, "n_dof", None) == n:
-            self._reference_factory, default_duration = FixedReference(trajectory), 10.0
-            self._random_reference = False
+            self.reference_factory, default_duration = FixedReference(trajectory), 10.0
+            self.random_reference = False
         else:
             raise ValueError(f"trajectory must be a name or a JointReference with n_dof={n}, got {trajectory!r}")
         self.trajectory_name = trajectory if isinstance(trajectory, str) else type(trajectory).__name__
-        self.reference: JointReference = self._reference_factory(np.random.default_rng(0))
+        self.reference: JointReference = self.reference_factory(np.random.default_rng(0))
 
         self.payload_kg = check.positive("payload_kg", payload_kg, allow_zero=True, unit="kg")
 
@@ -155,7 +158,7 @@ class RobotTaskEnv(ArmEnv):
         self._init_episode(check.positive("duration", default_duration if duration is None else duration, unit="s"))
         self.metric_t0 = min(setting.metric_t0, 0.5 * self.duration)
         init = setting.initial_error if initial_error is None else initial_error
-        self.initial_error = self._initial_error(init)
+        self.initial_error = self.check_initial_error(init)
         self.random_initial_error = check.positive(
             "random_initial_error", random_initial_error, allow_zero=True, hi=MAX_INITIAL_ERROR, unit="rad"
         )
@@ -223,7 +226,7 @@ class RobotTaskEnv(ArmEnv):
         self._q = np.zeros(n)
         self._qd = np.zeros(n)
         self._obs = np.zeros(start, dtype=np.float32)
-        self._load_plant(self._plant_for(np.ones(n)))
+        self._load_plant(self.plant_for(np.ones(n)))
 
     # --- plant construction ---------------------------------------------------------------------
     def _check_integration_stability(self) -> None:
@@ -247,7 +250,7 @@ class RobotTaskEnv(ArmEnv):
             )
 
 
-    def _plant_for(self, scale: Array) -> RobotSpec:
+    def plant_for(self, scale: Array) -> RobotSpec:
         spec = self.base_spec
         if np.any(scale != 1.0):
             spec = spec.with_link_scaling(scale)
@@ -305,13 +308,13 @@ class RobotTaskEnv(ArmEnv):
         options = self._begin_reset(seed, options, ("initial_error",))
         err = options.get("initial_error", self.initial_error)
         rng = self.np_random
-        if self._random_reference or self.reference is None:
-            self.reference = self._reference_factory(rng)
+        if self.random_reference or self.reference is None:
+            self.reference = self.reference_factory(rng)
         scale = np.ones(self.n_dof)
         if self.plant_perturbation > 0:
             p = self.plant_perturbation
             scale = rng.uniform(1 - p, 1 + p, self.n_dof)
-        self._load_plant(self._plant_for(scale))
+        self._load_plant(self.plant_for(scale))
         q_ref0, _, _ = self.reference(0.0)
         # A step reference starts the arm where it rests before the step, not at q_d(0).
         q_start = np.asarray(getattr(self.reference, "start_position", q_ref0), float)

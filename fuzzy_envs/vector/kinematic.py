@@ -89,18 +89,18 @@ class KinematicVectorEnv(BatchedArmEnv):
         n, m = self.n_dof, self.task_dim
 
         self._chain = batched_chain(t.base_spec)
-        self._q_lo, self._q_hi = t._q_lo.astype(float), t._q_hi.astype(float)
+        self._q_lo, self._q_hi = np.asarray(t.dh_table.q_min, float), np.asarray(t.dh_table.q_max, float)
         self._lower = np.array([j.lower for j in t.base_spec.joints])
         self._upper = np.array([j.upper for j in t.base_spec.joints])
-        self._tau_max = np.asarray(t._tau_max, float)
+        self._tau_max = np.asarray(t.base_spec.input_limits, float)
         w = t.servo_bandwidth
         self._kp, self._kd = w * w, 2.0 * w
 
         # task: per-env targets (reach) or lines (random_line), else one shared path
-        self._random_target, self._random_path = t._random_target, t._random_path
-        self.target = np.tile(t._default_target, (n_envs, 1))
+        self.random_target, self.random_path = t.random_target, t.random_path
+        self.target = np.tile(t.default_target, (n_envs, 1))
         self.path = t.path
-        if self._random_path:
+        if self.random_path:
             assert t.path is not None
             self._line_start = np.asarray(t.path.start, float)
             self._line_u = np.zeros((n_envs, m))
@@ -122,7 +122,7 @@ class KinematicVectorEnv(BatchedArmEnv):
         if self.path is None:
             x = self.target[idx]
             return x, np.zeros_like(x)
-        if not self._random_path:
+        if not self.random_path:
             return self.path(t)
         # the single env's PolylinePath of two points, evaluated for every env's line at once
         dur = self.path.duration
@@ -144,13 +144,13 @@ class KinematicVectorEnv(BatchedArmEnv):
         if "target" in options:
             if self.task != "reach":
                 raise ValueError("reset option 'target' applies to task='reach' only")
-            options = {"target": self.template._check_target(options["target"])}
+            options = {"target": self.template.check_target(options["target"])}
         return options
 
-    def _sample_reachable(self, i: int) -> Array:
-        """The single env's ``_sample_reachable`` on env ``i``'s generator."""
+    def sample_reachable(self, i: int) -> Array:
+        """The single env's ``sample_reachable`` on env ``i``'s generator."""
         self.template.np_random = self._rng(i)
-        return self.template._sample_reachable()
+        return self.template.sample_reachable()
 
     def _observations(self) -> Any:
         if self.goal_conditioned:
@@ -182,12 +182,12 @@ class KinematicVectorEnv(BatchedArmEnv):
         for i in idx.tolist():  # draws only where the single env draws (its generator is created lazily too)
             if "target" in options:
                 self.target[i] = options["target"]
-            elif self._random_target:
-                self.target[i] = self._sample_reachable(i)
+            elif self.random_target:
+                self.target[i] = self.sample_reachable(i)
             else:
-                self.target[i] = self.template._default_target
-            if self._random_path:
-                line = line_path(self._line_start, self._sample_reachable(i), self.path.duration)  # type: ignore[union-attr]
+                self.target[i] = self.template.default_target
+            if self.random_path:
+                line = line_path(self._line_start, self.sample_reachable(i), self.path.duration)  # type: ignore[union-attr]
                 self._lines[i] = line
                 self._line_speed[i] = line.speed
                 pts = line._pts

@@ -143,9 +143,9 @@ class TrackingVectorEnv(BatchedArmEnv):
         self._plant = TwoLinkPlant(self._params(), self._friction, self._lower, self._upper, self.physics_dt)
 
         # --- task ----------------------------------------------------------------------------------------------
-        self._random_reference = bool(t._random_reference)
-        factory = t._reference_factory
-        if self._random_reference:
+        self.random_reference = bool(t.random_reference)
+        factory = t.reference_factory
+        if self.random_reference:
             assert isinstance(factory, RandomSumOfSines)
             self._references: FixedReferenceTable | SumOfSinesBatch = SumOfSinesBatch(
                 n_envs, n, 3, self.control_dt, self.lookahead
@@ -154,7 +154,7 @@ class TrackingVectorEnv(BatchedArmEnv):
             self._references = FixedReferenceTable(t.reference, self.control_dt, self.max_episode_steps, self.lookahead)
         self._factory = factory
         start = getattr(t.reference, "start_position", None)
-        self._fixed_start = None if self._random_reference or start is None else np.asarray(start, float)
+        self._fixed_start = None if self.random_reference or start is None else np.asarray(start, float)
         self._sensor = BatchJointSensor(t.sensor_config, n_envs, n, self.control_dt)
         self._n_disturb = n if bool(np.any(t.torque_disturbance)) else 0
         self._disturbance = np.asarray(t.torque_disturbance, float)
@@ -190,10 +190,10 @@ class TrackingVectorEnv(BatchedArmEnv):
         ``plant_spec`` is after the same draws (link scaling, then the realism's friction, then the payload)."""
         t = self.template
         if self.payload_kg[i] == t.payload_kg:
-            return t._plant_for(self.link_scale[i])
+            return t.plant_for(self.link_scale[i])
         scale = self.link_scale[i]
         spec = t.base_spec.with_link_scaling(scale) if np.any(scale != 1.0) else t.base_spec
-        friction = tuple(j.friction for j in t._plant_for(np.ones(self.n_dof)).joints)
+        friction = tuple(j.friction for j in t.plant_for(np.ones(self.n_dof)).joints)
         return spec.with_friction(friction).with_payload(float(self.payload_kg[i]))
 
     # --- BatchedArmEnv hooks ----------------------------------------------------------------------------------
@@ -203,7 +203,7 @@ class TrackingVectorEnv(BatchedArmEnv):
         if "initial_error" in options:
             err = np.broadcast_to(np.asarray(options["initial_error"], float), (self.num_envs, self.n_dof))
             for row in np.unique(err, axis=0):
-                self.template._initial_error(row)  # the single env's bounds and message
+                self.template.check_initial_error(row)  # the single env's bounds and message
             options = {"initial_error": err}
         return options
 
@@ -228,7 +228,7 @@ class TrackingVectorEnv(BatchedArmEnv):
         for r, i in enumerate(idx.tolist()):
             self._streams.rewind(i)
             rng = self._rng(i)
-            if self._random_reference:
+            if self.random_reference:
                 ref = self._factory(rng)
                 assert isinstance(self._references, SumOfSinesBatch) and isinstance(ref, SumOfSines)
                 self._references.set(i, ref)
