@@ -185,7 +185,7 @@ def evaluate(
     ``backend``: ``"pybullet"`` (one episode after another on the env) or ``"batched"`` (all seeds at
     once on ``fuzzy_envs.vector``'s env of the same id and kwargs — an env instance gives its
     ``spec``; module docstring). ``batch_size``: batched only, the most seeds per rollout (default:
-    all; memory ≈ 8 · steps · seeds · (5 n + 2) bytes, 0.8 GB for 1000 seeds of Planar2Track's 10 000
+    all; memory ≈ 8 · steps · seeds · (5 n + 1) bytes, 0.9 GB for 1000 seeds of Planar2Track's 10 000
     steps). ``compute_mean_us``/``compute_p99_us`` are then the per-env share of each batched
     ``predict`` (its time / N), or each instance's own time for per-env instances.
     """

@@ -60,8 +60,12 @@ def test_batched_rows_equal_pybullet_rows(env_id, factory, kwargs):
     single = evaluate(factory, env_id, SEEDS, **kwargs)
     batched = evaluate(factory, env_id, SEEDS, backend="batched", **kwargs)
     rel = max_relative(single, batched)
-    worst = max(rel, key=rel.get)
-    print(f"\n{env_id} {factory.__qualname__}: max relative difference {rel[worst]:.1e} ({worst})")
+    joint = {k: v for k, v in rel.items() if not k.startswith("e_")}  # e_*: Cartesian [m], see the docstring
+    worst = max(joint, key=joint.get)
+    cart = [c for c in rel if c.startswith("e_")]
+    gap = max((float((single[c] - batched[c]).abs().max()) for c in cart), default=0.0)
+    print(f"\n{env_id} {factory.__qualname__}: max relative difference {joint[worst]:.1e} ({worst})"
+          + (f", Cartesian errors within {gap:.1e} m" if cart else ""))
 
 
 def test_arbitrary_seed_list_and_env_instance():
@@ -90,7 +94,7 @@ def test_refusals():
     env = gym.make("DirectDrive2Track-v0", duration=0.1)
     try:
         afc = AdaptiveFuzzyCTC.from_env(env)
-        with pytest.raises(ValueError, match="stateful.*factory"):
+        with pytest.raises(ValueError, match=r"stateful.*factory"):
             evaluate(afc, env, range(2), backend="batched")
     finally:
         env.close()
