@@ -147,13 +147,13 @@ def episode_metrics(
             "rms": metrics.rms_error(t, e, t0),
             "max_error": metrics.max_abs_error(t, e, t0),
             "ss_error": metrics.steady_state_error(t, e),
-            "seed002_norm": metrics.seed002_norm(t, e, t0),
+            "paper002_norm": metrics.paper002_norm(t, e, t0),
             "l2": metrics.l2_norm(t, e, 0.0),
             "settling_time": metrics.settling_time(t, e, settle_tol),
             "overshoot_pct": metrics.overshoot(traj.q, traj.q[0], traj.q_ref[-1]),
             **effort,
         }
-        l2_total, l2_joint = metrics.seed004_l2(t, e, t0)
+        l2_total, l2_joint = metrics.paper004_l2(t, e, t0)
         per_joint["l2_deg"] = l2_joint
         row["l2_deg"] = l2_total
     for name, values in per_joint.items():

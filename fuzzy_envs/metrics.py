@@ -7,6 +7,9 @@ with t ≥ t0. Functions return one value per joint (shape (n,)) unless stated o
 
 from __future__ import annotations
 
+import warnings
+from typing import Any
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -41,8 +44,8 @@ def resample(t: Array, x: Array, dt: float) -> tuple[Array, Array]:
     return grid, np.stack([np.interp(grid, t, x[:, j]) for j in range(x.shape[1])], axis=1)
 
 
-def seed002_norm(t: Array, e: Array, t0: float = 2.0, sample_dt: float = 1e-3) -> Array:
-    """Seed 002's discrete norm ‖error_i‖ = √Σ_j e_i(j)² over samples at ``sample_dt`` = 1 ms after
+def paper002_norm(t: Array, e: Array, t0: float = 2.0, sample_dt: float = 1e-3) -> Array:
+    """Paper 002's discrete norm ‖error_i‖ = √Σ_j e_i(j)² over samples at ``sample_dt`` = 1 ms after
     ``t0`` = 2 s (eq. 17) [rad]. Signals at another period are linearly resampled to 1 ms first."""
     grid, er = resample(t, e, sample_dt)
     w = _window(grid, er, t0)
@@ -55,8 +58,8 @@ def max_abs_error(t: Array, e: Array, t0: float = 0.0) -> Array:
     return np.max(np.abs(w), axis=0)
 
 
-def seed004_l2(t: Array, e: Array, t0: float = 0.0) -> tuple[float, Array]:
-    """Seed 004's index L2[q̃] = √( 1/(T − t0) ∫_{t0}^{T} q̃ᵀq̃ dt ) in **degrees**: the total over
+def paper004_l2(t: Array, e: Array, t0: float = 0.0) -> tuple[float, Array]:
+    """Paper 004's index L2[q̃] = √( 1/(T − t0) ∫_{t0}^{T} q̃ᵀq̃ dt ) in **degrees**: the total over
     all joints and the per-joint values (eq. 4.2)."""
     keep = np.asarray(t) >= t0 - 1e-12
     tw, ew = np.asarray(t)[keep], np.degrees(np.asarray(e)[keep])
@@ -150,3 +153,15 @@ def timing_stats(seconds: Array) -> dict[str, float]:
     """Mean and 99th percentile of per-step controller compute times, in µs."""
     us = 1e6 * np.asarray(seconds, float)
     return {"compute_mean_us": float(np.mean(us)), "compute_p99_us": float(np.percentile(us, 99))}
+
+
+def seed002_norm(*args: Any, **kwargs: Any) -> Any:
+    """Deprecated name of :func:`paper002_norm` ("seed" means an RNG seed in this project; the papers are "paper")."""
+    warnings.warn("seed002_norm is deprecated; use paper002_norm", DeprecationWarning, stacklevel=2)
+    return paper002_norm(*args, **kwargs)
+
+
+def seed004_l2(*args: Any, **kwargs: Any) -> Any:
+    """Deprecated name of :func:`paper004_l2` ("seed" means an RNG seed in this project; the papers are "paper")."""
+    warnings.warn("seed004_l2 is deprecated; use paper004_l2", DeprecationWarning, stacklevel=2)
+    return paper004_l2(*args, **kwargs)

@@ -29,7 +29,7 @@ HERE = Path(__file__).resolve().parent
 SAC = HERE / "sac_planar2"
 RESIDUAL = HERE / "residual_sac_fuzzypd_planar2"
 RESIDUAL_CTC = HERE / "residual_sac_ctc_directdrive2"
-METRICS = ["l2_deg", "rms_j1", "rms_j2", "max_error_j1", "max_error_j2", "seed002_norm_j1", "seed002_norm_j2",
+METRICS = ["l2_deg", "rms_j1", "rms_j2", "max_error_j1", "max_error_j2", "paper002_norm_j1", "paper002_norm_j2",
            "peak_input_j1", "peak_input_j2", "saturated_fraction_j1", "compute_mean_us", "failed"]
 
 
@@ -88,7 +88,7 @@ def main(argv: list[str] | None = None) -> int:
     summary = summarize(table, [m for m in METRICS if m != "failed"])[["condition", "env_id", "policy", *METRICS]]
     lines = ["# Shipped RL models vs the fuzzy PD (seed 002) and CTC (control_dt 10 ms)", "",
              f"Command: `.venv/bin/python models/evaluate.py --seeds {args.seeds}`. Errors in rad (after t0 = 2 s),",
-             "seed002_norm = sqrt(sum e^2) at 1 ms, l2_deg = seed-004 index [deg], inputs in V (Planar2) or N·m;",
+             "paper002_norm = sqrt(sum e^2) at 1 ms, l2_deg = seed-004 index [deg], inputs in V (Planar2) or N·m;",
              "payloads are unknown to every controller; the Planar2 models were trained on parabolic_blend only",
              "(cubic and sinusoid are unseen references); the env is deterministic, so seeds repeat.", "",
              markdown_table(summary.to_dict("records"))]

@@ -14,7 +14,7 @@ from gymnasium.utils.env_checker import check_env
 import fuzzy_envs
 from fuzzy_envs.metrics import cartesian_metrics
 from fuzzy_envs.robots.dh import DHTable
-from fuzzy_envs.tasks.cartesian import CirclePath, is_reachable, line_path, seed000_path
+from fuzzy_envs.tasks.cartesian import CirclePath, is_reachable, line_path, paper000_path
 
 REACH = ["Planar2Reach-v0", "Planar4Reach-v0", "Arm7Reach-v0"]
 PATH = ["Planar2PathTrack-v0", "Planar4PathTrack-v0", "Arm7PathTrack-v0"]
@@ -104,7 +104,7 @@ def test_seed_paths_have_the_seed_lengths_and_durations() -> None:
         ("arm7", "line", np.sqrt(0.875), 10.0),
     ]
     for robot, name, length, tf in cases:
-        path = seed000_path(robot, name)
+        path = paper000_path(robot, name)
         assert path.length == pytest.approx(length, rel=1e-9) and path.duration == tf
         t = np.linspace(0.0, tf, 20001)
         x, xd = path(t)
@@ -113,7 +113,7 @@ def test_seed_paths_have_the_seed_lengths_and_durations() -> None:
         )  # chords cut corners
         np.testing.assert_allclose(np.linalg.norm(xd[:-1], axis=1), length / tf, rtol=1e-9)
         np.testing.assert_allclose(path(tf + 1.0)[0], path.end) and np.testing.assert_allclose(path(tf + 1)[1], 0)
-    speeds = [seed000_path("arm7", "line", speed=v).duration for v in (0.0935, 0.1871, 0.4677)]
+    speeds = [paper000_path("arm7", "line", speed=v).duration for v in (0.0935, 0.1871, 0.4677)]
     np.testing.assert_allclose(speeds, [10.0, 5.0, 2.0], rtol=1e-3)
     env = gym.make("Arm7PathTrack-v0", path="line", path_speed=0.4677)
     assert env.unwrapped.max_episode_steps == 120  # (2.0 s + 0.4 s) · 50 Hz

@@ -15,18 +15,19 @@ def test_constant_error_metrics() -> None:
     np.testing.assert_allclose(metrics.max_abs_error(t, e, 2.0), [0.01, 0.02])
     np.testing.assert_allclose(metrics.l2_norm(t, e), [0.01 * np.sqrt(10), 0.02 * np.sqrt(10)], rtol=1e-9)
     # 8001 samples at 1 ms in [2, 10] s
-    np.testing.assert_allclose(metrics.seed002_norm(t, e, 2.0), [0.01 * np.sqrt(8001), 0.02 * np.sqrt(8001)], rtol=1e-6)
-    total, per = metrics.seed004_l2(t, e, 0.0)
+    expected = [0.01 * np.sqrt(8001), 0.02 * np.sqrt(8001)]
+    np.testing.assert_allclose(metrics.paper002_norm(t, e, 2.0), expected, rtol=1e-6)
+    total, per = metrics.paper004_l2(t, e, 0.0)
     np.testing.assert_allclose(per, np.degrees([0.01, 0.02]), rtol=1e-9)
     assert total == pytest.approx(np.degrees(np.sqrt(0.01**2 + 0.02**2)))
 
 
-def test_seed002_norm_resamples_coarse_signals() -> None:
+def test_paper002_norm_resamples_coarse_signals() -> None:
     t_fine = np.arange(0, 4 + 1e-9, 1e-3)
     t_coarse = np.arange(0, 4 + 1e-9, 2.5e-3)
     f = lambda t: np.column_stack([0.1 * t, np.sin(t)])  # noqa: E731
-    a = metrics.seed002_norm(t_fine, f(t_fine), 2.0)
-    b = metrics.seed002_norm(t_coarse, f(t_coarse), 2.0)
+    a = metrics.paper002_norm(t_fine, f(t_fine), 2.0)
+    b = metrics.paper002_norm(t_coarse, f(t_coarse), 2.0)
     np.testing.assert_allclose(a, b, rtol=1e-3)
 
 
@@ -59,3 +60,18 @@ def test_cartesian_metrics() -> None:
     assert m["e_max"] == pytest.approx(0.01)
     assert m["e_ss"] == pytest.approx(1e-4)
     assert m["time_to_tol"] == pytest.approx(0.5, abs=0.021)
+
+
+def test_deprecated_seed_names_still_work_and_warn() -> None:
+    import pytest
+
+    from fuzzy_envs.tasks.cartesian import paper000_path, seed000_path
+
+    t = np.linspace(0.0, 3.0, 3001)
+    e = np.stack([0.01 * np.sin(t), 0.02 * np.cos(t)], axis=1)
+    with pytest.warns(DeprecationWarning, match="paper002_norm"):
+        np.testing.assert_array_equal(metrics.seed002_norm(t, e, 2.0), metrics.paper002_norm(t, e, 2.0))
+    with pytest.warns(DeprecationWarning, match="paper004_l2"):
+        assert metrics.seed004_l2(t, e)[0] == metrics.paper004_l2(t, e)[0]
+    with pytest.warns(DeprecationWarning, match="paper000_path"):
+        assert seed000_path("arm7", "line").duration == paper000_path("arm7", "line").duration

@@ -30,7 +30,7 @@ def test_derivatives_match_finite_differences(robot: str, name: str) -> None:
     np.testing.assert_allclose(q0, ref(np.array([0.5]))[0][0])
 
 
-def test_seed002_references() -> None:
+def test_paper002_references() -> None:
     s = TRACKING_SETTINGS["planar2"].trajectories
     cubic = s["cubic"].factory(np.random.default_rng())
     for t in (1.0, 4.0, 9.0):  # seed: 1.35 t² − 0.09 t³ degrees

@@ -27,7 +27,7 @@ def test_result_is_strict_json_with_units(quick_run: tuple[Path, dict[str, Any]]
     text = json.dumps(res, allow_nan=False)  # no NaN/inf, only JSON types
     assert json.loads(text)["paper"] == "002"
     assert res["quick"] is True and res["quick_note"]
-    for key in ("seed002_norm", "rms", "max_error", "settling_time"):
+    for key in ("paper002_norm", "rms", "max_error", "settling_time"):
         assert key in res["units"]
     assert len(res["rows"]) == 2 * len(paper002.TRAJECTORIES)  # PD and Fuzzy (no diagnostic in quick)
     assert len(res["ratios"]) == len(paper002.TRAJECTORIES)
@@ -45,7 +45,7 @@ def test_rows_hold_ours_and_the_papers_figures(quick_run: tuple[Path, dict[str, 
     for r in res["rows"]:
         assert r["metric_t0"] == pytest.approx(2.0)
         for j in (1, 2):
-            norm, rms, mx = r[f"seed002_norm_j{j}"], r[f"rms_j{j}"], r[f"max_error_j{j}"]
+            norm, rms, mx = r[f"paper002_norm_j{j}"], r[f"rms_j{j}"], r[f"max_error_j{j}"]
             assert 0 < rms <= mx < 0.2  # tracking errors of the seed's order, no divergence
             # √Σe² = √N · RMS over the N = 2001 samples at 1 ms in [2 s, 4 s]
             assert norm == pytest.approx(rms * math.sqrt(2001), rel=1e-6)
@@ -65,7 +65,7 @@ def test_fuzzy_norm_below_pd_on_both_joints(quick_run: tuple[Path, dict[str, Any
     by = {(r["trajectory"], r["controller"]): r for r in res["rows"]}
     for trajectory in paper002.TRAJECTORIES:
         for j in (1, 2):
-            key = f"seed002_norm_j{j}"
+            key = f"paper002_norm_j{j}"
             fz, pd_ = by[(trajectory, "Fuzzy")][key], by[(trajectory, "PD")][key]
             assert fz < pd_, f"{trajectory} joint {j}: fuzzy {fz:.4f} >= PD {pd_:.4f}"
     assert all(res["claims"]["norm_lower_both_joints"].values())

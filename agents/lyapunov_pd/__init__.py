@@ -40,6 +40,6 @@ clipping changes nothing and keeps every Gaussian above underflow. The seed's ow
 Module: :mod:`~agents.lyapunov_pd.controller` (:class:`LyapunovFuzzyPD`, :func:`lyapunov_fuzzy_pd_law`).
 """
 
-from agents.lyapunov_pd.controller import SEED002_GAINS, TABLE2, LyapunovFuzzyPD, lyapunov_fuzzy_pd_law
+from agents.lyapunov_pd.controller import PAPER002_GAINS, SEED002_GAINS, TABLE2, LyapunovFuzzyPD, lyapunov_fuzzy_pd_law
 
-__all__ = ["SEED002_GAINS", "TABLE2", "LyapunovFuzzyPD", "lyapunov_fuzzy_pd_law"]
+__all__ = ["PAPER002_GAINS", "SEED002_GAINS", "TABLE2", "LyapunovFuzzyPD", "lyapunov_fuzzy_pd_law"]

@@ -18,14 +18,16 @@ from fuzzy_envs.controller import Controller
 
 Array = NDArray[np.float64]
 
-__all__ = ["SEED002_GAINS", "TABLE2", "LyapunovFuzzyPD", "lyapunov_fuzzy_pd_law"]
+__all__ = ["PAPER002_GAINS", "SEED002_GAINS", "TABLE2", "LyapunovFuzzyPD", "lyapunov_fuzzy_pd_law"]
 
 #: Seed 002 (section 6) gains of the 2-link arm: a_ep [1/rad], a_ev [s/rad], a_u [V].
-SEED002_GAINS: dict[str, tuple[float, float]] = {
+PAPER002_GAINS: dict[str, tuple[float, float]] = {
     "a_ep": (10.0, 9.0),
     "a_ev": (0.05, 0.045),
     "a_u": (5.0, 5.0),
 }
+#: Deprecated name of :data:`PAPER002_GAINS` ("seed" means an RNG seed in this project).
+SEED002_GAINS = PAPER002_GAINS
 #: Seed-002 Table 2 in this project's sign convention: (e_p set, e_v set) → output set.
 TABLE2: tuple[tuple[str, str, str], ...] = (
     ("P", "P", "P"),
@@ -89,9 +91,9 @@ class LyapunovFuzzyPD(Controller):
     def __init__(
         self,
         obs_layout: Mapping[str, slice],
-        a_ep: float | Sequence[float] = SEED002_GAINS["a_ep"],
-        a_ev: float | Sequence[float] = SEED002_GAINS["a_ev"],
-        a_u: float | Sequence[float] = SEED002_GAINS["a_u"],
+        a_ep: float | Sequence[float] = PAPER002_GAINS["a_ep"],
+        a_ev: float | Sequence[float] = PAPER002_GAINS["a_ev"],
+        a_u: float | Sequence[float] = PAPER002_GAINS["a_u"],
         action_low: float | Sequence[float] = -10.0,
         action_high: float | Sequence[float] = 10.0,
         form: Literal["closed", "rules"] = "closed",
@@ -173,9 +175,9 @@ class LyapunovFuzzyPD(Controller):
         n = layout["q"].stop - layout["q"].start
         pick = [min(i, 1) for i in range(n)]
         kw: dict[str, Any] = {
-            "a_ep": [SEED002_GAINS["a_ep"][j] for j in pick],
-            "a_ev": [SEED002_GAINS["a_ev"][j] for j in pick],
-            "a_u": list(SEED002_GAINS["a_u"])
+            "a_ep": [PAPER002_GAINS["a_ep"][j] for j in pick],
+            "a_ev": [PAPER002_GAINS["a_ev"][j] for j in pick],
+            "a_u": list(PAPER002_GAINS["a_u"])
             if robot == "planar2" and n == 2
             else (0.5 * np.minimum(np.abs(low), np.abs(high))).tolist(),
             "action_low": low.tolist(),

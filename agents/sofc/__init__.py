@@ -25,7 +25,7 @@ Per joint i, every control period T (1 ms on ``ScaraTrack-v0``):
    of Procyk & Mamdani's performance table): no correction while the error already shrinks
    (e·ė < 0) and |e_n| > gate. With the seed's error-only rules (``convergence_gate=None``) a
    0.5 rad step is rewarded for pushing harder all the way in and overshoots; the reproduction
-   (``scripts/repro/paper003.py``, controller ``SOFC_seed_rules``) reports by how much.
+   (``fuzzybench/repro/paper003.py``, controller ``SOFC_paper_rules``) reports by how much.
 4. **Scaling-factor modification** ("normalise so the inputs use −6..6", seed section 4): every
    ``scaling_interval`` samples (and at the end of a trial when learning is kept) the peak
    |GE·e| (|GC·ė|) seen since the last update is mapped to ``scaling_target``:

@@ -27,7 +27,7 @@ from fuzzy_envs.envs.kinematic_presets import (
 from fuzzy_envs.robots import analytic_model
 from fuzzy_envs.robots.dh import DHTable
 from fuzzy_envs.robots.dh_spec import dh_to_spec
-from fuzzy_envs.tasks.cartesian import HOLD_TIME, CartesianPath, line_path, seed000_path
+from fuzzy_envs.tasks.cartesian import HOLD_TIME, CartesianPath, line_path, paper000_path
 
 Array = NDArray[np.float64]
 
@@ -161,11 +161,11 @@ class KinematicArmEnv(ArmEnv):
             elif path == "random_line":
                 if path_speed is not None:
                     raise ValueError("path='random_line' has a random length: give path_duration [s], not path_speed")
-                base_path = seed000_path(robot, DEFAULT_PATH[robot], path_duration)
+                base_path = paper000_path(robot, DEFAULT_PATH[robot], path_duration)
                 self.random_path = True  # a new end point every reset, from the default path's start
                 self.path = line_path(base_path.start, default_target, base_path.duration)
             else:
-                self.path = seed000_path(
+                self.path = paper000_path(
                     robot, DEFAULT_PATH[robot] if path is None else path, path_duration, path_speed
                 )
             if self.path.dim != m:

@@ -27,7 +27,7 @@ LC1 = (3.921 - M2 * L1) / M1
 I1 = 2.351 - I2 - M1 * LC1**2 - M2 * (L1**2 + LC2**2)
 L2 = 0.45  # link 2 length to the tool point [m] (Kelly et al.); does not enter the dynamics
 
-SEED_FRICTION = (
+PAPER_FRICTION = (
     Friction(viscous=2.288, coulomb=8.049, smoothing_velocity=0.02),
     Friction(viscous=0.186, coulomb=1.734, smoothing_velocity=0.02),
 )
@@ -42,7 +42,7 @@ def direct_drive2_spec(payload_kg: float = 0.0) -> RobotSpec:
         masses=(M1, M2),
         com=(LC1, LC2),
         inertia_zz=(I1, I2),
-        frictions=SEED_FRICTION,
+        frictions=PAPER_FRICTION,
         actuators=(TorqueActuator(TORQUE_LIMITS[0]), TorqueActuator(TORQUE_LIMITS[1])),
         vertical=True,
         joint_range=(-3.0, 3.0),

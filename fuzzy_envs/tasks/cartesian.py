@@ -35,7 +35,9 @@ The planar circles start at regular (non-singular) configurations found by :func
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -53,6 +55,7 @@ __all__ = [
     "PolylinePath",
     "is_reachable",
     "line_path",
+    "paper000_path",
     "position_ik",
     "seed000_path",
 ]
@@ -318,7 +321,7 @@ PATHS = {
 }
 
 
-def seed000_path(robot: str, name: str, duration: float | None = None, speed: float | None = None) -> CartesianPath:
+def paper000_path(robot: str, name: str, duration: float | None = None, speed: float | None = None) -> CartesianPath:
     """The seed's path ``name`` for ``robot`` (table above); ``duration`` [s] or ``speed`` [m/s] override
     t_f (Table III: the 7-DOF line at 0.0935, 0.1871, 0.4677 m/s → t_f = 10, 5, 2 s)."""
     if (robot, name) not in PATHS:
@@ -333,3 +336,9 @@ def seed000_path(robot: str, name: str, duration: float | None = None, speed: fl
     if speed is not None:
         path = build(path.length / check.positive("speed", speed, unit="m/s"))
     return path
+
+
+def seed000_path(*args: Any, **kwargs: Any) -> Any:
+    """Deprecated name of :func:`paper000_path` ("seed" means an RNG seed in this project; the papers are "paper")."""
+    warnings.warn("seed000_path is deprecated; use paper000_path", DeprecationWarning, stacklevel=2)
+    return paper000_path(*args, **kwargs)

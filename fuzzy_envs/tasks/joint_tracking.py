@@ -40,7 +40,7 @@ class TrackingSetting:
     """A paper's tracking setting for one robot (SI units: s, rad)."""
 
     robot: str
-    seed: str
+    paper: str  # the paper's number in shared/seeds (e.g. "002")
     control_dt: float
     physics_dt: float
     trajectories: dict[str, TrajectoryChoice]
@@ -83,7 +83,7 @@ Q45 = math.pi / 4
 TRACKING_SETTINGS: dict[str, TrackingSetting] = {
     "planar2": TrackingSetting(
         robot="planar2",
-        seed="002",
+        paper="002",
         control_dt=1e-3,
         physics_dt=5e-4,
         trajectories={
@@ -101,7 +101,7 @@ TRACKING_SETTINGS: dict[str, TrackingSetting] = {
     ),
     "direct_drive2": TrackingSetting(
         robot="direct_drive2",
-        seed="004",
+        paper="004",
         control_dt=2.5e-3,
         physics_dt=5e-4,
         trajectories={
@@ -121,7 +121,7 @@ TRACKING_SETTINGS: dict[str, TrackingSetting] = {
     ),
     "scara": TrackingSetting(
         robot="scara",
-        seed="003",
+        paper="003",
         control_dt=1e-3,
         physics_dt=5e-4,
         trajectories={

@@ -10,7 +10,7 @@ setting and must give the same numbers.
 
 Measures per joint, after t0 = 2 s as in the seed (``env.unwrapped.metric_t0``):
 
-* ``seed002_norm_j*`` — √Σ e(j)² over the 1 ms samples (eq. (17), SPEC's definition) [rad];
+* ``paper002_norm_j*`` — √Σ e(j)² over the 1 ms samples (eq. (17), SPEC's definition) [rad];
 * ``rms_j*`` — √(mean e²) [rad]; ``max_error_j*`` — max |e| (eq. (18)) [rad];
 * ``settling_time_j*`` — the decay of the *initial error*: the same controller is also run from
   zero initial error, and the settling time (:func:`fuzzy_envs.metrics.settling_time`, tolerance
@@ -83,7 +83,7 @@ TABLE5_PREFIXES = {"PD": ("0.023", "0.030", "0.040", "0.050"), "Fuzzy": ("0.018"
 #: Seed-002 figures per trajectory: (PD tracking, phase, errors), (FLC tracking, phase, errors).
 PAPER_FIGURES = {"parabolic_blend": ((5, 6, 7), (8, 9, 10)), "cubic": ((11, 12, 13), (14, 15, 16)),
                  "sinusoid": ((17, 18, 19), (20, 21, 22))}  # fmt: skip
-UNITS = {"seed002_norm": "rad", "rms": "rad", "max_error": "rad", "settling_time": "s", "peak_input": "V",
+UNITS = {"paper002_norm": "rad", "rms": "rad", "max_error": "rad", "settling_time": "s", "peak_input": "V",
          "ratio": "1", "payload_kg": "kg", "duration": "s", "metric_t0": "s"}  # fmt: skip
 Factory = Callable[[gym.Env], Any]
 
@@ -155,7 +155,7 @@ def episode_figures(traj: Trajectory, traj_zero: Trajectory, t0: float) -> dict[
     t, e = traj.t, traj.error
     transient = e - traj_zero.error
     per_joint = {
-        "seed002_norm": metrics.seed002_norm(t, e, t0),
+        "paper002_norm": metrics.paper002_norm(t, e, t0),
         "rms": metrics.rms_error(t, e, t0),
         "max_error": metrics.max_abs_error(t, e, t0),
         "settling_time": metrics.settling_time(t, transient, math.radians(SETTLE_TOL_DEG)),
@@ -198,19 +198,19 @@ def _ratios(setting: Setting, ours: dict[str, dict[str, float | None]]) -> dict[
         "payload_kg": setting.payload_kg,
     }
     for j, (ncol, mcol) in enumerate(((0, 1), (2, 3)), start=1):
-        row[f"norm_ratio_j{j}"] = _ratio(fz[f"seed002_norm_j{j}"], pd_[f"seed002_norm_j{j}"])
+        row[f"norm_ratio_j{j}"] = _ratio(fz[f"paper002_norm_j{j}"], pd_[f"paper002_norm_j{j}"])
         row[f"paper_norm_ratio_j{j}"] = _ratio(paper["Fuzzy"][ncol], paper["PD"][ncol])
         if paper["table"] == 5:
             row[f"paper_norm_ratio_bounds_j{j}"] = _table5_ratio_bounds(ncol)
         row[f"max_ratio_j{j}"] = _ratio(fz[f"max_error_j{j}"], pd_[f"max_error_j{j}"])
         row[f"paper_max_ratio_j{j}"] = _ratio(paper["Fuzzy"][mcol], paper["PD"][mcol])
-    row["norm_lower_both"] = all(_lower(fz[f"seed002_norm_j{j}"], pd_[f"seed002_norm_j{j}"]) for j in (1, 2))
+    row["norm_lower_both"] = all(_lower(fz[f"paper002_norm_j{j}"], pd_[f"paper002_norm_j{j}"]) for j in (1, 2))
     row["settles_faster_both"] = all(_faster(fz[f"settling_time_j{j}"], pd_[f"settling_time_j{j}"]) for j in (1, 2))
     for tol in SETTLE_TOLS_EXTRA_DEG:
         key = f"settling_time_{tol:g}deg"
         row[f"settles_faster_both_{tol:g}deg"] = all(_faster(fz[f"{key}_j{j}"], pd_[f"{key}_j{j}"]) for j in (1, 2))
     for j in (1, 2) if eq is not None else ():
-        row[f"fuzzy_vs_pd_fuzzy_gains_norm_ratio_j{j}"] = _ratio(fz[f"seed002_norm_j{j}"], eq[f"seed002_norm_j{j}"])
+        row[f"fuzzy_vs_pd_fuzzy_gains_norm_ratio_j{j}"] = _ratio(fz[f"paper002_norm_j{j}"], eq[f"paper002_norm_j{j}"])
         row[f"fuzzy_vs_pd_fuzzy_gains_peak_input_ratio_j{j}"] = _ratio(fz[f"peak_input_j{j}"], eq[f"peak_input_j{j}"])
     return row
 
@@ -271,7 +271,7 @@ def _findings(rows: list[dict[str, Any]], ratios: list[dict[str, Any]]) -> str:
     text += " Fuzzy not faster to settle: " + ("; ".join(slower) if slower else "none") + "."
     pairs = [(by[(t, 0.0, c)], by[(t, p, c)]) for (t, p, c) in by if p > 0 and (t, 0.0, c) in by]
     if pairs:
-        change = max(abs(b[f"seed002_norm_j{j}"] / a[f"seed002_norm_j{j}"] - 1) for a, b in pairs for j in (1, 2))
+        change = max(abs(b[f"paper002_norm_j{j}"] / a[f"paper002_norm_j{j}"] - 1) for a, b in pairs for j in (1, 2))
         text += f" The 0.205 kg payload changes any norm by at most {100 * change:.2f} %."
     return text + "\n\n"
 
@@ -280,7 +280,7 @@ def _report(res: dict[str, Any], duration: float | None) -> str:
     rows, ratios, rules = res["rows"], res["ratios"], res["rules_form_check"]
     seed_rows = [r for r in rows if r["controller"] in ("PD", "Fuzzy")]
     keys = ["table", "trajectory", "payload_kg", "controller"]
-    metric = ("seed002_norm", "rms", "paper_norm", "max_error", "paper_max_error")
+    metric = ("paper002_norm", "rms", "paper_norm", "max_error", "paper_max_error")
     main_cols = keys + [f"{m}_j{j}" for j in (1, 2) for m in metric]
     tols = ("", *(f"_{t:g}deg" for t in SETTLE_TOLS_EXTRA_DEG), "_raw")
     settle_cols = keys + [f"settling_time{s}_j{j}" for s in tols for j in (1, 2)] + ["peak_input_j1", "peak_input_j2"]
@@ -316,7 +316,7 @@ def _report(res: dict[str, Any], duration: float | None) -> str:
         "PD: K_p = (40, 30) V/rad, K_d = (0.01, 0.005) V·s/rad (the seed's, not retuned); Fuzzy: closed "
         "form eq. (11), a_u = 5 V, a_ep = (10, 9) 1/rad, a_ev = (0.05, 0.045) s/rad.\n\n",
         "## Tables 3–8 layout (errors after 2 s, rad)\n\n",
-        "`seed002_norm` is √Σe² over the 1 ms samples (eq. (17) literally, SPEC's definition); `rms` is "
+        "`paper002_norm` is √Σe² over the 1 ms samples (eq. (17) literally, SPEC's definition); `rms` is "
         "√mean e². The paper's `norm` is smaller than its own max error, so it cannot be the literal "
         "eq. (17) over 8000 samples; in magnitude it is comparable to our RMS. Compare the "
         "**ratios** (next table), which are the same for √Σe² and RMS.\n\n",

@@ -16,7 +16,7 @@ Controllers (all with the same small-signal gains K_p = 1500, 400 N·m/rad, K_d 
 * ``FixedRuleFuzzy`` — the same fuzzy controller without self-organisation (the seed's
   "conventional" fuzzy controller);
 * ``PD`` — :class:`baselines.joint_control.PD` from its preset;
-* ``SOFC_seed_rules`` (ablation, step and ramp only, not part of the claim) — SOFC with the seed's
+* ``SOFC_paper_rules`` (ablation, step and ramp only, not part of the claim) — SOFC with the seed's
   error-only performance rules, i.e. without the convergence gate of :mod:`agents.sofc`.
 
 Measures per joint (from :func:`fuzzy_envs.evaluation.evaluate` / :mod:`fuzzy_envs.metrics`):
@@ -80,7 +80,7 @@ CONTROLLERS: dict[str, Callable[[gym.Env], Any]] = {
 }
 #: Ablation, not a seed controller: SOFC with the seed's error-only performance rules (no gate).
 ABLATIONS: dict[str, Callable[[gym.Env], Any]] = {
-    "SOFC_seed_rules": lambda env: SelfOrganizingFuzzy.from_env(env, convergence_gate=None),
+    "SOFC_paper_rules": lambda env: SelfOrganizingFuzzy.from_env(env, convergence_gate=None),
 }
 QUICK = {"payloads": (0.0, 4.0), "n_trials": 3, "trial_payloads": (4.0,), "trial_references": ("step", "ramp")}
 
@@ -327,7 +327,7 @@ def _report(res: dict[str, Any], table: pd.DataFrame) -> str:
         "delay-in-penalty 10 samples, learning gain 0.1, product t-norm / weighted average, scaling-factor "
         "update every 0.1 s within GE ∈ [1, 8]·GE₀ and GC ∈ [0.5, 1]·GC₀, GU = actuator bound / 6.\n",
         "- The seed's performance rules use the error level alone; SOFC adds a convergence gate (no correction "
-        "while |e_n| > 1 level and the error already shrinks). `SOFC_seed_rules` is the ungated ablation: same "
+        "while |e_n| > 1 level and the error already shrinks). `SOFC_paper_rules` is the ungated ablation: same "
         "steady state, but large step overshoot (see the episode table).\n",
         "- The seed's figures are single 2 s runs; learning over repeated trials is our addition, as asked.\n",
         "\n## Figures\n",

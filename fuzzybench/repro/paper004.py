@@ -5,7 +5,7 @@ Plant: ``DirectDrive2Track-v0`` with its default ``realism="paper"`` — encoder
 the 2.5 ms control period, and Coulomb friction raised to a Stribeck static level 1.3 × f_c
 (Stribeck velocity 0.05 rad/s) that no controller's model contains; physics at 0.5 ms. Reference:
 eq. (4.1) with the SPEC's b, c, d (ω = 7.5, 1.75 rad/s), 10 s. Index: L2[q̃] of eq. (4.2) in degrees
-from t0 = 0 (``fuzzy_envs.metrics.seed004_l2``; ``evaluate``'s ``l2_deg``, ``l2_deg_j1/j2``).
+from t0 = 0 (``fuzzy_envs.metrics.paper004_l2``; ``evaluate``'s ``l2_deg``, ``l2_deg_j1/j2``).
 
 Controllers: ``baselines.ComputedTorque.from_env`` (the seed's exact model, K_p = 1500 s⁻²,
 K_v = 77.5 s⁻¹) and ``agents.AdaptiveFuzzyCTC.from_env`` (no model parameter; same K_p, K_v).

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from gymnasium.spaces import Box
 
-from agents.lyapunov_pd import SEED002_GAINS, LyapunovFuzzyPD, lyapunov_fuzzy_pd_law
+from agents.lyapunov_pd import PAPER002_GAINS, LyapunovFuzzyPD, lyapunov_fuzzy_pd_law
 from fuzzy_envs.policy import Policy
 
 # A fake flat layout with an extra leading entry, so slices do not start at 0.
@@ -32,7 +32,7 @@ def test_rule_form_equals_closed_form_to_1e9() -> None:
     e_v = np.concatenate([np.linspace(-120.0, 120.0, 41), [-1e4, -700.0, 700.0, 1e4]])
     grid = np.stack(np.meshgrid(e_p, e_v, indexing="ij"), axis=-1).reshape(-1, 2)
     for j, fis in enumerate(pd.rule_systems):
-        a_ep, a_ev, a_u = (SEED002_GAINS[k][j] for k in ("a_ep", "a_ev", "a_u"))
+        a_ep, a_ev, a_u = (PAPER002_GAINS[k][j] for k in ("a_ep", "a_ev", "a_u"))
         closed = lyapunov_fuzzy_pd_law(grid[:, 0], grid[:, 1], a_ep, a_ev, a_u)
         np.testing.assert_allclose(fis(grid), closed, rtol=0, atol=1e-9)
         assert np.ptp(closed) > 19.9  # the grid spans the whole ±10 V range

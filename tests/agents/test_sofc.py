@@ -32,7 +32,7 @@ GAINS = {"ge": (60.0, 40.0), "gc": (4.8, 3.0), "gu": (25.0, 10.0), "action_low":
          "action_high": (150.0, 60.0)}  # fmt: skip
 
 #: Seed 003 Table 4.1 typed in from the seed text (rows: levels −6..6; columns NB..PB).
-SEED_TABLE = """
+PAPER_TABLE = """
 -6 1 0.3 0 0 0 0 0
 -5 0.7 0.7 0 0 0 0 0
 -4 0.3 1 0.3 0 0 0 0
@@ -58,7 +58,7 @@ def _sofc(**kw: object) -> SelfOrganizingFuzzy:
 
 
 def test_membership_table_equals_seed_table_4_1() -> None:
-    rows = np.array([[float(x) for x in line.split()] for line in SEED_TABLE.strip().splitlines()])
+    rows = np.array([[float(x) for x in line.split()] for line in PAPER_TABLE.strip().splitlines()])
     np.testing.assert_array_equal(rows[:, 0], LEVELS)
     np.testing.assert_array_equal(TABLE_4_1, rows[:, 1:])
     assert LABELS == ("NB", "NM", "NS", "ZO", "PS", "PM", "PB")

@@ -31,7 +31,7 @@ def test_ctc_with_wrong_model_tracks_worse() -> None:
     assert e_exact < 0.05 < e_nominal
 
 
-def test_pd_with_seed002_gains_is_stable_on_planar2() -> None:
+def test_pd_with_paper002_gains_is_stable_on_planar2() -> None:
     import gymnasium as gym
 
     env = gym.make("Planar2Track-v0")
