@@ -12,8 +12,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from agents.adaptive_ctc.sets import centres_5, vector
+from agents.adaptive_ctc.sets import centres_5
 from agents.fuzzy import GridRuleBase, SugenoSystem, partition_segment, uniform_triangular
+from fuzzy_envs import validation as check
 from fuzzy_envs.controller import Controller
 from fuzzy_envs.policy import check_obs_layout
 
@@ -89,30 +90,31 @@ class AdaptiveFuzzyCTC(Controller):
                 raise ValueError(f"obs_layout[{k!r}]={s!r} must be a slice of 2 entries (a 2-DOF arm)")
         self.obs_layout = dict(obs_layout)
         self._idx = [obs_layout[k].start for k in _FIELDS]
-        low = vector("action_low", action_low, 2, positive=False)
-        high = vector("action_high", action_high, 2, positive=False)
+        low = check.per_joint("action_low", action_low, 2)
+        high = check.per_joint("action_high", action_high, 2)
         if not np.all(low < high):
             raise ValueError(f"action_low={low.tolist()} must be < action_high={high.tolist()}")
         super().__init__(max(obs_layout[k].stop for k in _FIELDS), 2, low, high)
         if not (isinstance(control_dt, int | float) and math.isfinite(control_dt) and control_dt > 0):
             raise ValueError(f"control_dt={control_dt!r} must be a finite period > 0 [s]")
         self.control_dt = float(control_dt)
-        self.kp, self.kv = vector("kp", kp, 2), vector("kv", kv, 2)
+        self.kp = check.per_joint("kp", kp, 2, 0.0, lo_open=True)
+        self.kv = check.per_joint("kv", kv, 2, 0.0, lo_open=True)
         if not (isinstance(epsilon, int | float) and 0 < epsilon < float(self.kv.min())):
             raise ValueError(f"epsilon={epsilon!r} must satisfy 0 < epsilon < min(kv)={self.kv.min()} [1/s]")
         self.epsilon = float(epsilon)
-        self.gamma_f = vector("gamma_f", gamma_f, 2, allow_zero=True)
+        self.gamma_f = check.per_joint("gamma_f", gamma_f, 2, 0.0)
         for name, v in (("a_design", a_design), ("f_bound", f_bound), ("ginv_eig_min", ginv_eig_min)):
             if not (isinstance(v, int | float) and math.isfinite(v) and v > 0):
                 raise ValueError(f"{name}={v!r} must be a finite number > 0")
         if not (isinstance(ginv_eig_max, int | float) and ginv_eig_min < ginv_eig_max < math.inf):
             raise ValueError(f"ginv_eig_max={ginv_eig_max!r} must be finite, > ginv_eig_min={ginv_eig_min}")
         self.f_bound, self.eig_min, self.eig_max = float(f_bound), float(ginv_eig_min), float(ginv_eig_max)
-        self.f0 = vector("f0", f0, 2, positive=False)
+        self.f0 = check.per_joint("f0", f0, 2)
         if np.any(np.abs(self.f0) > self.f_bound):
             raise ValueError(f"f0={self.f0.tolist()} must lie within ±f_bound={self.f_bound}")
         u_max = np.minimum(np.abs(low), np.abs(high))
-        self.ginv0 = vector("ginv0", u_max / a_design if ginv0 is None else ginv0, 2)
+        self.ginv0 = check.per_joint("ginv0", u_max / a_design if ginv0 is None else ginv0, 2, 0.0, lo_open=True)
         if estimate not in ("G_inv", "G"):
             raise ValueError(f"estimate={estimate!r} not supported; allowed: 'G_inv', 'G'")
         self.estimate = estimate
@@ -129,7 +131,7 @@ class AdaptiveFuzzyCTC(Controller):
             if self._inverse:
                 m11, m22 = self.ginv0
                 gamma_g_value = gamma_g_value / np.array([m11**3, (m11 * m22) ** 1.5, m22**3])
-        self.gamma_g = vector("gamma_g", gamma_g_value, 3, allow_zero=True)
+        self.gamma_g = check.per_joint("gamma_g", gamma_g_value, 3, 0.0)
         self.freeze_on_saturation = bool(freeze_on_saturation)
         self.warm_start = bool(warm_start)
         self.q_centres = centres_5("q_centres", np.radians(Q_CENTRES_DEG) if q_centres is None else q_centres)

@@ -17,7 +17,7 @@ from agents.fuzzy import uniform_triangular
 
 Array = NDArray[np.float64]
 
-__all__ = ["centres_5", "memberships", "vector"]
+__all__ = ["centres_5", "memberships"]
 
 
 def memberships(x: ArrayLike, centres: ArrayLike) -> Array:
@@ -25,17 +25,6 @@ def memberships(x: ArrayLike, centres: ArrayLike) -> Array:
     (:func:`agents.fuzzy.uniform_triangular`). Shape ``x.shape + (n_sets,)``; rows sum to 1;
     beyond the end centres the end set is 1."""
     return uniform_triangular("x", centres).memberships(np.asarray(x, dtype=np.float64))
-
-
-def vector(name: str, value: Any, n: int, positive: bool = True, allow_zero: bool = False) -> Array:
-    arr = np.asarray(value, dtype=np.float64)
-    if arr.ndim == 0:
-        arr = np.full(n, float(arr))
-    if arr.shape != (n,) or not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name}={np.asarray(value).tolist()} must be a finite scalar or {n} values")
-    if positive and not (np.all(arr >= 0) if allow_zero else np.all(arr > 0)):
-        raise ValueError(f"{name}={arr.tolist()} must be {'>= 0' if allow_zero else '> 0'}")
-    return arr
 
 
 def centres_5(name: str, value: Any) -> Array:
