@@ -57,7 +57,9 @@ class CollectArgs:
 
 def run_segment(trajectory: str, seed: int, duration: float, **env_kwargs: Any) -> dict[str, Array]:
     """One excitation run: measured q ``(N, 4)`` [rad], applied actuator torques ``(N, 5)`` [N·m],
-    true q, reference, tensions; ``dt`` [s] and the actuator limits ``u_high`` [N·m]."""
+    true q, reference, tensions, |feedback part| of each input ``feedback_abs`` ``(N, 5)`` [N·m]
+    (the applied input minus the nominal model's part); ``dt`` [s] and the actuator limits
+    ``u_high`` [N·m]."""
     env = gym.make("WireDiggerTrack-v0", trajectory=trajectory, duration=duration, **env_kwargs)
     try:
         ctrl = FuzzyModelBasedController.from_env(env, model="nominal")
@@ -65,9 +67,12 @@ def run_segment(trajectory: str, seed: int, duration: float, **env_kwargs: Any) 
         ctrl.reset()
         lay = env.unwrapped.obs_layout
         rec: dict[str, list[Array]] = {"q": [], "tau": [], "q_true": [], "q_ref": [], "tension": []}
+        rec["feedback_abs"] = []
         while True:
             rec["q"].append(obs[lay["q"]].astype(float))  # the sample the controller saw
+            before = ctrl.abs_feedback.copy()
             action, _ = ctrl.predict(obs)
+            rec["feedback_abs"].append(ctrl.abs_feedback - before)  # |u − u_model| of this step
             obs, _, term, trunc, info = env.step(action)
             if "failure" in info:
                 raise RuntimeError(f"excitation {trajectory}/{seed} failed: {info['failure']}")
@@ -150,3 +155,36 @@ def fit(data: dict[str, Array]) -> Any:
     from agents.fuzzy_id import FuzzyInverseDynamics
 
     return FuzzyInverseDynamics.fit(*prepare(data))
+
+
+def validation_references() -> dict[str, Any]:
+    """The validation trajectories of seed 001's kind (§2.3, Fig. 6: "a different set of
+    trajectories", "sinusoidal and periodic"), not used for identification.
+
+    ``sinusoidal``: per joint two sines at frequencies that the harmonic excitation does not use
+    (0.3–0.6 Hz and 0.8–1.2 Hz, phases 0.5–2 rad). ``periodic``: a 0.25 Hz fundamental with its
+    2nd and 3rd harmonics. Both are centred like the excitation with 70 % / 65 % of its amplitude
+    budget, so that they stay mostly inside the identified range (the report states the share of
+    samples outside it).
+    """
+    from fuzzy_envs.tasks.digger_references import EXCITATION_AMPLITUDE, EXCITATION_CENTER, SumOfSines
+
+    amp = np.asarray(EXCITATION_AMPLITUDE, float)
+
+    def rows(*fractions: float) -> tuple[tuple[float, ...], ...]:
+        return tuple(tuple(float(v) for v in f * amp) for f in fractions)
+
+    return {
+        "sinusoidal": SumOfSines(
+            tuple(EXCITATION_CENTER),
+            rows(0.5, 0.2),
+            ((0.3, 0.4, 0.5, 0.6), (0.8, 1.0, 1.2, 0.9)),
+            ((0.0,) * 4, (0.5, 1.0, 1.5, 2.0)),
+        ),
+        "periodic": SumOfSines(
+            tuple(EXCITATION_CENTER),
+            rows(0.35, 0.2, 0.1),
+            ((0.25,) * 4, (0.5,) * 4, (0.75,) * 4),
+            ((0.0,) * 4, (1.0, 2.0, 0.5, 1.5), (2.0, 0.3, 1.2, 0.7)),
+        ),
+    }

@@ -41,8 +41,12 @@ def test_quick_reproduction(tmp_path: Path) -> None:
 
     res = paper001.run(tmp_path, quick=True)
     assert (tmp_path / "report.md").exists() and (tmp_path / "fig6_validation_torques.png").exists()
-    for key in ("nrmse_fuzzy", "nrmse_residual", "nrmse_nominal"):
+    for key in ("nrmse_fuzzy", "nrmse_residual", "nrmse_nominal", "nrmse_seed_style", "nrmse_seed_style_residual"):
         assert len(res[key]) == 5 and np.all(np.isfinite(res[key]))
+    assert len(res["ablation"]) == len(paper001.VARIANTS) and len(res["weight_diagnostics"]) == 5
+    assert all((tmp_path / f"fig6_{a.replace(' ', '')}.png").exists() for a in paper001.ACTUATORS)
+    for lag in res["filter"].values():  # forward-backward filtering: no phase lag
+        assert all(abs(v) <= 1 for v in lag["lag_samples"])
     rows = {(r["condition"], r["controller"]): r for r in res["control"]}
     for r in rows.values():
         assert not r["failed"] and min(r["min_tension_N"]) >= 0.0  # wires never push
@@ -50,3 +54,15 @@ def test_quick_reproduction(tmp_path: Path) -> None:
     fz = rows[("track", "fuzzy model + feedback")]
     assert np.mean(fz["rms_error_rad"]) < np.mean(fb["rms_error_rad"])
     assert np.mean(fz["model_share"]) > 0.5
+
+
+def test_validation_references_are_the_seeds_kind() -> None:
+    from fuzzybench.id_data import validation_references
+
+    refs = validation_references()
+    assert set(refs) == {"sinusoidal", "periodic"}
+    for ref in refs.values():
+        q = np.array([ref(t)[0] for t in np.linspace(0.0, 8.0, 41)])
+        assert q.shape == (41, 4) and np.all(np.isfinite(q))
+    per = refs["periodic"]
+    np.testing.assert_allclose(per(1.3)[0], per(1.3 + 4.0)[0], atol=1e-12)  # period 4 s

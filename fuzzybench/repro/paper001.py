@@ -25,17 +25,45 @@ import numpy as np
 import fuzzy_envs  # noqa: F401  (registers the envs)
 from agents.fuzzy_id import FitSettings, FuzzyInverseDynamics, nrmse
 from agents.fuzzy_id.controller import ActuatorNominalModel, FuzzyModelBasedController
-from agents.fuzzy_id.miso import candidate_names
+from agents.fuzzy_id.miso import MisoFuzzyModel, candidate_names, fit_miso
+from agents.fuzzy_id.preprocess import prepare_identification_data, split_indices
+from agents.fuzzy_id.rules import tune_weights_online
 from baselines.joint_control import ComputedTorque
 from fuzzy_envs import metrics
 from fuzzy_envs.evaluation import write_csv_atomic
 from fuzzy_envs.io import write_text_atomic
 from fuzzy_envs.plotting import save_figure
-from fuzzybench.id_data import CollectArgs, collect, prepare, prepare_segment, run_segment, save_npz_atomic
+from fuzzybench.id_data import (
+    CollectArgs,
+    collect,
+    prepare,
+    prepare_segment,
+    run_segment,
+    save_npz_atomic,
+    validation_references,
+)
 from fuzzybench.repro.common import markdown_table
 
 ACTUATORS = ("joint 1", "joint 2", "wire 1", "wire 2", "wire 3")
 NRMSE_GOAL = 0.15
+NRMSE_GOAL_SEED = 0.5
+"""Issue 15: goal for every actuator whose torque varies, fitted with the seed's structure."""
+NRMSE_GOAL_RESIDUAL = 0.1
+"""Issue 15: goal for the residual model on the nominal model, all five actuators."""
+# Table 2 of the seed: c, m and main inputs per actuator (indices into [q1 q2 q4 q5, q̇…, q̈…])
+SEED_C = (5, 5, 6, 5, 5)
+SEED_M = (2.0, 2.0, 1.5, 1.7, 1.8)
+SEED_INPUTS = ((7, 8, 9, 10, 11), (6, 7, 8, 10, 11), (7, 8, 9, 10, 11), (7, 8, 9, 10, 11), (7, 8, 9, 10, 11))
+POSITIONS = (0, 1, 2, 3)
+VARIANTS: dict[str, dict[str, Any]] = {
+    "seed (Table 2 c, m, inputs), batch W": {"pos": False, "c": "seed", "w": "batch"},
+    "seed, online W (eq. 13 with N = 1)": {"pos": False, "c": "seed", "w": "online"},
+    "seed inputs + positions (gravity), batch W": {"pos": True, "c": "seed", "w": "batch"},
+    "seed inputs + positions, online W": {"pos": True, "c": "seed", "w": "online"},
+    "seed inputs, c by S_c (2–20)": {"pos": False, "c": "sc", "w": "batch"},
+    "seed inputs + positions, c by S_c (2–20)": {"pos": True, "c": "sc", "w": "batch"},
+}
+"""The ablation of issue 15 (m stays Table 2's in every variant)."""
 
 
 def _rms(e: np.ndarray) -> np.ndarray:
@@ -47,6 +75,89 @@ def _fit_settings(quick: bool) -> FitSettings:
     if quick:
         return FitSettings(m_grid=(1.5, 2.0), n_epochs=400, cluster_range=(2, 10), max_inputs=5)
     return FitSettings(m_grid=(1.5, 1.7, 2.0, 2.5), n_epochs=2000, cluster_range=(2, 15), max_inputs=5)
+
+
+def _fit_variant(
+    x: np.ndarray, target: np.ndarray, variant: dict[str, Any], quick: bool
+) -> tuple[list[MisoFuzzyModel], list[Any]]:
+    """Five MISO models of one ablation variant on the same structure/tuning split as
+    :meth:`FuzzyInverseDynamics.fit` (80/10/10, blocks of 50, seed 0)."""
+    i_s, i_t, _ = split_indices(x.shape[0], (0.8, 0.1, 0.1), seed=0, block_size=50)
+    models, reports = [], []
+    for k in range(target.shape[1]):
+        inputs = tuple(sorted(set(SEED_INPUTS[k]) | (set(POSITIONS) if variant["pos"] else set())))
+        if variant["c"] == "seed":
+            st = FitSettings(n_clusters=SEED_C[k], m_grid=(SEED_M[k],), n_epochs=3000)
+        else:
+            st = FitSettings(cluster_range=(2, 12 if quick else 20), m_grid=(SEED_M[k],), n_epochs=3000)
+        mdl, rep = fit_miso(x[i_s], target[i_s, k], x[i_t], target[i_t, k], st, inputs)
+        if variant["w"] == "online":  # the seed's on-line procedure: one step per sample, in time order
+            ys = mdl.rule_outputs(x[i_t]) / mdl.scale
+            w = np.ones(mdl.n_rules)
+            for _ in range(5 if quick else 20):
+                w, _e = tune_weights_online(ys, target[i_t, k] / mdl.scale, w, learning_rate=0.05)
+            mdl = mdl.with_weights(w)
+        models.append(mdl)
+        reports.append(rep)
+    return models, reports
+
+
+def _predict(models: list[MisoFuzzyModel], x: np.ndarray) -> np.ndarray:
+    return np.stack([m.predict(x) for m in models], axis=-1)
+
+
+def _weight_diagnostics(x: np.ndarray, tau: np.ndarray, models: list[MisoFuzzyModel]) -> list[dict[str, Any]]:
+    """Issue 15 diagnosis of the seed-style fit per actuator: representatives y°_i against the
+    torque range, the tuned weights, the held-out split NRMSE with the gradient-descent weights,
+    the non-negative least-squares optimum, unconstrained least squares with an output offset,
+    how wide the antecedent cores are, and a linear regression on all 12 candidates for scale."""
+    from scipy.optimize import nnls
+
+    _, i_t, i_v = split_indices(x.shape[0], (0.8, 0.1, 0.1), seed=0, block_size=50)
+    rows = []
+    for k, mdl in enumerate(models):
+        ys_t, ys_v = mdl.rule_outputs(x[i_t]), mdl.rule_outputs(x[i_v])
+        yt, yv = tau[i_t, k], tau[i_v, k]
+        w_nn, _ = nnls(ys_t, yt)
+        w_off = np.linalg.lstsq(np.c_[ys_t, np.ones(len(yt))], yt, rcond=None)[0]
+        lin = np.linalg.lstsq(np.c_[x[i_t], np.ones(len(yt))], yt, rcond=None)[0]
+        xs = x[:, mdl.inputs]
+        width = (mdl.corners[:, :, 2] - mdl.corners[:, :, 1]) / np.fmax(np.ptp(xs, axis=0), 1e-12)
+        rows.append(
+            {
+                "actuator": ACTUATORS[k],
+                "y° range [N·m]": f"{mdl.y_rep.min():.3g} … {mdl.y_rep.max():.3g}",
+                "τ range (train) [N·m]": f"{tau[:, k].min():.3g} … {tau[:, k].max():.3g}",
+                "W range": f"{mdl.weights.min():.2f} … {mdl.weights.max():.2f}",
+                "split NRMSE GD": float(nrmse(yv, ys_v @ mdl.weights)),
+                "NNLS W": float(nrmse(yv, ys_v @ w_nn)),
+                "free W + offset": float(nrmse(yv, np.c_[ys_v, np.ones(len(yv))] @ w_off)),
+                "mean core width / range": float(np.mean(width)),
+                "linear in 12 inputs": float(nrmse(yv, np.c_[x[i_v], np.ones(len(yv))] @ lin)),
+            }
+        )
+    return rows
+
+
+def _phase_lag(seg: dict[str, np.ndarray]) -> dict[str, Any]:
+    """Lag [samples] of the filtered encoder position behind the true position (the shift within
+    ±20 samples with the smallest mean squared difference) and the RMS error of the filtered q and
+    of q̈ against the true ones."""
+    dt = float(seg["dt"])
+    prep = prepare_identification_data(seg["q"], seg["tau"], dt)
+    true = prepare_identification_data(seg["q_true"], seg["tau"], dt, joint_cutoff_hz=0.45 / dt)
+    keep = slice(100, len(prep.q) - 100)
+    lags = []
+    for j in range(prep.q.shape[1]):
+        a = prep.q[keep, j] - prep.q[keep, j].mean()
+        b = true.q[keep, j] - true.q[keep, j].mean()
+        sq = [float(np.mean((a[20 + s : len(a) - 20 + s] - b[20 : len(b) - 20]) ** 2)) for s in range(-20, 21)]
+        lags.append(int(np.argmin(sq)) - 20)  # shift of the filtered signal that best matches the true one
+    return {
+        "lag_samples": lags,
+        "rms_q_err_rad": _rms(prep.q[keep] - true.q[keep]).tolist(),
+        "nrmse_qdd": nrmse(true.qdd[keep], prep.qdd[keep]).tolist(),
+    }
 
 
 def _rollout(env: gym.Env, ctrl: FuzzyModelBasedController, seed: int) -> dict[str, Any]:
@@ -170,6 +281,23 @@ def _plots(out: Path, reports: list, val: dict[str, np.ndarray], fuzzy_pred: np.
     save_figure(fig, out / "fig6_validation_torques.png", dpi=120)
 
 
+def _actuator_plots(out: Path, val: dict[str, np.ndarray], preds: dict[str, np.ndarray]) -> None:
+    """Fig. 6 per actuator: measured torque (solid) and each model (dotted/dashed)."""
+    import matplotlib.pyplot as plt
+
+    t = np.arange(len(val["tau"])) * float(val["dt"])
+    styles = ("r:", "g-.", "b--")
+    for k, name in enumerate(ACTUATORS):
+        fig, ax = plt.subplots(figsize=(9, 2.8))
+        ax.plot(t, val["tau"][:, k], "k-", lw=1.2, label="measured")
+        for (label, p), st in zip(preds.items(), styles, strict=False):
+            ax.plot(t, p[:, k], st, lw=1.0, label=f"{label} (NRMSE {float(nrmse(val['tau'][:, k], p[:, k])):.2f})")
+        ax.set(xlabel="t [s] (sinusoidal, then periodic)", ylabel=f"{name} [N·m]", title=f"Fig. 6: {name}")
+        ax.legend(fontsize=7, ncol=2)
+        fig.tight_layout()
+        save_figure(fig, out / f"fig6_{name.replace(' ', '')}.png", dpi=110)
+
+
 def run(out: Path, quick: bool = False) -> dict[str, Any]:
     """Reproduce seed 001 into ``out`` (report.md, CSV, plots); returns every reported figure."""
     out = Path(out)
@@ -189,10 +317,46 @@ def run(out: Path, quick: bool = False) -> dict[str, Any]:
     nominal_act = ActuatorNominalModel(geometry)
     residual = FuzzyInverseDynamics.fit_residual(nominal_act, q, qd, qdd, tau, settings)
     fuzzy.save(out / "fuzzy_inverse_dynamics.npz")
-    # validation on a different trajectory (random seed 99), preprocessed like the training data
-    seg = run_segment("random", 99, 3.0 if quick else 10.0)
-    vq, vqd, vqdd, vtau = prepare_segment(seg["q"], seg["tau"], float(seg["dt"]))
-    val = {"tau": vtau, "dt": seg["dt"]}
+    # validation on trajectories of the seed's kind (§2.3, Fig. 6: sinusoidal and periodic, a set
+    # not used for identification), each preprocessed like the training data
+    segs = {name: run_segment(ref, 0, 4.0 if quick else 10.0) for name, ref in validation_references().items()}
+    vparts = [prepare_segment(sg["q"], sg["tau"], float(sg["dt"])) for sg in segs.values()]
+    vq, vqd, vqdd, vtau = (np.concatenate([vp[i] for vp in vparts]) for i in range(4))
+    val = {"tau": vtau, "dt": next(iter(segs.values()))["dt"]}
+    # --- issue 15: diagnosis and ablation of the seed-style fit -----------------------------------
+    x_train = np.concatenate([q, qd, qdd], axis=1)
+    x_val = np.concatenate([vq, vqd, vqdd], axis=1)
+    lo, hi = x_train.min(axis=0), x_train.max(axis=0)
+    outside = {
+        name: ((xv < lo) | (xv > hi)).mean(axis=0).tolist()
+        for name, xv in zip(segs, (np.concatenate(vp[:3], axis=1) for vp in vparts), strict=True)
+    }
+    filt = {name: _phase_lag(sg) for name, sg in segs.items()}
+    # the recorded input = nominal model part + feedback part; the feedback part is no function of
+    # (q, q̇, q̈) (it follows the tracking error): where its RMS is comparable to the torque's variation,
+    # no inverse-dynamics model can follow the recorded torque closely
+    fb_abs = np.concatenate([sg["feedback_abs"] for sg in segs.values()])
+    tau_val_std = np.std(np.concatenate([sg["tau"] for sg in segs.values()]), axis=0)
+    fb_ratio = (np.sqrt(np.mean(fb_abs**2, axis=0)) / np.fmax(tau_val_std, 1e-300)).tolist()
+    target_res = tau - nominal_act.inverse_dynamics(q, qd, qdd)
+    pred_n_val = nominal_act.inverse_dynamics(vq, vqd, vqdd)
+    ablation, seed_models = [], {}
+    for vname, variant in VARIANTS.items():
+        models_f, reps_f = _fit_variant(x_train, tau, variant, quick)
+        models_r, _ = _fit_variant(x_train, target_res, variant, quick)
+        pf = _predict(models_f, x_val)
+        pr = pred_n_val + _predict(models_r, x_val)
+        seed_models[vname] = (models_f, pf, pr)
+        ablation.append(
+            {
+                "variant": vname,
+                "c": ", ".join(str(r.n_clusters) for r in reps_f),
+                "NRMSE fuzzy": nrmse(vtau, pf).tolist(),
+                "NRMSE nominal + residual": nrmse(vtau, pr).tolist(),
+            }
+        )
+    seed_key = next(iter(VARIANTS))
+    weight_diag = _weight_diagnostics(x_train, tau, seed_models[seed_key][0])
     pred_f = fuzzy.inverse_dynamics(vq, vqd, vqdd)
     pred_r = residual.inverse_dynamics(vq, vqd, vqdd)
     pred_n = nominal_act.inverse_dynamics(vq, vqd, vqdd)
@@ -217,6 +381,15 @@ def run(out: Path, quick: bool = False) -> dict[str, Any]:
         for k, rep in enumerate(fuzzy.reports)
     ]
     _plots(out, fuzzy.reports, val, pred_f, pred_r)
+    _actuator_plots(
+        out,
+        val,
+        {
+            "seed-style fit (Table 2)": seed_models[seed_key][1],
+            "fit by S_c / π": pred_f,
+            "nominal + fuzzy residual": pred_r,
+        },
+    )
     # --- control comparison --------------------------------------------------------------------
     rows, traces = [], {}
     settings_ctrl = [
@@ -261,6 +434,18 @@ def run(out: Path, quick: bool = False) -> dict[str, Any]:
         "nrmse_residual": err["residual"].tolist(),
         "nrmse_nominal": err["nominal"].tolist(),
         "identification": ident,
+        "validation_trajectories": list(segs),
+        "nrmse_seed_style": ablation[0]["NRMSE fuzzy"],
+        "nrmse_seed_style_residual": ablation[0]["NRMSE nominal + residual"],
+        "nrmse_goal_seed_style": NRMSE_GOAL_SEED,
+        "nrmse_goal_residual": NRMSE_GOAL_RESIDUAL,
+        "ablation": ablation,
+        "weight_diagnostics": weight_diag,
+        "validation_outside_training_range": outside,
+        "filter": filt,
+        "feedback_rms_over_tau_std": fb_ratio,
+        "validation_tau_std": val_std.tolist(),
+        "training_tau_std": np.std(tau, axis=0).tolist(),
         "paper": {
             "nrmse": "not reported (Fig. 6: qualitative overlay 'with good accuracy')",
             "rules_c": [5, 5, 6, 5, 5],
@@ -300,16 +485,85 @@ def _report(out: Path, res: dict[str, Any], flat: list[dict[str, Any]]) -> None:
         }
         for d in res["residual_demos"]
     ]
+    names = [n[:-1] + "1245"[int(n[-1]) - 1] for n in candidate_names(4)]
+    fmt = " / ".join
+    abl_rows = [
+        {
+            "variant": a["variant"],
+            "c": a["c"],
+            "NRMSE fuzzy j1 / j2 / w1 / w2 / w3": fmt(f"{v:.2f}" for v in a["NRMSE fuzzy"]),
+            "NRMSE nominal + residual": fmt(f"{v:.3f}" for v in a["NRMSE nominal + residual"]),
+        }
+        for a in res["ablation"]
+    ]
+    abl_rows.append(
+        {
+            "variant": "nominal model alone",
+            "c": "",
+            "NRMSE fuzzy j1 / j2 / w1 / w2 / w3": "",
+            "NRMSE nominal + residual": fmt(f"{v:.3f}" for v in res["nrmse_nominal"]),
+        }
+    )
+    out_rows = [
+        {"trajectory": name, **{names[i]: f"{v:.2f}" for i, v in enumerate(frac)}}
+        for name, frac in res["validation_outside_training_range"].items()
+    ]
+    filt_rows = [
+        {
+            "trajectory": name,
+            "lag q_filt vs q_true [samples]": fmt(str(v) for v in f["lag_samples"]),
+            "RMS q error [mrad]": fmt(f"{1e3 * v:.3f}" for v in f["rms_q_err_rad"]),
+            "NRMSE of q̈": fmt(f"{v:.3f}" for v in f["nrmse_qdd"]),
+        }
+        for name, f in res["filter"].items()
+    ]
+    std_rows = [
+        {"": lab, **{a: f"{v:.4g}" for a, v in zip(ACTUATORS, res[key], strict=True)}}
+        for lab, key in (("std τ training [N·m]", "training_tau_std"), ("std τ validation", "validation_tau_std"))
+    ]
+    std_rows.append(
+        {
+            "": "RMS feedback part / std τ (validation)",
+            **{a: f"{v:.2f}" for a, v in zip(ACTUATORS, res["feedback_rms_over_tau_std"], strict=True)},
+        }
+    )
+    diag = (
+        "## Diagnosis of the seed-style fit (issue 15)\n\n"
+        f"Validation trajectories: {', '.join(res['validation_trajectories'])} (seed §2.3, Fig. 6), not in "
+        f"the training data. Goals: NRMSE < {res['nrmse_goal_seed_style']} with the seed's structure for "
+        f"every actuator whose torque varies; nominal + residual < {res['nrmse_goal_residual']} for all five.\n\n"
+        "Weights and representatives of the seed-style fit; NRMSE on the held-out 10 % split of the "
+        "training data (no extrapolation). If the non-negative least-squares optimum or free weights with "
+        "an output offset did much better than gradient descent, the weight tuning or W ≥ 0 / no offset "
+        "would be to blame.\n\n"
+        + markdown_table(res["weight_diagnostics"], ".3f")
+        + "\nShare of validation samples outside the training min/max, per input:\n\n"
+        + markdown_table(out_rows)
+        + "\nFilter (Butterworth 35 Hz, forward-backward): lag of the filtered encoder position behind "
+        "the true one (the true q is recorded after the step, the encoder q before it: a lag of 1 sample "
+        "is that offset, the zero-phase filter adds none), and the error of the filtered q and of q̈ "
+        "against the true signals:\n\n"
+        + markdown_table(filt_rows)
+        + "\nTorque variation, and the share of it that is the feedback part of the recorded input "
+        "(the input minus the nominal model's part; not a function of q, q̇, q̈):\n\n"
+        + markdown_table(std_rows)
+        + "\n## Ablation (validation NRMSE per actuator; m = Table 2's in every row)\n\n"
+        + markdown_table(abl_rows)
+        + "\nFigures: fig6_joint1.png … fig6_wire3.png (measured vs seed-style fit, fit by S_c / π, "
+        "nominal + residual).\n\n"
+    )
     text = (
         "# Seed 001 — fuzzy inverse dynamics of the wire-actuated digging arm\n\n"
         f"quick = {res['quick']}; {res['identification_samples']} identification samples; "
         f"runtime {res['runtime_s']:.0f} s. The paper gives no numbers for its fit or controller; "
         "its c, m and main inputs are listed beside ours.\n\n"
-        "## Identification (validation on a trajectory not used for fitting; goal NRMSE ≤ 0.15)\n\n"
+        "## Identification (validation on sinusoidal + periodic trajectories not used for fitting; "
+        "SPEC goal NRMSE ≤ 0.15)\n\n"
         + markdown_table(res["identification"], ".3f")
         + "\nPaper: c = 5, 5, 6, 5, 5; m = 2, 2, 1.5, 1.7, 1.8; main inputs of Table 2.\n"
         "Figures: fig3_fig4_validity_pi.png (S_c vs c, PI vs m), fig6_validation_torques.png.\n\n"
-        "## Control (same feedback gains for every controller)\n\n"
+        + diag
+        + "## Control (same feedback gains for every controller)\n\n"
         + markdown_table(ctrl_rows, ".3g")
         + "\n## Residual model on other arms (held-out excitation)\n\n"
         + markdown_table(demo_rows)
