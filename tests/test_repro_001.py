@@ -41,7 +41,7 @@ def test_quick_reproduction(tmp_path: Path) -> None:
 
     res = paper001.run(tmp_path, quick=True)
     assert (tmp_path / "report.md").exists() and (tmp_path / "fig6_validation_torques.png").exists()
-    for key in ("nrmse_fuzzy", "nrmse_residual", "nrmse_nominal", "nrmse_seed_style", "nrmse_seed_style_residual"):
+    for key in ("nrmse_fuzzy", "nrmse_residual", "nrmse_nominal", "nrmse_paper_style", "nrmse_paper_style_residual"):
         assert len(res[key]) == 5 and np.all(np.isfinite(res[key]))
     assert len(res["ablation"]) == len(paper001.VARIANTS) and len(res["weight_diagnostics"]) == 5
     assert all((tmp_path / f"fig6_{a.replace(' ', '')}.png").exists() for a in paper001.ACTUATORS)

@@ -40,6 +40,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from fuzzy_envs import validation as check
 from fuzzy_envs.controller import Controller
 from fuzzy_envs.policy import observation_fields, observation_size
 from fuzzy_envs.robots.wire_digger import WireDiggerModel, wire_torque_map
@@ -80,13 +81,6 @@ class ActuatorNominalModel:
     def inverse_dynamics(self, q: Array, qd: Array, qdd: Array) -> Array:
         """Actuator torques ``(..., 5)`` [N·m] for states ``(..., 4)``."""
         return self.geometry.actuator_inverse_dynamics(q, qd, qdd)
-
-
-def _vec(name: str, value: Any, n: int) -> Array:
-    arr = np.broadcast_to(np.asarray(value, float), (n,)).copy() if np.size(value) in (1, n) else None
-    if arr is None or not np.all(np.isfinite(arr)) or np.any(arr < 0):
-        raise ValueError(f"{name} must be a finite scalar or {n} values >= 0, got {value!r}")
-    return arr
 
 
 class FuzzyModelBasedController(Controller):
@@ -160,7 +154,7 @@ class FuzzyModelBasedController(Controller):
         gains = default_gains(geometry)
         given = {"kp": kp, "kd": kd, "ks": ks, "lam": lam, "ctc_kp": ctc_kp, "ctc_kv": ctc_kv}
         for name, value in given.items():
-            setattr(self, name, _vec(name, gains[name] if value is None else value, 4))
+            setattr(self, name, check.per_joint(name, gains[name] if value is None else value, 4, 0.0))
         self.boundary = float(boundary)
         self.adapt_every, self.learning_rate = adapt_every, float(learning_rate)
         self._model0 = model

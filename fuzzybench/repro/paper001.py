@@ -46,14 +46,14 @@ from fuzzybench.repro.common import markdown_table
 
 ACTUATORS = ("joint 1", "joint 2", "wire 1", "wire 2", "wire 3")
 NRMSE_GOAL = 0.15
-NRMSE_GOAL_SEED = 0.5
+NRMSE_GOAL_PAPER = 0.5
 """Issue 15: goal for every actuator whose torque varies, fitted with the seed's structure."""
 NRMSE_GOAL_RESIDUAL = 0.1
 """Issue 15: goal for the residual model on the nominal model, all five actuators."""
 # Table 2 of the seed: c, m and main inputs per actuator (indices into [q1 q2 q4 q5, q̇…, q̈…])
-SEED_C = (5, 5, 6, 5, 5)
-SEED_M = (2.0, 2.0, 1.5, 1.7, 1.8)
-SEED_INPUTS = ((7, 8, 9, 10, 11), (6, 7, 8, 10, 11), (7, 8, 9, 10, 11), (7, 8, 9, 10, 11), (7, 8, 9, 10, 11))
+PAPER_C = (5, 5, 6, 5, 5)
+PAPER_M = (2.0, 2.0, 1.5, 1.7, 1.8)
+PAPER_INPUTS = ((7, 8, 9, 10, 11), (6, 7, 8, 10, 11), (7, 8, 9, 10, 11), (7, 8, 9, 10, 11), (7, 8, 9, 10, 11))
 POSITIONS = (0, 1, 2, 3)
 VARIANTS: dict[str, dict[str, Any]] = {
     "seed (Table 2 c, m, inputs), batch W": {"pos": False, "c": "seed", "w": "batch"},
@@ -85,11 +85,11 @@ def _fit_variant(
     i_s, i_t, _ = split_indices(x.shape[0], (0.8, 0.1, 0.1), seed=0, block_size=50)
     models, reports = [], []
     for k in range(target.shape[1]):
-        inputs = tuple(sorted(set(SEED_INPUTS[k]) | (set(POSITIONS) if variant["pos"] else set())))
+        inputs = tuple(sorted(set(PAPER_INPUTS[k]) | (set(POSITIONS) if variant["pos"] else set())))
         if variant["c"] == "seed":
-            st = FitSettings(n_clusters=SEED_C[k], m_grid=(SEED_M[k],), n_epochs=3000)
+            st = FitSettings(n_clusters=PAPER_C[k], m_grid=(PAPER_M[k],), n_epochs=3000)
         else:
-            st = FitSettings(cluster_range=(2, 12 if quick else 20), m_grid=(SEED_M[k],), n_epochs=3000)
+            st = FitSettings(cluster_range=(2, 12 if quick else 20), m_grid=(PAPER_M[k],), n_epochs=3000)
         mdl, rep = fit_miso(x[i_s], target[i_s, k], x[i_t], target[i_t, k], st, inputs)
         if variant["w"] == "online":  # the seed's on-line procedure: one step per sample, in time order
             ys = mdl.rule_outputs(x[i_t]) / mdl.scale
@@ -435,9 +435,9 @@ def run(out: Path, quick: bool = False) -> dict[str, Any]:
         "nrmse_nominal": err["nominal"].tolist(),
         "identification": ident,
         "validation_trajectories": list(segs),
-        "nrmse_seed_style": ablation[0]["NRMSE fuzzy"],
-        "nrmse_seed_style_residual": ablation[0]["NRMSE nominal + residual"],
-        "nrmse_goal_seed_style": NRMSE_GOAL_SEED,
+        "nrmse_paper_style": ablation[0]["NRMSE fuzzy"],
+        "nrmse_paper_style_residual": ablation[0]["NRMSE nominal + residual"],
+        "nrmse_goal_paper_style": NRMSE_GOAL_PAPER,
         "nrmse_goal_residual": NRMSE_GOAL_RESIDUAL,
         "ablation": ablation,
         "weight_diagnostics": weight_diag,
@@ -530,7 +530,7 @@ def _report(out: Path, res: dict[str, Any], flat: list[dict[str, Any]]) -> None:
     diag = (
         "## Diagnosis of the seed-style fit (issue 15)\n\n"
         f"Validation trajectories: {', '.join(res['validation_trajectories'])} (seed §2.3, Fig. 6), not in "
-        f"the training data. Goals: NRMSE < {res['nrmse_goal_seed_style']} with the seed's structure for "
+        f"the training data. Goals: NRMSE < {res['nrmse_goal_paper_style']} with the seed's structure for "
         f"every actuator whose torque varies; nominal + residual < {res['nrmse_goal_residual']} for all five.\n\n"
         "Weights and representatives of the seed-style fit; NRMSE on the held-out 10 % split of the "
         "training data (no extrapolation). If the non-negative least-squares optimum or free weights with "
