@@ -95,36 +95,6 @@ def throughput(ids: list[str], sizes: list[int], seconds: float, repeats: int) -
 
 
 # --- PPO -----------------------------------------------------------------------------------------------------------
-def _timed(venv: Any) -> Any:
-    from stable_baselines3.common.vec_env import VecEnvWrapper
-
-    class TimedVecEnv(VecEnvWrapper):
-        """Wall time [s] spent in the wrapped VecEnv's step and reset."""
-
-        def __init__(self, inner: Any) -> None:
-            super().__init__(inner)
-            self.env_seconds = 0.0
-
-        def reset(self) -> Any:
-            t0 = time.perf_counter()
-            obs = self.venv.reset()
-            self.env_seconds += time.perf_counter() - t0
-            return obs
-
-        def step_async(self, actions: Any) -> None:
-            t0 = time.perf_counter()
-            self.venv.step_async(actions)
-            self.env_seconds += time.perf_counter() - t0
-
-        def step_wait(self) -> Any:
-            t0 = time.perf_counter()
-            out = self.venv.step_wait()
-            self.env_seconds += time.perf_counter() - t0
-            return out
-
-    return TimedVecEnv(venv)
-
-
 def _pybullet_venv(env_id: str, n_envs: int, env_kwargs: dict[str, Any]) -> Any:
     from gymnasium.wrappers import RescaleAction
     from stable_baselines3.common.env_util import make_vec_env
@@ -141,7 +111,9 @@ def ppo_rate(venv: Any, steps: int, **ppo_kwargs: Any) -> tuple[float, float]:
     from stable_baselines3 import PPO
     from stable_baselines3.common.vec_env import VecNormalize
 
-    timed = _timed(venv)
+    from baselines.rl.callbacks import TimedVecEnv
+
+    timed = TimedVecEnv(venv)
     model = PPO(
         "MlpPolicy", VecNormalize(timed), gamma=0.98, gae_lambda=0.95, learning_rate=3e-4, seed=0, device="cpu",
         policy_kwargs={"log_std_init": -2, "ortho_init": False, "net_arch": {"pi": [64, 64], "vf": [64, 64]}},

@@ -11,7 +11,7 @@ compute), ``subproc`` (the entry's ``SubprocVecEnv``: the share is the time the 
 workers, IPC included) and ``batched:N`` (the batched backend, ``scripts/train.py --backend batched
 --n-envs N``: N arms of :mod:`fuzzy_envs.vector` through :mod:`fuzzy_envs.vector.sb3`, with ``n_steps``
 scaled to keep the entry's rollout size n_steps × n_envs, so PPO's update work per env step is the
-same). The vectorised env is wrapped in :class:`TimedVecEnv`, which accumulates the wall time of
+same). The vectorised env is wrapped in :class:`baselines.rl.callbacks.TimedVecEnv`, which accumulates the wall time of
 ``step_async`` + ``step_wait`` (and ``reset``); the share is that over the wall time of ``model.learn``.
 
 Measured on the shared 2-core machine (``--steps 32768``, Planar2Track-v0 at control_dt 10 ms, one run):
@@ -37,38 +37,12 @@ import time
 from pathlib import Path
 from typing import Any
 
-from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
+from stable_baselines3.common.vec_env import VecEnv
 
+from baselines.rl.callbacks import TimedVecEnv
 from fuzzy_envs.io import write_text_atomic
 
 ROOT = Path(__file__).resolve().parent.parent  #: the project folder (hyperparams/)
-
-
-class TimedVecEnv(VecEnvWrapper):
-    """Accumulate the wall time [s] spent in the wrapped VecEnv's step and reset."""
-
-    def __init__(self, venv: VecEnv) -> None:
-        super().__init__(venv)
-        self.env_seconds = 0.0
-        self.steps = 0
-
-    def reset(self) -> Any:
-        t0 = time.perf_counter()
-        obs = self.venv.reset()
-        self.env_seconds += time.perf_counter() - t0
-        return obs
-
-    def step_async(self, actions: Any) -> None:
-        t0 = time.perf_counter()
-        self.venv.step_async(actions)
-        self.env_seconds += time.perf_counter() - t0
-
-    def step_wait(self) -> Any:
-        t0 = time.perf_counter()
-        out = self.venv.step_wait()
-        self.env_seconds += time.perf_counter() - t0
-        self.steps += self.num_envs
-        return out
 
 
 def profile(env_id: str, env_kwargs: dict[str, Any], steps: int, vec_env: str, seed: int = 0) -> dict[str, Any]:

@@ -5,12 +5,14 @@ from __future__ import annotations
 import os
 import shutil
 import tempfile
+import time
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.vec_env import VecEnvWrapper
 
 #: TensorBoard names of the per-episode tracking metrics (units in the names).
 TRACKING_SCALARS = (
@@ -133,3 +135,31 @@ class AtomicCheckpointCallback(BaseCallback):
         if self.verbose:
             print(f"checkpoint: {final}")
         return final
+
+
+class TimedVecEnv(VecEnvWrapper):
+    """Accumulate the wall time [s] spent in the wrapped VecEnv's step and reset (``env_seconds``)
+    and the env steps taken (``steps``): what the training profiles divide by ``model.learn``'s wall time."""
+
+    def __init__(self, venv: Any) -> None:
+        super().__init__(venv)
+        self.env_seconds = 0.0
+        self.steps = 0
+
+    def reset(self) -> Any:
+        t0 = time.perf_counter()
+        obs = self.venv.reset()
+        self.env_seconds += time.perf_counter() - t0
+        return obs
+
+    def step_async(self, actions: Any) -> None:
+        t0 = time.perf_counter()
+        self.venv.step_async(actions)
+        self.env_seconds += time.perf_counter() - t0
+
+    def step_wait(self) -> Any:
+        t0 = time.perf_counter()
+        out = self.venv.step_wait()
+        self.env_seconds += time.perf_counter() - t0
+        self.steps += self.num_envs
+        return out
