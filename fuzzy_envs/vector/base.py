@@ -69,6 +69,19 @@ class BatchedArmEnv(VectorEnv):
         """A copy of env ``i``'s current observation."""
         raise NotImplementedError
 
+    def _actions(self, actions: Any, n: int, allowed: str) -> Array:
+        """``actions`` as a float (num_envs, n) array: a (num_envs·n)-sized input is reshaped, anything else
+        or a non-finite entry is a ``ValueError`` (``allowed`` says the bounds, for the message)."""
+        n_envs = self.num_envs
+        u = np.asarray(actions, dtype=float)
+        if u.shape != (n_envs, n):
+            u = u.reshape(n_envs, n) if u.size == n_envs * n else u
+            if u.shape != (n_envs, n):
+                raise ValueError(f"actions must have shape ({n_envs}, {n}), got {np.shape(actions)}")
+        if not np.isfinite(u).all():
+            raise ValueError(f"actions must be finite (allowed: {allowed})")
+        return u
+
     def _check_options(self, options: dict[str, Any]) -> dict[str, Any]:
         """Validate this call's reset options (``reset_mask`` removed); the default accepts them as given."""
         return options

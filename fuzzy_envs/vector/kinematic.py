@@ -204,13 +204,7 @@ class KinematicVectorEnv(BatchedArmEnv):
         self, actions: Any, stepping: NDArray[np.bool_] | None
     ) -> tuple[Array, NDArray[np.bool_], NDArray[np.bool_], dict[str, Any]]:
         n, n_envs = self.n_dof, self.num_envs
-        u = np.asarray(actions, dtype=float)
-        if u.shape != (n_envs, n):
-            u = u.reshape(n_envs, n) if u.size == n_envs * n else u
-            if u.shape != (n_envs, n):
-                raise ValueError(f"actions must have shape ({n_envs}, {n}) [rad], got {np.shape(actions)}")
-        if not np.isfinite(u).all():
-            raise ValueError(f"actions must be finite joint increments in ±{self.max_increment} rad")
+        u = self._actions(actions, n, f"joint increments in ±{self.max_increment} rad")
         bounded = np.clip(u, -self.max_increment, self.max_increment)
         q_cmd = np.clip(self._q + bounded, self._q_lo, self._q_hi)
         applied = q_cmd - self._q

@@ -275,13 +275,7 @@ class TrackingVectorEnv(BatchedArmEnv):
         self, actions: Any, stepping: NDArray[np.bool_] | None
     ) -> tuple[Array, NDArray[np.bool_], NDArray[np.bool_], dict[str, Any]]:
         n, n_envs = self.n_dof, self.num_envs
-        u = np.asarray(actions, dtype=float)
-        if u.shape != (n_envs, n):
-            u = u.reshape(n_envs, n) if u.size == n_envs * n else u
-            if u.shape != (n_envs, n):
-                raise ValueError(f"actions must have shape ({n_envs}, {n}), got {np.shape(actions)}")
-        if not np.isfinite(u).all():
-            raise ValueError(f"actions must be finite (allowed: {-self._u_high} .. {self._u_high})")
+        u = self._actions(actions, n, f"{-self._u_high} .. {self._u_high}")
         applied = np.clip(np.ascontiguousarray(u.T), -self._u_high_c, self._u_high_c)  # (n, N)
         drive = self._gain_c * applied
         if self._n_disturb:
