@@ -14,6 +14,7 @@ control period use it.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -263,11 +264,22 @@ def two_link_parameters(spec: RobotSpec) -> TwoLinkParameters:
     lc2 = spec.links[1].inertial.com[0]
     i1 = spec.links[0].inertial.tensor @ np.asarray(j1.axis) @ np.asarray(j1.axis)
     i2 = spec.links[1].inertial.tensor @ np.asarray(j2.axis) @ np.asarray(j2.axis)
+    a, b, d, e1, e2 = lumped_two_link(m1, m2, lc1, lc2, i1, i2, l1)
+    return TwoLinkParameters(a=a, b=b, d=d, e1=e1, e2=e2, g0=in_plane_gravity(spec))
+
+
+def lumped_two_link(m1: Any, m2: Any, lc1: Any, lc2: Any, i1: Any, i2: Any, l1: float) -> tuple[Any, ...]:
+    """(a, b, d, e1, e2) of :class:`TwoLinkParameters` from link masses [kg], COM distances [m], inertias
+    about the joint axis at the COM [kg·m²] and l1 [m]; scalars or arrays (one value per arm)."""
     a = i1 + i2 + m1 * lc1**2 + m2 * (l1**2 + lc2**2)
     b = m2 * l1 * lc2
     d = i2 + m2 * lc2**2
-    # gravity component in the plane of motion: the part orthogonal to the joint axis (in world)
+    return a, b, d, m1 * lc1 + m2 * l1, m2 * lc2
+
+
+def in_plane_gravity(spec: RobotSpec) -> float:
+    """|g| in the plane of motion of a 2R spec [m/s²]: the part orthogonal to joint 1's axis (in world)."""
+    j1 = spec.joints[0]
     axis_world = rpy_matrix(j1.origin_rpy) @ np.asarray(j1.axis)
     g = np.asarray(spec.gravity, float)
-    g_plane = float(np.linalg.norm(g - (g @ axis_world) * axis_world))
-    return TwoLinkParameters(a=a, b=b, d=d, e1=m1 * lc1 + m2 * l1, e2=m2 * lc2, g0=g_plane)
+    return float(np.linalg.norm(g - (g @ axis_world) * axis_world))

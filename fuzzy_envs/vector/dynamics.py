@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from fuzzy_envs.robots.dynamics import rpy_matrix
+from fuzzy_envs.robots.dynamics import in_plane_gravity, lumped_two_link
 from fuzzy_envs.robots.spec import RobotSpec
 
 Array = NDArray[np.float64]
@@ -77,7 +77,7 @@ class TwoLinkBatch:
             raise ValueError(f"TwoLinkBatch needs a payload-free 2R spec with z axes, got {spec.name}")
         scale = np.asarray(link_scale, float)
         mp = np.asarray(payload_kg, float)
-        j1, j2 = spec.joints
+        j2 = spec.joints[1]
         lk1, lk2 = (lk.inertial for lk in spec.links)
         l1 = float(np.linalg.norm(j2.origin_xyz))
         m1 = lk1.mass * scale[:, 0]
@@ -92,13 +92,8 @@ class TwoLinkBatch:
         lc2 = np.where(loaded, (m2s * lk2.com[0] + mp * tool) / np.where(loaded, m2, 1.0), lk2.com[0])
         d1, d2 = lk2.com[0] - lc2, tool - lc2
         i2 = np.where(loaded, (i2s + m2s * (d1 * d1)) + mp * (d2 * d2), i2s)
-        a = i1 + i2 + m1 * lc1**2 + m2 * (l1**2 + lc2**2)
-        b = m2 * l1 * lc2
-        d = i2 + m2 * lc2**2
-        axis_world = rpy_matrix(j1.origin_rpy) @ np.asarray(j1.axis)
-        g = np.asarray(spec.gravity, float)
-        g_plane = float(np.linalg.norm(g - (g @ axis_world) * axis_world))
-        return cls(a=a, b=b, d=d, e1=m1 * lc1 + m2 * l1, e2=m2 * lc2, g0=g_plane)
+        a, b, d, e1, e2 = lumped_two_link(m1, m2, lc1, lc2, i1, i2, l1)
+        return cls(a=a, b=b, d=d, e1=e1, e2=e2, g0=in_plane_gravity(spec))
 
     def take(self, idx: NDArray[np.intp] | slice) -> TwoLinkBatch:
         return TwoLinkBatch(self.a[idx], self.b[idx], self.d[idx], self.e1[idx], self.e2[idx], self.g0)
