@@ -36,7 +36,7 @@ import fuzzy_envs  # noqa: F401  (registers the env ids)
 from agents.fikm import FuzzyInverseKinematics, GainConfig
 from baselines.ik import DampedLeastSquaresIK, PseudoInverseIK
 from fuzzy_envs import metrics
-from fuzzy_envs.evaluation import write_csv_atomic
+from fuzzy_envs.evaluation import rollout, write_csv_atomic
 from fuzzy_envs.io import write_text_atomic
 from fuzzy_envs.plotting import save_figure
 from fuzzybench.repro.common import markdown_table
@@ -270,20 +270,14 @@ def weak_direction(env_id: str, cache: PolicyCache, **env_kwargs: Any) -> dict[s
     env = gym.make(env_id, servo="kinematic", **env_kwargs)
     try:
         pol = _policy(cache, "FIKM", FuzzyInverseKinematics.from_env, env, env_id)
-        obs, info = env.reset(seed=0)
-        pol.reset()
-        while True:
-            action, _ = pol.predict(obs)
-            obs, _, term, trunc, info = env.step(action)
-            if term or trunc:
-                break
+        traj = rollout(pol, env, 0)
         dh = env.unwrapped.dh_table  # type: ignore[attr-defined]
-        jac = dh.jacobian(np.asarray(info["q"], float))
+        jac = dh.jacobian(traj.q[-1])
         a = jac @ np.diag(1 / np.abs(jac).sum(0)) @ jac.T @ np.diag(1 / np.abs(jac).sum(1))
         w, v = np.linalg.eig(a)
         w, v = w.real, v.real
         k = int(np.argmin(w))
-        e = np.asarray(info["ee_ref"], float) - np.asarray(info["ee_pos"], float)
+        e = traj.extra["ee_ref"][-1] - traj.extra["ee_pos"][-1]
         along = float(np.linalg.solve(v, e)[k] * np.linalg.norm(v[:, k]))
         return {"env": env_id, **{k2: str(v2) for k2, v2 in env_kwargs.items()},
                 "final_error_mm": _r(1e3 * float(np.linalg.norm(e)), 3),
@@ -306,18 +300,12 @@ def random_reach(cache: PolicyCache, factories: dict[str, Any], episodes: int = 
             pol = f(env)
             errs, at_limit, near_boundary = [], 0, 0
             for seed in range(episodes):
-                obs, info = env.reset(seed=seed)
-                pol.reset()
-                while True:
-                    action, _ = pol.predict(obs)
-                    obs, _, term, trunc, info = env.step(action)
-                    if term or trunc:
-                        break
-                err = float(info["cartesian_error"])
+                traj = rollout(pol, env, seed)
+                err = float(np.linalg.norm(traj.error[-1]))
                 errs.append(err)
                 if err > 1e-3:
-                    at_limit += bool(np.any(np.abs(info["q"]) >= q_hi - 1e-6))
-                    near_boundary += bool(np.linalg.norm(info["ee_ref"]) > 0.97 * dh.reach)
+                    at_limit += bool(np.any(np.abs(traj.q[-1]) >= q_hi - 1e-6))
+                    near_boundary += bool(np.linalg.norm(traj.extra["ee_ref"][-1]) > 0.97 * dh.reach)
             e = np.asarray(errs)
             rows.append({"method": name, "episodes": episodes, "mean_error_m": _r(e.mean(), 4),
                          "max_error_m": _r(e.max(), 4), "within_1mm": int((e <= 1e-3).sum()),
