@@ -1,5 +1,6 @@
-"""What every arm env of this project shares: the simulation's lifetime, the reset/step order and
-the checks that keep a non-finite number out of an observation or a reward.
+"""What every arm env of this project shares: the simulation's lifetime, the reset/step order, the
+construction steps (timing, episode length, render mode, observation layout) and the bounds on
+initial error and sensor noise that keep a typo from producing an infinite observation.
 
 Subclasses own one :class:`~fuzzy_envs.sim.Simulation` as ``self.sim`` and call
 :meth:`ArmEnv._begin_reset` at the top of ``reset`` and :meth:`ArmEnv._check_ready` in ``step``.
@@ -91,16 +92,6 @@ class ArmEnv(gym.Env):
             raise RuntimeError(f"{type(self).__name__}: step() after close(); make a new env")
         if not self._ready:
             raise RuntimeError(f"{type(self).__name__}: call reset() before step()")
-
-    @staticmethod
-    def _non_finite_output(obs: Any, reward: float) -> str | None:
-        """Why an observation (array or dict of arrays, float32) or reward is not finite, or ``None``."""
-        parts = obs.values() if isinstance(obs, dict) else (obs,)
-        if not all(bool(np.isfinite(p).all()) for p in parts):
-            return "non-finite observation (state beyond float32 range)"
-        if not math.isfinite(reward):
-            return f"non-finite reward {reward}"
-        return None
 
     def close(self) -> None:
         """Disconnect the simulation (safe to call more than once)."""
