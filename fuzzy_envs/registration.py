@@ -130,14 +130,6 @@ def __getattr__(name: str) -> IdMaker:  # the per-id entry points, ``fuzzy_envs.
         raise AttributeError(f"module {__name__!r} has no attribute {name!r}") from None
 
 
-def make_tracking_env(robot: str, **kwargs: Any) -> gym.Env:
-    """The tracking env of ``robot`` (the id whose robot it is) — :func:`make` by robot name."""
-    env_id = next((k for k, v in TRACKING_IDS.items() if v == robot), None)
-    if env_id is None:
-        raise ValueError(f"unknown tracking robot {robot!r}; allowed: {sorted(TRACKING_IDS.values())}")
-    return make(env_id, **kwargs)
-
-
 def register_envs() -> None:
     """Register every id of :data:`ENV_TABLE` (idempotent) and list it in :data:`ENV_IDS`."""
     for env_id in ENV_TABLE:

@@ -106,6 +106,20 @@ def test_copy_is_independent_and_continues_identically(env_id: str, how: str) ->
     env.close()
 
 
+def test_copy_keeps_link_masses_changed_after_the_load() -> None:
+    """The digger changes the scoop's mass as soil fills it; a copy must simulate the same mass."""
+    env = gym.make("WireDiggerDig-v0", duration=0.2)
+    env.reset(seed=0)
+    sim = env.unwrapped.sim
+    sim.set_link_mass(3, 1.7, (0.01, 0.02, 0.03))
+    clone = copy.deepcopy(env)
+    assert clone.unwrapped.sim.link_dynamics(3) == sim.link_dynamics(3) == (1.7, (0.01, 0.02, 0.03))
+    acts = _actions(env, 20)
+    assert data_equivalence(_rollout(clone, acts), _rollout(env, acts))
+    clone.close()
+    env.close()
+
+
 def test_copy_of_a_closed_env_is_closed() -> None:
     env = gym.make("Planar2Track-v0", duration=0.1)
     env.reset(seed=0)
