@@ -65,6 +65,7 @@ RL_FAMILIES: dict[str, tuple[str, str | None]] = {
     "ResidualPPO+AFC": ("residual_ppo_afc", "AdaptiveFuzzyCTC"),
     "ResidualPPO+SOFC": ("residual_ppo_sofc", "SelfOrganizingFuzzy"),
     "PPO-path": ("ppo_path", None),
+    "SAC-HER": ("sac_her", None),
 }
 #: the first shipped models (one training seed, trained on one reference; kept for comparison)
 LEGACY_MODELS: dict[str, tuple[str, str | None, tuple[str, ...], dict[str, Any]]] = {

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from fuzzybench.benchmark.conditions import KINEMATIC_PATH, TRACKING_ENVS
+from fuzzybench.benchmark.conditions import KINEMATIC_PATH, KINEMATIC_REACH, TRACKING_ENVS
 from fuzzybench.policies import RL_FAMILIES, ROOT
 
 #: the RL control period [s] (the envs' ``control_dt``: action repeat over the 0.5 ms physics step)
@@ -54,11 +54,16 @@ class SuiteEntry:
 
 def training_kwargs(env_id: str) -> dict[str, Any]:
     """The env kwargs of a training run: for a tracking env the domain randomisation of the module docstring;
-    for a seed-000 path env random straight lines (``path="random_line"``, the benchmark's "random lines")."""
+    for a seed-000 path env random straight lines (``path="random_line"``, the benchmark's "random lines"); for
+    a seed-000 reach env the goal-conditioned variant with random reachable targets (``goal_conditioned=True,
+    target="random"``, the benchmark's "random targets"; HER relabels the goals)."""
     if env_id in KINEMATIC_PATH:
         return {"path": "random_line"}
+    if env_id in KINEMATIC_REACH:
+        return {"goal_conditioned": True, "target": "random"}
     if env_id not in TRACKING_ENVS:
-        raise ValueError(f"no domain randomisation defined for {env_id!r}; tracking envs: {sorted(TRACKING_ENVS)}")
+        known = sorted(TRACKING_ENVS) + list(KINEMATIC_PATH + KINEMATIC_REACH)
+        raise ValueError(f"no domain randomisation defined for {env_id!r}; known: {known}")
     payload, disturbance, e_max = TRACKING_ENVS[env_id]
     return {"control_dt": CONTROL_DT, "trajectory": "random", "payload_kg": (0.0, payload),
             "plant_perturbation": 0.2, "torque_disturbance": disturbance, "sensor_noise": 1e-3,
@@ -70,8 +75,10 @@ _TRACKING = tuple(TRACKING_ENVS)
 SUITE: dict[tuple[str, str], SuiteEntry] = {
     **{("PPO", env): SuiteEntry("ppo", "hyperparams/ppo_batched.yml") for env in _TRACKING},
     **{("SAC", env): SuiteEntry("sac", "hyperparams/sac_batched.yml", curve_freq=100_000) for env in _TRACKING},
-    **{("PPO-path", env): SuiteEntry("ppo", "hyperparams/ppo_batched.yml", curve_freq=250_000)
+    **{("PPO-path", env): SuiteEntry("ppo", "hyperparams/ppo_batched.yml", curve_freq=500_000)
        for env in KINEMATIC_PATH},
+    **{("SAC-HER", env): SuiteEntry("sac", "hyperparams/sac_her_batched.yml", curve_freq=50_000)
+       for env in KINEMATIC_REACH},
     ("ResidualPPO+FuzzyPD", "Planar2Track-v0"): SuiteEntry(
         "ppo", "hyperparams/residual_ppo_batched.yml", "LyapunovFuzzyPD"),
     ("ResidualPPO+CTC", "DirectDrive2Track-v0"): SuiteEntry("ppo", "hyperparams/residual_ppo_batched.yml", "CTC"),

@@ -41,12 +41,13 @@ Planar2Track-v0: &ppo_batched
 DirectDrive2Track-v0: *ppo_batched
 ScaraTrack-v0: *ppo_batched
 
-# Seed-000 path tracking (20 ms joint-increment actions, Cartesian error reward): a small budget (1.5 M steps,
-# ~5 min here on Planar2PathTrack; the 4R and 7-DOF batched chains step ~11 k env steps/s, so those two would
-# take > 25 min each and were not trained this session), trained on random straight lines (path: random_line).
+# Seed-000 path tracking (20 ms joint-increment actions, Cartesian error reward), trained on random straight
+# lines (path: random_line): 4 M steps per model (Planar4PathTrack stepped ~3 k env steps/s here with another
+# training on the second core, so ~20-25 min per 4R / 7-DOF model). Not swept: the tracking entries' settings
+# with 256 arms.
 Planar2PathTrack-v0: &ppo_batched_path
   n_envs: 256
-  n_timesteps: !!float 1.5e6
+  n_timesteps: !!float 4e6
   policy: 'MlpPolicy'
   n_steps: 32
   batch_size: 2048

@@ -37,6 +37,8 @@ class SB3Policy:
         self.high = None if high is None else np.asarray(high, float)
         self.n_stack = int(metadata.get("frame_stack") or 0)
         self._stack: NDArray[np.float64] | None = None
+        #: for a goal-conditioned model on the flat reach env: (observation, achieved, desired goal) indices
+        self.goal_keys: tuple[NDArray[np.int64], slice, slice] | None = None
 
     @classmethod
     def load(cls, path: str | Path, env: gym.Env, residual: bool = False) -> SB3Policy:
@@ -50,10 +52,13 @@ class SB3Policy:
         base = env.unwrapped
         layout = getattr(base, "obs_layout", None)
         layout = None if layout is None else {k: [s.start, s.stop] for k, s in layout.items()}
+        goal_keys = None
         if layout != meta["obs_layout"]:
-            raise ValueError(
-                f"{folder}: trained on observation layout {meta['obs_layout']}, env has {layout}"
-            )
+            goal_keys = goal_from_flat(meta, base, layout)
+            if goal_keys is None:
+                raise ValueError(
+                    f"{folder}: trained on observation layout {meta['obs_layout']}, env has {layout}"
+                )
         dt = getattr(base, "control_dt", None)
         if meta.get("control_dt") is not None and dt is not None and abs(dt - meta["control_dt"]) > 1e-12:
             raise ValueError(
@@ -92,7 +97,9 @@ class SB3Policy:
                     normalizer = pickle.load(fh)  # our own file, as VecNormalize.load does
             except Exception as exc:
                 raise ValueError(f"{folder / 'vecnormalize.pkl'}: missing or corrupt ({exc})") from exc
-        return cls(model, meta, normalizer)
+        policy = cls(model, meta, normalizer)
+        policy.goal_keys = goal_keys
+        return policy
 
     @classmethod
     def from_env(cls, env: gym.Env, path: str | Path | None = None, **overrides: Any) -> SB3Policy:
@@ -124,6 +131,11 @@ class SB3Policy:
     def predict(
         self, observation: Any, state: Any = None, episode_start: Any = None, deterministic: bool = True
     ) -> tuple[NDArray[np.float32], Any]:
+        if self.goal_keys is not None and not isinstance(observation, Mapping):
+            flat = finite_observation(observation, "SB3Policy")
+            rest, achieved, desired = self.goal_keys
+            observation = {"observation": flat[..., rest], "achieved_goal": flat[..., achieved],
+                           "desired_goal": flat[..., desired]}
         if isinstance(observation, Mapping):
             for key, value in observation.items():
                 finite_observation(value, f"SB3Policy (observation[{key!r}])")
@@ -139,3 +151,23 @@ class SB3Policy:
         if self.low is not None and self.high is not None:  # undo RescaleAction
             a = self.low + (np.clip(a, -1.0, 1.0) + 1.0) * 0.5 * (self.high - self.low)
         return a.astype(np.float32), None
+
+
+def goal_from_flat(
+    meta: Mapping[str, Any], env: Any, layout: Mapping[str, list[int]] | None
+) -> tuple[NDArray[np.int64], slice, slice] | None:
+    """Where a goal-conditioned model's ``Dict`` observation lies in a flat reach observation, or None.
+
+    A model trained on ``gym.make(<arm>Reach-v0, goal_conditioned=True)`` (``observation`` = the flat
+    layout's ``q, qd, ee_pos``; ``achieved_goal`` = ``ee_pos``; ``desired_goal`` = the target) acts on the plain
+    reach env, whose ``ee_ref`` is that target (constant over a reach episode), so both score on the same env
+    by the same evaluation code. None unless the model is goal-conditioned, ``env`` is a reach task and every
+    key of the model's layout sits at the same place in ``layout``.
+    """
+    trained = meta.get("obs_layout") or {}
+    if not meta.get("goal_conditioned") or layout is None or getattr(env, "task", None) != "reach":
+        return None
+    if "ee_ref" not in layout or "ee_pos" not in trained or any(layout.get(k) != v for k, v in trained.items()):
+        return None
+    rest = np.concatenate([np.arange(*trained[k]) for k in sorted(trained, key=lambda k: trained[k][0])])
+    return rest, slice(*trained["ee_pos"]), slice(*layout["ee_ref"])

@@ -311,6 +311,21 @@ def test_her_for_goal_conditioned_dict_env(tmp_path: Path) -> None:
     env = gym.make("Planar2Reach-v0", goal_conditioned=True)
     u, _ = SB3Policy.load(out, env).predict(env.reset(seed=0)[0])
     assert np.all(np.abs(u) <= env.action_space.high + 1e-6)
+    # on the plain (flat) reach env the model sees the Dict it was trained on, built from q, qd, ee_pos and
+    # ee_ref (the target): the same actions and the same episode as on the goal-conditioned env
+    flat = gym.make("Planar2Reach-v0", target="random")
+    goal = gym.make("Planar2Reach-v0", target="random", goal_conditioned=True)
+    on_flat, on_goal = SB3Policy.load(out, flat), SB3Policy.load(out, goal)
+    assert on_flat.goal_keys is not None and on_goal.goal_keys is None
+    (o_flat, _), (o_goal, _) = flat.reset(seed=4), goal.reset(seed=4)
+    for _ in range(20):
+        a_flat, a_goal = on_flat.predict(o_flat)[0], on_goal.predict(o_goal)[0]
+        np.testing.assert_array_equal(a_flat, a_goal)
+        o_flat, _, _, _, i_flat = flat.step(a_flat)
+        o_goal, _, _, _, i_goal = goal.step(a_goal)
+        assert i_flat["cartesian_error"] == i_goal["cartesian_error"]
+    with pytest.raises(ValueError, match="refusing env Planar2PathTrack-v0"):  # a path has no single goal
+        SB3Policy.load(out, gym.make("Planar2PathTrack-v0"))
 
 
 @pytest.mark.parametrize("env_id", fuzzy_envs.ENV_IDS)
