@@ -100,3 +100,18 @@ def test_one_policy_name_covers_a_family_seed_on_every_env(tmp_path: Path) -> No
     _fake_run(tmp_path / "models" / "sac" / "Planar2PathTrack-v0" / "s1", env_kwargs={})
     with pytest.raises(ValueError, match="share their control period"):
         discover_models(tmp_path)
+
+
+def test_reach_models_train_goal_conditioned_and_score_on_the_plain_reach_conditions(tmp_path: Path) -> None:
+    from fuzzybench.benchmark.conditions import KINEMATIC_REACH, conditions, plan
+    from fuzzybench.policies import PolicyEntry
+
+    for env in KINEMATIC_REACH:
+        assert rl_suite.training_kwargs(env) == {"goal_conditioned": True, "target": "random"}
+        assert rl_suite.entry("SAC-HER", env).algo == "sac"
+    _fake_run(tmp_path / "models" / "sac_her" / "Arm7Reach-v0" / "s0", env_id="Arm7Reach-v0", algo="sac",
+              control_dt=0.02, env_kwargs={"goal_conditioned": True, "target": "random"})
+    _, base, envs, need = discover_models(tmp_path)["SAC-HER@s0"]
+    assert envs == ("Arm7Reach-v0",) and need == {} and base is None
+    tasks = plan(conditions(["Arm7Reach-v0"], quick=True), {"SAC-HER@s0": PolicyEntry(None, envs, need)}, (0, 1))
+    assert sorted(t.condition for t in tasks) == ["paper reference", "random targets"]  # the flat env's conditions
