@@ -46,7 +46,7 @@ import scipy.stats
 
 from fuzzybench.benchmark.report import format_ci
 from fuzzybench.benchmark.stats import bootstrap_ci
-from fuzzybench.policies import PAPER_CONTROLLERS
+from fuzzybench.policies import KINEMATIC, PAPER_CONTROLLERS
 from fuzzybench.repro.common import markdown_table
 
 __all__ = ["PAPER_CONTROLLERS", "REFERENCES", "aggregate", "leaderboard", "leaderboard_section", "left_out",
@@ -230,7 +230,7 @@ def _verdict_lines(verdicts: pd.DataFrame) -> list[str]:
     def ratio(x: float) -> str:
         return "" if not np.isfinite(x) else (f"×{x:.2g} worse" if x > 1 else f"{(1 - x) * 100:.0f} % better")
     rows = [{"env": r.env_id, "condition": r.condition, "best RL": r.best_rl,
-             "score (PD = 1)": f"{r.score:.3g} {format_ci(r.ci_low, r.ci_high) if np.isfinite(r.ci_low) else ''}"
+             "score (reference = 1)": f"{r.score:.3g} {format_ci(r.ci_low, r.ci_high) if np.isfinite(r.ci_low) else ''}"
              .rstrip() + (f", {r.failed} failed" if r.failed else ""),
              "beats the reference": "yes" if r.beats_pd else "no",
              "vs paper controller": f"{ratio(r.vs_paper)} ({r.paper_controller})"
@@ -245,7 +245,10 @@ def _verdict_lines(verdicts: pd.DataFrame) -> list[str]:
             f"the `@10 ms` conditions, where every other policy acts every 10 ms too). It beats the reference (CI "
             f"below 1) in "
             f"{n_beat} of {len(verdicts)} tasks; the best RL agent that is not a residual over a controller beats "
-            f"it in {int(verdicts['pure_beats_pd'].sum())}. `×k worse` = its score over the other's.", "",
+            f"it in {int(verdicts['pure_beats_pd'].sum())}. `×k worse` = its score over the other's."
+            + (" On the kinematic envs the score is the seed's mean Cartesian error `e_avg`, which rewards getting "
+               "close fast, not settling: the final error `e_ss` [m] is in each env's table below."
+               if any(str(e) in KINEMATIC for e in verdicts["env_id"]) else ""), "",
             markdown_table(rows), ""]
 
 
