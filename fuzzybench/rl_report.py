@@ -231,6 +231,9 @@ def reference_scores(env_id: str, env_kwargs: Mapping[str, Any] | None = None,
     rows = []
     for setting, kw in curve_settings(kwargs).items():
         seeds = curve_seeds_of(kw, curve_seeds)
+        # a goal-conditioned curve (SAC-HER on reach) is scored on the plain reach env: the same seeds draw the
+        # same targets and episodes there, and the IK methods read its flat observation (ee_ref = the target)
+        kw = {k: v for k, v in kw.items() if k != "goal_conditioned"}
         for name in policies:
             df = evaluate(policy_factory(name), env_id, seeds, backend="batched", policy_name=name, **kw)
             rows.append({"policy": name, "setting": setting, "rms": curve_metric(df), "episodes": len(df),

@@ -18,7 +18,7 @@ import fuzzy_envs  # noqa: F401 - registers the ids
 from baselines.rl import TrainSpec, train
 from baselines.rl.config import preprocess
 from fuzzybench import rl_report
-from fuzzybench.policies import ROOT
+from fuzzybench.policies import ROOT, policy_factory
 
 ENV_ID = "Planar2Track-v0"
 #: short episodes, domain randomisation (random references, a payload range): both curve settings exist
@@ -83,6 +83,17 @@ def test_reference_scores_match_the_curve_evaluation(root: Path) -> None:
     held = evaluate(PD.from_env, ENV_ID, [10**6 + k for k in range(4)], backend="batched",
                     **{**KW, "payload_kg": 0.205})
     assert math.isclose(refs["rms"].iloc[0], float(np.nanmean(held[["rms_j1", "rms_j2"]].to_numpy())))
+
+
+def test_reference_scores_of_a_goal_conditioned_curve_run_on_the_plain_reach_env() -> None:
+    from fuzzy_envs.evaluation import evaluate
+
+    kw = {"goal_conditioned": True, "target": "random"}  # the SAC-HER training kwargs: pinv cannot read a Dict
+    refs = rl_report.reference_scores("Planar2Reach-v0", kw, policies=["PseudoInverseIK"], curve_seeds=3)
+    assert refs["setting"].tolist() == ["heldout", "paper"] and refs["failed"].tolist() == [0, 0]
+    plain = evaluate(policy_factory("PseudoInverseIK"), "Planar2Reach-v0", [10**6 + k for k in range(3)],
+                     backend="batched", target="random")
+    assert math.isclose(refs["rms"].iloc[0], float(plain["e_avg"].mean()))
 
 
 def test_learning_curve_figure_is_written(root: Path, tmp_path: Path) -> None:
