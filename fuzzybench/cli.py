@@ -257,6 +257,9 @@ def _suite_arguments(ap: argparse.ArgumentParser) -> None:
     ap.add_argument("--print", action="store_true", help="print the scripts/train.py command and exit")
     ap.add_argument("--install", action="store_true", help="copy the finished run into models/ (no training)")
     ap.add_argument("--list", action="store_true", help="list the suite's (family, env) entries")
+    ap.add_argument("--reopen", action="store_true",
+                    help="copy the installed model back into logs/suite/ as its run's last checkpoint, so the "
+                         "same command continues it once n_timesteps is raised in the YAML (no training)")
 
 
 def _suite(a: argparse.Namespace, call: Invocation) -> int:
@@ -275,6 +278,10 @@ def _suite(a: argparse.Namespace, call: Invocation) -> int:
             return 0
         if a.install:
             print(f"installed {rl_suite.install(a.family, a.env, a.seed)}")
+            return 0
+        if a.reopen:
+            print(f"reopened {rl_suite.reopen(a.family, a.env, a.seed)}: raise n_timesteps in its YAML entry and "
+                  "run the same command without --reopen to continue it")
             return 0
     except (KeyError, ValueError, FileNotFoundError) as exc:
         print(f"error: {exc}", file=sys.stderr)

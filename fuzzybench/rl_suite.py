@@ -162,3 +162,46 @@ def install(family: str, env_id: str, seed: int) -> Path:
         shutil.rmtree(old, ignore_errors=True)
         return dst
     return atomic_dir(dst, fill)
+
+
+def reopen(family: str, env_id: str, seed: int) -> Path:
+    """Put an installed model back into its training folder (``logs/suite/…``) as that run's last checkpoint
+    ``checkpoints/step_<steps_done>``, so that after raising ``n_timesteps`` in the entry's YAML the suite
+    command (which always passes ``--resume``) continues the shipped model — model, optimiser state and
+    VecNormalize statistics — instead of starting again; the resume reseeds as any resume does
+    (:func:`baselines.rl.train`). The held-out curve continues from the installed ``curve.csv`` (its last
+    ``wall_s`` is the training time so far). A training folder that exists and is not empty is refused, so no
+    run is overwritten; the folder is written atomically. Returns the training folder."""
+    import json
+
+    import pandas as pd
+
+    from baselines.rl import read_metadata
+    from baselines.rl.callbacks import atomic_dir
+
+    src = folder(family, env_id, seed)
+    _, meta = read_metadata(src)
+    dst = folder(family, env_id, seed, LOGS)
+    if dst.exists():
+        if any(dst.iterdir()):
+            raise ValueError(f"{dst} exists and is not empty: a training run is there already (resume it, or "
+                             "remove it to continue the installed model instead)")
+        dst.rmdir()
+    steps = int(meta["steps_done"])
+    extra: dict[str, Any] = {}
+    if (src / "curve.csv").is_file():
+        curve = pd.read_csv(src / "curve.csv")
+        if len(curve):
+            extra["curve_wall_s"] = float(curve["wall_s"].iloc[-1])
+
+    def fill(tmp: Path) -> None:
+        ckpt = tmp / "checkpoints" / f"step_{steps:09d}"
+        ckpt.mkdir(parents=True)
+        for name in SHIPPED_FILES:
+            if (src / name).is_file():
+                shutil.copy2(src / name, tmp / name)
+                if name in ("model.zip", "vecnormalize.pkl"):
+                    shutil.copy2(src / name, ckpt / name)
+        (ckpt / "metadata.json").write_text(json.dumps({**meta, "checkpoint": True, **extra}, indent=2))
+
+    return atomic_dir(dst, fill)

@@ -115,3 +115,39 @@ def test_reach_models_train_goal_conditioned_and_score_on_the_plain_reach_condit
     assert envs == ("Arm7Reach-v0",) and need == {} and base is None
     tasks = plan(conditions(["Arm7Reach-v0"], quick=True), {"SAC-HER@s0": PolicyEntry(None, envs, need)}, (0, 1))
     assert sorted(t.condition for t in tasks) == ["paper reference", "random targets"]  # the flat env's conditions
+
+
+def test_reopen_continues_an_installed_model_once_the_budget_is_raised(tmp_path: Path,
+                                                                      monkeypatch: pytest.MonkeyPatch) -> None:
+    import pandas as pd
+
+    from baselines.rl import TrainSpec, read_metadata, train
+    from baselines.rl.config import preprocess
+
+    monkeypatch.setattr(rl_suite, "LOGS", tmp_path / "logs")
+    monkeypatch.setattr(rl_suite, "MODELS", tmp_path / "models")
+    kw = {"control_dt": 0.01, "duration": 0.5}
+
+    def spec(out: Path, n: int, resume: bool) -> TrainSpec:
+        hyper = {"n_timesteps": n, "n_envs": 16, "policy": "MlpPolicy", "policy_kwargs": "dict(net_arch=[16, 16])",
+                 "n_steps": 64, "batch_size": 256, "n_epochs": 1, "normalize": "dict(norm_obs=True)",
+                 "env_wrapper": [{"gymnasium.wrappers.RescaleAction": {"min_action": -1.0, "max_action": 1.0}}]}
+        return TrainSpec(algo="ppo", env_id="Planar2Track-v0", out=out, config=preprocess("ppo", "Planar2Track-v0",
+                         hyper), env_kwargs=kw, progress_bar=False, tensorboard=False, backend="batched",
+                         save_freq=0, curve_freq=1024, curve_seeds=2, resume=resume)  # fmt: skip
+
+    installed = rl_suite.folder("PPO", "Planar2Track-v0", 0)
+    train(spec(installed, 1024, resume=False))  # stands for an installed suite model
+    logs = rl_suite.reopen("PPO", "Planar2Track-v0", 0)
+    assert logs == rl_suite.folder("PPO", "Planar2Track-v0", 0, tmp_path / "logs")
+    ckpt = logs / "checkpoints" / "step_000001024"
+    assert (ckpt / "model.zip").read_bytes() == (installed / "model.zip").read_bytes()
+    with pytest.raises(ValueError, match="not empty"):  # never over a run
+        rl_suite.reopen("PPO", "Planar2Track-v0", 0)
+    with pytest.raises(ValueError, match="raise n_timesteps"):  # the budget not raised: nothing to continue
+        train(spec(logs, 1024, resume=True))
+    train(spec(logs, 2048, resume=True))
+    meta = read_metadata(logs)[1]
+    assert meta["steps_done"] == 2048 and [r["from_steps"] for r in meta["resumed"]] == [1024]
+    assert pd.read_csv(logs / "curve.csv")["steps"].tolist() == [0, 1024, 2048]
+    assert read_metadata(installed)[1]["steps_done"] == 1024  # the installed copy is untouched until --install
