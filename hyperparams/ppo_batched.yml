@@ -42,9 +42,9 @@ DirectDrive2Track-v0: *ppo_batched
 ScaraTrack-v0: *ppo_batched
 
 # Seed-000 path tracking (20 ms joint-increment actions, Cartesian error reward), trained on random straight
-# lines (path: random_line): 4 M steps per model (Planar4PathTrack stepped ~3 k env steps/s here with another
-# training on the second core, so ~20-25 min per 4R / 7-DOF model). Not swept: the tracking entries' settings
-# with 256 arms.
+# lines (path: random_line): 4 M steps per model, with another training on the second core 490 s (2R),
+# 974 s (4R) and 2235 s (7-DOF: 1.8 k env steps/s) here (models/evaluation/models.csv). Not swept: the
+# tracking entries' settings with 256 arms.
 Planar2PathTrack-v0: &ppo_batched_path
   n_envs: 256
   n_timesteps: !!float 4e6

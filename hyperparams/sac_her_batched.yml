@@ -6,8 +6,8 @@
 # A goal-conditioned observation switches SAC to HerReplayBuffer (n_sampled_goal 4, "future"; see
 # baselines/rl/training.py); no VecNormalize (a normalised reward would disagree with the relabelled
 # goals' compute_reward). 64 arms stepped as arrays, 8 gradient steps of 512 samples per batched step.
-# Budget: wall time, ~10-20 min per model here with another training on the second core
-# (measured alone on a 20 k-step smoke run: Planar2 ~800, Arm7 ~570 env steps/s).
+# Budget: wall time, 12-18 min per model here with another training on the second core (400-460 env steps/s;
+# models/evaluation/models.csv). Not swept.
 
 Planar2Reach-v0: &sac_her_batched
   n_envs: 64
