@@ -38,7 +38,10 @@ Planar2Track-v0: &ppo_batched
         max_action: 1.0
   monitor_kwargs: "dict(info_keywords=('error',))"
 
-DirectDrive2Track-v0: *ppo_batched
+# DirectDrive2Track: the 10 M models continued to 20 M (train_suite.py --reopen, then the same command).
+DirectDrive2Track-v0:
+  <<: *ppo_batched
+  n_timesteps: !!float 20e6
 ScaraTrack-v0: *ppo_batched
 
 # Seed-000 path tracking (20 ms joint-increment actions, Cartesian error reward), trained on random straight
