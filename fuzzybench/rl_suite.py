@@ -177,7 +177,7 @@ def reopen(family: str, env_id: str, seed: int) -> Path:
     import pandas as pd
 
     from baselines.rl import read_metadata
-    from baselines.rl.callbacks import atomic_dir
+    from baselines.rl.callbacks import atomic_dir, checkpoint_name
 
     src = folder(family, env_id, seed)
     _, meta = read_metadata(src)
@@ -195,7 +195,7 @@ def reopen(family: str, env_id: str, seed: int) -> Path:
             extra["curve_wall_s"] = float(curve["wall_s"].iloc[-1])
 
     def fill(tmp: Path) -> None:
-        ckpt = tmp / "checkpoints" / f"step_{steps:09d}"
+        ckpt = tmp / "checkpoints" / checkpoint_name(steps)
         ckpt.mkdir(parents=True)
         for name in SHIPPED_FILES:
             if (src / name).is_file():

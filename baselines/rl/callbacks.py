@@ -103,6 +103,11 @@ def atomic_dir(final: Path, fill: Callable[[Path], None]) -> Path:
     return final
 
 
+def checkpoint_name(steps: int) -> str:
+    """The folder name of the checkpoint after ``steps`` env steps (``step_`` + 9 digits, so names sort)."""
+    return f"step_{int(steps):09d}"
+
+
 class AtomicCheckpointCallback(BaseCallback):
     """Every ``save_freq`` calls (×n_envs steps) write a complete model folder
     ``<save_dir>/step_<N>`` via :func:`atomic_dir` (``save_fn(folder, steps)`` fills it), then
@@ -124,7 +129,7 @@ class AtomicCheckpointCallback(BaseCallback):
 
     def save_now(self) -> Path:
         steps = int(self.num_timesteps)
-        final = self.save_dir / f"step_{steps:09d}"
+        final = self.save_dir / checkpoint_name(steps)
         if final.exists():
             return final
         atomic_dir(final, lambda tmp: self.save_fn(tmp, steps))

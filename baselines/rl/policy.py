@@ -30,7 +30,8 @@ class SB3Policy:
     in [-1, 1] and undoes ``RescaleAction``: u = low + (a + 1)(high − low)/2 [V or N·m].
     """
 
-    def __init__(self, model: Any, metadata: Mapping[str, Any], obs_normalizer: Any = None) -> None:
+    def __init__(self, model: Any, metadata: Mapping[str, Any], obs_normalizer: Any = None,
+                 goal_keys: tuple[NDArray[np.int64], slice, slice] | None = None) -> None:
         self.model, self.metadata, self.normalizer = model, dict(metadata), obs_normalizer
         low, high = metadata.get("physical_action_low"), metadata.get("physical_action_high")
         self.low = None if low is None else np.asarray(low, float)
@@ -38,7 +39,7 @@ class SB3Policy:
         self.n_stack = int(metadata.get("frame_stack") or 0)
         self._stack: NDArray[np.float64] | None = None
         #: for a goal-conditioned model on the flat reach env: (observation, achieved, desired goal) indices
-        self.goal_keys: tuple[NDArray[np.int64], slice, slice] | None = None
+        self.goal_keys = goal_keys
 
     @classmethod
     def load(cls, path: str | Path, env: gym.Env, residual: bool = False) -> SB3Policy:
@@ -97,9 +98,7 @@ class SB3Policy:
                     normalizer = pickle.load(fh)  # our own file, as VecNormalize.load does
             except Exception as exc:
                 raise ValueError(f"{folder / 'vecnormalize.pkl'}: missing or corrupt ({exc})") from exc
-        policy = cls(model, meta, normalizer)
-        policy.goal_keys = goal_keys
-        return policy
+        return cls(model, meta, normalizer, goal_keys)
 
     @classmethod
     def from_env(cls, env: gym.Env, path: str | Path | None = None, **overrides: Any) -> SB3Policy:
