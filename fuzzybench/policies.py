@@ -156,9 +156,25 @@ def available_policies() -> dict[str, PolicyEntry]:
     return out
 
 
+def _load_folder(folder: Path, env: Any) -> Any:
+    """The SB3 model folder ``folder`` (any :func:`baselines.rl.train` output, e.g. a sweep trial) for ``env``:
+    an SB3Policy, or a ResidualPolicy over the base its metadata names."""
+    from baselines.rl import ResidualPolicy, SB3Policy
+    from baselines.rl.folder import read_metadata
+
+    _, meta = read_metadata(folder)
+    return ResidualPolicy.load(folder, env) if meta.get("residual") else SB3Policy.load(folder, env)
+
+
 def policy_factory(name: str) -> Callable[[Any], Any]:
-    """The factory of policy ``name``; an unknown name raises ``KeyError`` listing the available ones."""
+    """The factory of policy ``name``: a name of :func:`available_policies`, or the path of a trained model
+    folder (one with ``metadata.json``, e.g. ``logs/sweep/<trial>``). An unknown name raises ``KeyError``
+    listing the available ones."""
     avail = available_policies()
     if name not in avail:
-        raise KeyError(f"unknown policy {name!r}; available: {', '.join(sorted(avail))}")
+        folder = Path(name)
+        if (folder / "metadata.json").is_file():
+            return partial(_load_folder, folder)
+        raise KeyError(f"unknown policy {name!r} (and not a model folder with metadata.json); "
+                       f"available: {', '.join(sorted(avail))}")
     return avail[name].factory

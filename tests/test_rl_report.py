@@ -133,3 +133,19 @@ def test_evaluate_script_writes_the_four_files(root: Path, tmp_path: Path) -> No
     assert len(pd.read_csv(out / "models.csv")) == 1 and len(pd.read_csv(out / "sim_gap.csv")) == 6
     text = (out / "results.md").read_text()
     assert "](curves_Planar2Track-v0.png)" in text and "PPO@s0" in text and "Legacy" not in text
+
+
+def test_a_model_folder_path_is_a_policy_name(root: Path, tmp_path: Path) -> None:
+    """``evaluate --policy <model folder>`` (how a sweep trial is scored) acts as ``SB3Policy.load`` of it; a
+    path without ``metadata.json`` is an unknown policy that says so."""
+    from baselines.rl import SB3Policy
+    from fuzzy_envs.evaluation import evaluate
+
+    folder = root / "models" / "ppo" / ENV_ID / "s0"
+    kw = {"control_dt": 0.01, "duration": 0.3}
+    by_path = evaluate(policy_factory(str(folder)), ENV_ID, [3], **kw)
+    direct = evaluate(lambda env: SB3Policy.load(folder, env), ENV_ID, [3], **kw)
+    timing = ["policy", "compute_mean_us", "compute_p99_us"]
+    pd.testing.assert_frame_equal(by_path.drop(columns=timing), direct.drop(columns=timing))
+    with pytest.raises(KeyError, match=r"not a model folder with metadata\.json"):
+        policy_factory(str(tmp_path))
