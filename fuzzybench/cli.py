@@ -290,6 +290,36 @@ def _suite(a: argparse.Namespace, call: Invocation) -> int:
     return run_command("train", argv, prefix="python scripts/train.py")
 
 
+# --- sweep ------------------------------------------------------------------------------------------------------
+
+
+def _sweep_arguments(ap: argparse.ArgumentParser) -> None:
+    ap.add_argument("family", help="RL family of the suite, e.g. SAC-HER, PPO")
+    ap.add_argument("env", help="env id, e.g. Planar2Reach-v0")
+    ap.add_argument("--steps", type=int, required=True, help="env steps per trial")
+    ap.add_argument("--trial", nargs="+", action="append", required=True, metavar="NAME [KEY:VALUE ...]",
+                    help="one trial: a name, then overrides of the YAML entry (repeat for more trials)")
+    ap.add_argument("--seed", type=int, default=0, help="training seed of every trial")
+    ap.add_argument("--eval-seeds", type=int, default=16, help="held-out episodes per randomised setting")
+    ap.add_argument("--env-kwargs", nargs="+", action="extend", default=None,
+                    help="key:value items added to the suite's training kwargs (training and scoring)")
+
+
+def _sweep(a: argparse.Namespace, call: Invocation) -> int:
+    from fuzzybench import sweep
+
+    try:
+        trials = [sweep.parse_trial(items) for items in a.trial]
+        table = sweep.run(a.family, a.env, trials, a.steps, a.seed, a.eval_seeds,
+                          env_kwargs=_literal_items(a.env_kwargs, ":", "--env-kwargs"))
+    except (KeyError, ValueError, RuntimeError) as exc:
+        print(f"error: {exc.args[0] if isinstance(exc, KeyError) else exc}", file=sys.stderr)
+        return 2
+    print(table.drop(columns=["family", "env_id"]).to_string(index=False))
+    print(f"wrote {sweep.trial_folder(a.family, a.env, trials[0]).parent / 'sweep.csv'}")
+    return 0
+
+
 # --- collect-id-data --------------------------------------------------------------------------------------------
 
 
@@ -329,6 +359,8 @@ COMMANDS: dict[str, Command] = {
                      _train_arguments, _train),
     "train-suite": Command("Train (or --install, --print) one shipped RL model of the suite (fuzzybench.rl_suite).",
                            _suite_arguments, _suite),
+    "sweep": Command("A small hyperparameter sweep of one suite family on one env, scored on PyBullet "
+                     "(fuzzybench.sweep).", _sweep_arguments, _sweep),
     "evaluate": Command("Evaluate one policy on one env: results.csv and tracking plots.",
                         _evaluate_arguments, _evaluate),
     "collect-id-data": Command("Collect identification data of the wire digger (seed 001, §2.1) and save it as "

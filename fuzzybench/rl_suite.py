@@ -107,7 +107,7 @@ def folder(family: str, env_id: str, seed: int, base: Path | None = None) -> Pat
     return (MODELS if base is None else base) / RL_FAMILIES[family][0] / env_id / f"s{seed}"
 
 
-def _literal(value: Any) -> str:
+def literal(value: Any) -> str:
     """A ``key:value`` item's value as ``train.py`` reads it back (a Python literal; a bare string)."""
     return value if isinstance(value, str) else repr(value).replace(" ", "")
 
@@ -120,7 +120,7 @@ def train_argv(family: str, env_id: str, seed: int, out: Path | None = None) -> 
     argv = ["--algo", e.algo, "--env", env_id, "--conf-file", e.conf_file, "--seed", str(seed),
             "--backend", "batched", "--out", str(out), "--resume", "--curve-freq", str(e.curve_freq),
             "--save-freq", str(min(e.curve_freq, 1_000_000)), "--no-progress", "--env-kwargs",
-            *(f"{k}:{_literal(v)}" for k, v in training_kwargs(env_id).items())]
+            *(f"{k}:{literal(v)}" for k, v in training_kwargs(env_id).items())]
     if e.residual_base is not None:
         argv += ["--residual-base", e.residual_base]
     return argv

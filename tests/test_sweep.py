@@ -1,0 +1,67 @@
+"""fuzzybench.sweep on two tiny PPO trials of the suite's Planar2Track-v0 run (batched training, PyBullet scoring)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from fuzzybench import cli, sweep
+
+pytest.importorskip("stable_baselines3")
+
+ENV_ID = "Planar2Track-v0"
+TINY = {"n_envs": 16, "n_steps": 64, "batch_size": 256, "n_epochs": 1, "policy_kwargs": "dict(net_arch=[16, 16])"}
+SHORT = {"duration": 0.3}
+
+
+@pytest.fixture(scope="module")
+def swept(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, pd.DataFrame]:
+    root = tmp_path_factory.mktemp("sweep")
+    trials = [sweep.Trial("a", TINY), sweep.Trial("b", {**TINY, "gamma": 0.9})]
+    return root, sweep.run("PPO", ENV_ID, trials, steps=1024, n_seeds=2, root=root, env_kwargs=SHORT)
+
+
+def test_trials_train_with_their_overrides_and_are_scored(swept: tuple[Path, pd.DataFrame]) -> None:
+    root, table = swept
+    assert table["trial"].tolist() == ["a", "b"]
+    assert (table["steps"] >= 1024).all() and (table["wall_time_s"] > 0).all()
+    assert np.isfinite(table[["heldout", "paper"]].to_numpy()).all()
+    assert (table[["heldout_failed", "paper_failed"]] == 0).all().all()
+    gammas = [json.loads((root / "ppo" / ENV_ID / t / "metadata.json").read_text())["hyperparams"]["gamma"]
+              for t in "ab"]
+    assert gammas == [0.95, 0.9]  # the suite entry's, then the override
+    assert json.loads(table["overrides"].iloc[1])["gamma"] == 0.9
+    pd.testing.assert_frame_equal(pd.read_csv(root / "ppo" / ENV_ID / "sweep.csv"), table, check_dtype=False)
+
+
+def test_a_finished_trial_is_scored_again_not_retrained(swept: tuple[Path, pd.DataFrame]) -> None:
+    root, table = swept
+    model = root / "ppo" / ENV_ID / "a" / "model.zip"
+    before = model.stat().st_mtime_ns
+    again = sweep.run("PPO", ENV_ID, [sweep.Trial("a", TINY)], steps=1024, n_seeds=2, root=root, env_kwargs=SHORT)
+    assert model.stat().st_mtime_ns == before
+    assert again["trial"].tolist() == ["b", "a"]  # b kept, a's row replaced by its new scoring
+    cols = ["heldout", "paper", "steps"]
+    pd.testing.assert_frame_equal(again[again.trial == "a"][cols].reset_index(drop=True),
+                                  table[table.trial == "a"][cols].reset_index(drop=True))
+    with pytest.raises(ValueError, match="trained for 1024 steps, the sweep asks 2048"):
+        sweep.run("PPO", ENV_ID, [sweep.Trial("a", TINY)], steps=2048, n_seeds=2, root=root, env_kwargs=SHORT)
+
+
+def test_bad_sweeps_are_refused(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert sweep.parse_trial(["g", "gamma:0.98", "normalize:dict(norm_obs=True)"]) == sweep.Trial(
+        "g", {"gamma": 0.98, "normalize": "dict(norm_obs=True)"})
+    with pytest.raises(ValueError, match="key:value"):
+        sweep.parse_trial(["g", "gamma=0.98"])
+    with pytest.raises(ValueError, match="trial name"):
+        sweep.Trial("../x")
+    with pytest.raises(ValueError, match="steps must be a positive integer"):
+        sweep.trial_argv("PPO", ENV_ID, sweep.Trial("a"), 0)
+    with pytest.raises(ValueError, match="trial names must differ"):
+        sweep.run("PPO", ENV_ID, [sweep.Trial("a"), sweep.Trial("a")], steps=10, root=tmp_path)
+    assert cli.main(["sweep", "PPO9", ENV_ID, "--steps", "10", "--trial", "a"]) == 2
+    assert "unknown RL family 'PPO9'" in capsys.readouterr().err
