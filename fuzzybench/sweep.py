@@ -122,7 +122,8 @@ def score(folder: Path, env_id: str, env_kwargs: Mapping[str, Any], n_seeds: int
 def run(family: str, env_id: str, trials: Sequence[Trial], steps: int, seed: int = 0, n_seeds: int = 16,
         root: Path | None = None, env_kwargs: Mapping[str, Any] | None = None) -> pd.DataFrame:
     """Train (or resume) and score every trial in order; returns the sweep table, also written to
-    ``<env folder>/sweep.csv`` after each trial (rows of other trial names already in it are kept)."""
+    ``<env folder>/sweep.csv`` after each trial (rows of other trial names already in it are kept, re-read
+    before each write so that two sweeps of one env running at once keep each other's rows)."""
     from fuzzy_envs.evaluation import write_csv_atomic
     from fuzzybench.cli import run_command
 
@@ -135,7 +136,7 @@ def run(family: str, env_id: str, trials: Sequence[Trial], steps: int, seed: int
         raise ValueError(f"n_seeds must be a positive integer, got {n_seeds!r}")
     kwargs = {**rl_suite.training_kwargs(env_id), **(env_kwargs or {})}
     table_path = trial_folder(family, env_id, trials[0], root).parent / "sweep.csv"
-    table = pd.read_csv(table_path) if table_path.is_file() else pd.DataFrame()
+    table = pd.DataFrame()
     for trial in trials:
         argv = trial_argv(family, env_id, trial, steps, seed, root, env_kwargs)
         folder = trial_folder(family, env_id, trial, root)
@@ -152,6 +153,8 @@ def run(family: str, env_id: str, trials: Sequence[Trial], steps: int, seed: int
                "overrides": json.dumps(dict(trial.overrides), sort_keys=True, default=str), "seed": seed,
                "steps": int(meta["steps_done"]), "wall_time_s": float(meta["wall_time_s"]),
                **score(folder, env_id, kwargs, n_seeds)}
+        # read just before writing: another sweep of the same env may have added its rows meanwhile
+        table = pd.read_csv(table_path) if table_path.is_file() else pd.DataFrame()
         if len(table) and "trial" in table.columns:
             table = table[table["trial"] != trial.name]
         table = pd.concat([table, pd.DataFrame([row])], ignore_index=True)
