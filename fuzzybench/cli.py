@@ -5,14 +5,14 @@ the same library functions.
 Commands: ``benchmark`` (:func:`fuzzybench.benchmark.run_benchmark`), ``reproduce``
 (:func:`fuzzybench.repro.reproduce`), ``train`` (:func:`fuzzybench.train.build_spec` →
 :func:`baselines.rl.train`), ``evaluate`` (:func:`fuzzy_envs.evaluation.compare` of a listed policy)
-and ``collect-id-data`` (:func:`fuzzybench.id_data.collect`). The commands import what they need
+``train-suite`` (:mod:`fuzzybench.rl_suite`), ``sweep`` (:func:`fuzzybench.sweep.run`) and
+``collect-id-data`` (:func:`fuzzybench.id_data.collect`). The commands import what they need
 (agents, baselines, SB3, Ray) when they run, not when the parser is built.
 """
 
 from __future__ import annotations
 
 import argparse
-import ast
 import shlex
 import signal
 import sys
@@ -45,17 +45,14 @@ class Command(NamedTuple):
 
 
 def _literal_items(items: list[str] | None, sep: str, what: str) -> dict[str, Any]:
-    """``["a<sep>1", "b<sep>x"]`` → ``{"a": 1, "b": "x"}`` (values parsed as Python literals if possible)."""
-    out: dict[str, Any] = {}
-    for item in items or []:
-        key, found, raw = item.partition(sep)
-        if not found or not key:
-            raise SystemExit(f"error: {what} items must be key{sep}value, got {item!r}")
-        try:
-            out[key] = ast.literal_eval(raw)
-        except (ValueError, SyntaxError):
-            out[key] = raw
-    return out
+    """``["a<sep>1", "b<sep>x"]`` → ``{"a": 1, "b": "x"}`` (:func:`fuzzybench.rl_suite.literal_items`); a bad
+    item exits with its message."""
+    from fuzzybench.rl_suite import literal_items
+
+    try:
+        return literal_items(items, sep, what)
+    except ValueError as exc:
+        raise SystemExit(f"error: {exc}") from exc
 
 
 # --- benchmark --------------------------------------------------------------------------------------------------
@@ -310,8 +307,9 @@ def _sweep(a: argparse.Namespace, call: Invocation) -> int:
 
     try:
         trials = [sweep.parse_trial(items) for items in a.trial]
-        table = sweep.run(a.family, a.env, trials, a.steps, a.seed, a.eval_seeds,
-                          env_kwargs=_literal_items(a.env_kwargs, ":", "--env-kwargs"))
+        table = sweep.run(a.family, a.env, trials, a.steps,
+                          lambda argv: run_command("train", argv, prefix="python scripts/train.py"),
+                          a.seed, a.eval_seeds, env_kwargs=_literal_items(a.env_kwargs, ":", "--env-kwargs"))
     except (KeyError, ValueError, RuntimeError) as exc:
         print(f"error: {exc.args[0] if isinstance(exc, KeyError) else exc}", file=sys.stderr)
         return 2

@@ -168,8 +168,8 @@ def _load_folder(folder: Path, env: Any) -> Any:
 
 def policy_factory(name: str) -> Callable[[Any], Any]:
     """The factory of policy ``name``: a name of :func:`available_policies`, or the path of a trained model
-    folder (one with ``metadata.json``, e.g. ``logs/sweep/<trial>``). An unknown name raises ``KeyError``
-    listing the available ones."""
+    folder (one with ``metadata.json``, e.g. ``logs/sweep/<family folder>/<env id>/<trial>``). An unknown name
+    raises ``KeyError`` listing the available ones."""
     avail = available_policies()
     if name not in avail:
         folder = Path(name)

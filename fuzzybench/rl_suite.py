@@ -23,8 +23,10 @@ run at 1–2.5 ms). The paper references are never trained on.
 
 from __future__ import annotations
 
+import ast
 import shlex
 import shutil
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -112,6 +114,22 @@ def literal(value: Any) -> str:
     return value if isinstance(value, str) else repr(value).replace(" ", "")
 
 
+def literal_items(items: Sequence[str] | None, sep: str, what: str) -> dict[str, Any]:
+    """``["a<sep>1", "b<sep>x"]`` → ``{"a": 1, "b": "x"}``, the inverse of :func:`literal`: values parsed as
+    Python literals where they parse as one, else kept as strings. An item without ``sep`` or without a key
+    raises ``ValueError`` naming it and ``what`` (the flag it came from)."""
+    out: dict[str, Any] = {}
+    for item in items or []:
+        key, found, raw = item.partition(sep)
+        if not found or not key:
+            raise ValueError(f"{what} items must be key{sep}value, got {item!r}")
+        try:
+            out[key] = ast.literal_eval(raw)
+        except (ValueError, SyntaxError):
+            out[key] = raw
+    return out
+
+
 def train_argv(family: str, env_id: str, seed: int, out: Path | None = None) -> list[str]:
     """The ``scripts/train.py`` flags of one suite run (``out`` defaults to :data:`LOGS`'s folder)."""
     e = entry(family, env_id)
@@ -137,10 +155,11 @@ def install(family: str, env_id: str, seed: int) -> Path:
     installed copy. Returns the installed folder."""
     from baselines.rl import read_metadata
     from baselines.rl.callbacks import atomic_dir
+    from baselines.rl.folder import is_finished
 
     src = folder(family, env_id, seed, LOGS)
     _, meta = read_metadata(src)
-    if meta.get("interrupted") or int(meta.get("steps_done", 0)) < int(meta.get("n_timesteps", 0)):
+    if not is_finished(meta):
         raise ValueError(f"{src}: training not finished ({meta.get('steps_done')} of {meta.get('n_timesteps')} "
                          "steps); run the same command again to resume it")
     dst = folder(family, env_id, seed)

@@ -16,14 +16,18 @@ number of failed episodes.
 
 The table ``sweep.csv`` beside the trials is rewritten (atomically) after every trial, one row per trial name, so
 an interrupted sweep keeps what it measured; running the same command again scores finished trials without
-retraining them and resumes an unfinished one from its last checkpoint (training always passes ``--resume``).
+retraining them and resumes an unfinished one from its last checkpoint (training always passes ``--resume``; a
+trial checkpoints every quarter of its budget). A finished trial is only rescored with the settings it was
+trained with: another budget, seed, env kwargs or overrides under the same name is refused.
+
+The library does not run the command line: :func:`run` takes the training as a callable ``train(argv) -> exit
+code`` (the ``sweep`` command passes ``scripts/train.py``'s, :func:`fuzzybench.cli.run_command`).
 """
 
 from __future__ import annotations
 
-import ast
 import json
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -32,7 +36,7 @@ import numpy as np
 import pandas as pd
 
 from fuzzybench import rl_suite
-from fuzzybench.policies import RL_FAMILIES, ROOT
+from fuzzybench.policies import ROOT
 
 #: where the sweeps train and write their tables
 SWEEPS = ROOT / "logs" / "sweep"
@@ -40,15 +44,18 @@ SWEEPS = ROOT / "logs" / "sweep"
 
 @dataclass(frozen=True)
 class Trial:
-    """One sweep trial: a name (its folder; letters, digits, ``-``, ``_``, ``.``) and the overrides of the
-    family's YAML entry (hyperparameter name → value, as ``scripts/train.py --hyperparams`` takes them)."""
+    """One sweep trial: a name (its folder: a letter, then letters, digits, ``-`` or ``_``) and the overrides of
+    the family's YAML entry (hyperparameter name → value, as ``scripts/train.py --hyperparams`` takes them;
+    not ``n_timesteps``, which is the sweep's budget)."""
 
     name: str
     overrides: Mapping[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        if not self.name or not all(c.isalnum() or c in "-_." for c in self.name) or self.name.startswith("."):
-            raise ValueError(f"trial name must be letters, digits, '-', '_' or '.' (not leading), got {self.name!r}")
+        if not (self.name[:1].isalpha() and all(c.isalnum() or c in "-_" for c in self.name)):
+            raise ValueError(f"trial name must be a letter, then letters, digits, '-' or '_', got {self.name!r}")
+        if "n_timesteps" in self.overrides:
+            raise ValueError(f"trial {self.name!r}: n_timesteps is the sweep's budget (--steps), not an override")
 
 
 def parse_trial(items: Sequence[str]) -> Trial:
@@ -57,33 +64,24 @@ def parse_trial(items: Sequence[str]) -> Trial:
     if not items:
         raise ValueError("a trial needs a name, then optional key:value overrides")
     name, *rest = items
-    overrides: dict[str, Any] = {}
-    for item in rest:
-        key, found, raw = item.partition(":")
-        if not found or not key:
-            raise ValueError(f"trial {name!r}: overrides must be key:value, got {item!r}")
-        try:
-            overrides[key] = ast.literal_eval(raw)
-        except (ValueError, SyntaxError):
-            overrides[key] = raw
-    return Trial(name, overrides)
+    return Trial(name, rl_suite.literal_items(rest, ":", f"trial {name!r}: overrides"))
 
 
 def trial_folder(family: str, env_id: str, trial: Trial, root: Path | None = None) -> Path:
     """``root/<family folder>/<env id>/<trial name>`` (default root :data:`SWEEPS`)."""
-    if family not in RL_FAMILIES:
-        raise KeyError(f"unknown RL family {family!r}; known: {sorted(RL_FAMILIES)}")
-    return (SWEEPS if root is None else Path(root)) / RL_FAMILIES[family][0] / env_id / trial.name
+    return rl_suite.folder(family, env_id, 0, SWEEPS if root is None else Path(root)).parent / trial.name
 
 
 def trial_argv(family: str, env_id: str, trial: Trial, steps: int, seed: int = 0, root: Path | None = None,
                env_kwargs: Mapping[str, Any] | None = None) -> list[str]:
     """The ``scripts/train.py`` flags of one trial: the suite run's, into :func:`trial_folder`, with ``steps``
-    env steps, the trial's overrides and ``env_kwargs`` added to the suite's training kwargs (later items win)."""
+    env steps, a checkpoint every quarter of them, the trial's overrides and ``env_kwargs`` added to the suite's
+    training kwargs (later items win)."""
     if isinstance(steps, bool) or not isinstance(steps, int) or steps <= 0:
         raise ValueError(f"steps must be a positive integer, got {steps!r}")
+    rl_suite.folder(family, env_id, seed)  # checks the family and the seed
     argv = rl_suite.train_argv(family, env_id, seed, out=trial_folder(family, env_id, trial, root))
-    argv += ["--n-timesteps", str(steps)]
+    argv += ["--n-timesteps", str(steps), "--save-freq", str(max(1, steps // 4))]
     if env_kwargs:
         argv += ["--env-kwargs", *(f"{k}:{rl_suite.literal(v)}" for k, v in env_kwargs.items())]
     if trial.overrides:
@@ -91,16 +89,28 @@ def trial_argv(family: str, env_id: str, trial: Trial, steps: int, seed: int = 0
     return argv
 
 
-def _finished(folder: Path) -> dict[str, Any] | None:
-    """The metadata of a finished training in ``folder`` (all steps, not interrupted), else None."""
-    if not (folder / "metadata.json").is_file():
-        return None
-    meta = json.loads((folder / "metadata.json").read_text())
-    done = not meta.get("interrupted") and int(meta.get("steps_done", 0)) >= int(meta.get("n_timesteps", 0))
-    return meta if done else None
+def _as_json(value: Any) -> Any:
+    return json.loads(json.dumps(value, sort_keys=True, default=str))
 
 
-def score(folder: Path, env_id: str, env_kwargs: Mapping[str, Any], n_seeds: int) -> dict[str, float]:
+def _trained_as(meta: Mapping[str, Any], trial: Trial, steps: int, seed: int,
+                env_kwargs: Mapping[str, Any]) -> list[str]:
+    """What differs between a finished trial's metadata and what the sweep asks of it."""
+    out = []
+    if int(meta["n_timesteps"]) != steps:
+        out.append(f"trained for {meta['n_timesteps']} steps, the sweep asks {steps}")
+    if int(meta.get("seed", -1)) != seed:
+        out.append(f"training seed {meta.get('seed')}, the sweep asks {seed}")
+    if _as_json(meta.get("env_kwargs") or {}) != _as_json(dict(env_kwargs)):
+        out.append(f"env kwargs {meta.get('env_kwargs')}, the sweep asks {dict(env_kwargs)}")
+    saved = meta.get("hyperparams") or {}
+    for key, value in trial.overrides.items():
+        if key not in saved or _as_json(saved[key]) != _as_json(value):
+            out.append(f"{key}={saved.get(key)!r}, the trial asks {value!r}")
+    return out
+
+
+def score(folder: Path, env_id: str, env_kwargs: Mapping[str, Any], n_seeds: int) -> dict[str, float | int]:
     """The trial's scores on the PyBullet env in its curve settings (module docstring): ``<setting>`` (curve
     metric), ``<setting>_e_ss`` [m] (kinematic envs) and ``<setting>_failed``."""
     from baselines.rl.training import curve_metric, curve_seeds, curve_settings
@@ -108,7 +118,7 @@ def score(folder: Path, env_id: str, env_kwargs: Mapping[str, Any], n_seeds: int
     from fuzzybench.policies import policy_factory
 
     factory = policy_factory(str(folder))
-    out: dict[str, float] = {}
+    out: dict[str, float | int] = {}
     for setting, kwargs in curve_settings(env_kwargs).items():
         table = evaluate(factory, env_id, curve_seeds(kwargs, n_seeds), **kwargs)
         out[setting] = curve_metric(table)
@@ -119,13 +129,23 @@ def score(folder: Path, env_id: str, env_kwargs: Mapping[str, Any], n_seeds: int
     return out
 
 
-def run(family: str, env_id: str, trials: Sequence[Trial], steps: int, seed: int = 0, n_seeds: int = 16,
-        root: Path | None = None, env_kwargs: Mapping[str, Any] | None = None) -> pd.DataFrame:
-    """Train (or resume) and score every trial in order; returns the sweep table, also written to
-    ``<env folder>/sweep.csv`` after each trial (rows of other trial names already in it are kept, re-read
-    before each write so that two sweeps of one env running at once keep each other's rows)."""
+def _read_table(path: Path) -> pd.DataFrame:
+    """The sweep table at ``path`` (empty if none); trial names stay strings (``"001"``, ``"NA"``)."""
+    if not path.is_file():
+        return pd.DataFrame()
+    return pd.read_csv(path, dtype={"trial": str, "overrides": str}, keep_default_na=False, na_values=[""])
+
+
+def run(family: str, env_id: str, trials: Sequence[Trial], steps: int, train: Callable[[list[str]], int],
+        seed: int = 0, n_seeds: int = 16, root: Path | None = None,
+        env_kwargs: Mapping[str, Any] | None = None) -> pd.DataFrame:
+    """Train (``train(argv)``: ``scripts/train.py``'s flags → exit code) or resume, then score, every trial in
+    order; returns the sweep table, also written to ``<env folder>/sweep.csv`` after each trial. Rows of other
+    trial names already in the file are kept; the file is re-read before each write, which narrows (does not
+    close) the race with another sweep of the same env writing at the same time."""
+    from baselines.rl import read_metadata
+    from baselines.rl.folder import is_finished
     from fuzzy_envs.evaluation import write_csv_atomic
-    from fuzzybench.cli import run_command
 
     if not trials:
         raise ValueError("a sweep needs at least one trial")
@@ -134,27 +154,30 @@ def run(family: str, env_id: str, trials: Sequence[Trial], steps: int, seed: int
         raise ValueError(f"trial names must differ, got {names}")
     if isinstance(n_seeds, bool) or not isinstance(n_seeds, int) or n_seeds <= 0:
         raise ValueError(f"n_seeds must be a positive integer, got {n_seeds!r}")
+    argvs = [trial_argv(family, env_id, t, steps, seed, root, env_kwargs) for t in trials]  # checks all first
     kwargs = {**rl_suite.training_kwargs(env_id), **(env_kwargs or {})}
     table_path = trial_folder(family, env_id, trials[0], root).parent / "sweep.csv"
     table = pd.DataFrame()
-    for trial in trials:
-        argv = trial_argv(family, env_id, trial, steps, seed, root, env_kwargs)
+    for trial, argv in zip(trials, argvs):
         folder = trial_folder(family, env_id, trial, root)
-        meta = _finished(folder)
-        if meta is None or int(meta["n_timesteps"]) != steps:
-            if meta is not None:
-                raise ValueError(f"{folder}: trained for {meta['n_timesteps']} steps, the sweep asks {steps}; "
-                                 "remove the folder or give the trial another name")
-            rc = run_command("train", argv, prefix="python scripts/train.py")
-            meta = _finished(folder)
-            if rc != 0 or meta is None:
+        meta = read_metadata(folder)[1] if (folder / "metadata.json").is_file() else None
+        if meta is not None and is_finished(meta):
+            if differ := _trained_as(meta, trial, steps, seed, kwargs):
+                raise ValueError(f"{folder}: a finished trial {trial.name!r} with other settings ("
+                                 f"{'; '.join(differ)}); remove the folder or give the trial another name")
+        else:
+            if folder.exists() and not (folder / "checkpoints").is_dir():
+                raise ValueError(f"{folder}: an unfinished trial without checkpoints, nothing to resume; remove "
+                                 f"the folder to train trial {trial.name!r} again")
+            rc = train(argv)
+            meta = read_metadata(folder)[1] if (folder / "metadata.json").is_file() else None
+            if rc != 0 or meta is None or not is_finished(meta):
                 raise RuntimeError(f"trial {trial.name!r}: training did not finish (exit code {rc}); see {folder}")
         row = {"family": family, "env_id": env_id, "trial": trial.name,
                "overrides": json.dumps(dict(trial.overrides), sort_keys=True, default=str), "seed": seed,
                "steps": int(meta["steps_done"]), "wall_time_s": float(meta["wall_time_s"]),
-               **score(folder, env_id, kwargs, n_seeds)}
-        # read just before writing: another sweep of the same env may have added its rows meanwhile
-        table = pd.read_csv(table_path) if table_path.is_file() else pd.DataFrame()
+               **score(folder, env_id, kwargs, n_seeds)}  # the kwargs it trained with (checked above)
+        table = _read_table(table_path)
         if len(table) and "trial" in table.columns:
             table = table[table["trial"] != trial.name]
         table = pd.concat([table, pd.DataFrame([row])], ignore_index=True)

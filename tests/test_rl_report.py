@@ -149,3 +149,18 @@ def test_a_model_folder_path_is_a_policy_name(root: Path, tmp_path: Path) -> Non
     pd.testing.assert_frame_equal(by_path.drop(columns=timing), direct.drop(columns=timing))
     with pytest.raises(KeyError, match=r"not a model folder with metadata\.json"):
         policy_factory(str(tmp_path))
+
+
+def test_a_residual_model_folder_path_acts_as_its_listed_policy() -> None:
+    """A residual model folder given by path builds its base from the metadata: the same episode as the listed
+    ``ResidualPPO+FuzzyPD@s0``."""
+    from fuzzy_envs.evaluation import evaluate
+
+    folder = ROOT / "models" / "residual_ppo_fuzzypd" / ENV_ID / "s0"
+    if not (folder / "metadata.json").is_file():
+        pytest.skip("the shipped residual model is not in this checkout")
+    kw = {"control_dt": 0.01, "duration": 0.3}
+    tables = [evaluate(policy_factory(name), ENV_ID, [4], **kw).drop(columns=["policy", "compute_mean_us",
+                                                                              "compute_p99_us"])
+              for name in (str(folder), "ResidualPPO+FuzzyPD@s0")]
+    pd.testing.assert_frame_equal(*tables)

@@ -18,11 +18,15 @@ TINY = {"n_envs": 16, "n_steps": 64, "batch_size": 256, "n_epochs": 1, "policy_k
 SHORT = {"duration": 0.3}
 
 
+def _train(argv: list[str]) -> int:
+    return cli.run_command("train", argv)
+
+
 @pytest.fixture(scope="module")
 def swept(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, pd.DataFrame]:
     root = tmp_path_factory.mktemp("sweep")
     trials = [sweep.Trial("a", TINY), sweep.Trial("b", {**TINY, "gamma": 0.9})]
-    return root, sweep.run("PPO", ENV_ID, trials, steps=1024, n_seeds=2, root=root, env_kwargs=SHORT)
+    return root, sweep.run("PPO", ENV_ID, trials, 1024, _train, n_seeds=2, root=root, env_kwargs=SHORT)
 
 
 def test_trials_train_with_their_overrides_and_are_scored(swept: tuple[Path, pd.DataFrame]) -> None:
@@ -42,14 +46,33 @@ def test_a_finished_trial_is_scored_again_not_retrained(swept: tuple[Path, pd.Da
     root, table = swept
     model = root / "ppo" / ENV_ID / "a" / "model.zip"
     before = model.stat().st_mtime_ns
-    again = sweep.run("PPO", ENV_ID, [sweep.Trial("a", TINY)], steps=1024, n_seeds=2, root=root, env_kwargs=SHORT)
+    again = sweep.run("PPO", ENV_ID, [sweep.Trial("a", TINY)], 1024, _train, n_seeds=2, root=root, env_kwargs=SHORT)
     assert model.stat().st_mtime_ns == before
     assert again["trial"].tolist() == ["b", "a"]  # b kept, a's row replaced by its new scoring
     cols = ["heldout", "paper", "steps"]
     pd.testing.assert_frame_equal(again[again.trial == "a"][cols].reset_index(drop=True),
                                   table[table.trial == "a"][cols].reset_index(drop=True))
-    with pytest.raises(ValueError, match="trained for 1024 steps, the sweep asks 2048"):
-        sweep.run("PPO", ENV_ID, [sweep.Trial("a", TINY)], steps=2048, n_seeds=2, root=root, env_kwargs=SHORT)
+    refused = {"trained for 1024 steps, the sweep asks 2048": (2048, 0, SHORT, TINY),
+               "training seed 0, the sweep asks 1": (1024, 1, SHORT, TINY),
+               "env kwargs": (1024, 0, {"duration": 0.4}, TINY),
+               "gamma=0.95, the trial asks 0.9": (1024, 0, SHORT, {**TINY, "gamma": 0.9})}
+    for message, (steps, seed, kw, over) in refused.items():
+        with pytest.raises(ValueError, match=message):
+            sweep.run("PPO", ENV_ID, [sweep.Trial("a", over)], steps, _train, seed=seed, n_seeds=2, root=root,
+                      env_kwargs=kw)
+    assert model.stat().st_mtime_ns == before
+
+
+def test_an_unfinished_trial_without_checkpoints_is_refused_and_names_round_trip(tmp_path: Path) -> None:
+    folder = sweep.trial_folder("PPO", ENV_ID, sweep.Trial("x"), tmp_path)
+    folder.mkdir(parents=True)
+    (folder / "model.zip").write_bytes(b"")  # a run killed before its first checkpoint
+    with pytest.raises(ValueError, match="unfinished trial without checkpoints"):
+        sweep.run("PPO", ENV_ID, [sweep.Trial("x", TINY)], 1024, _train, n_seeds=2, root=tmp_path)
+    table = pd.DataFrame({"trial": ["NA", "b001"], "overrides": ["{}", "{}"], "heldout": [0.1, np.nan]})
+    table.to_csv(tmp_path / "t.csv", index=False)
+    back = sweep._read_table(tmp_path / "t.csv")
+    assert back["trial"].tolist() == ["NA", "b001"] and np.isnan(back["heldout"].iloc[1])
 
 
 def test_bad_sweeps_are_refused(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -57,11 +80,17 @@ def test_bad_sweeps_are_refused(tmp_path: Path, capsys: pytest.CaptureFixture[st
         "g", {"gamma": 0.98, "normalize": "dict(norm_obs=True)"})
     with pytest.raises(ValueError, match="key:value"):
         sweep.parse_trial(["g", "gamma=0.98"])
-    with pytest.raises(ValueError, match="trial name"):
-        sweep.Trial("../x")
+    for bad in ("../x", "001", "sweep.csv", ""):
+        with pytest.raises(ValueError, match="trial name must be a letter"):
+            sweep.Trial(bad)
+    with pytest.raises(ValueError, match="n_timesteps is the sweep's budget"):
+        sweep.parse_trial(["g", "n_timesteps:10"])
     with pytest.raises(ValueError, match="steps must be a positive integer"):
         sweep.trial_argv("PPO", ENV_ID, sweep.Trial("a"), 0)
+    with pytest.raises(ValueError, match="seed must be an integer >= 0"):
+        sweep.trial_argv("PPO", ENV_ID, sweep.Trial("a"), 10, seed=-1)
     with pytest.raises(ValueError, match="trial names must differ"):
-        sweep.run("PPO", ENV_ID, [sweep.Trial("a"), sweep.Trial("a")], steps=10, root=tmp_path)
+        sweep.run("PPO", ENV_ID, [sweep.Trial("a"), sweep.Trial("a")], 10, _train, root=tmp_path)
+    assert not any(tmp_path.iterdir())  # nothing written by a refused sweep
     assert cli.main(["sweep", "PPO9", ENV_ID, "--steps", "10", "--trial", "a"]) == 2
     assert "unknown RL family 'PPO9'" in capsys.readouterr().err

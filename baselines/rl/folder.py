@@ -26,6 +26,13 @@ def atomic_file(path: Path, write: Callable[[Path], object]) -> None:
         write(tmp)
 
 
+def is_finished(meta: Mapping[str, Any], n_timesteps: int | None = None) -> bool:
+    """Whether the run of metadata ``meta`` finished: not interrupted and ``steps_done`` ≥ ``n_timesteps``
+    (default: the run's own ``n_timesteps``)."""
+    target = int(meta.get("n_timesteps", 0) if n_timesteps is None else n_timesteps)
+    return not meta.get("interrupted") and int(meta.get("steps_done", 0)) >= target
+
+
 def read_metadata(path: str | Path) -> tuple[Path, dict[str, Any]]:
     """(model folder, metadata) of a model folder or of a ``model.zip`` inside one."""
     p = Path(path)

@@ -64,6 +64,7 @@ from baselines.rl.config import (
 from baselines.rl.folder import (
     check_file_hashes,
     check_output_dir,
+    is_finished,
     jsonable,
     read_metadata,
     record_file_hashes,
@@ -412,7 +413,7 @@ def _check_unfinished(out: Path, n_timesteps: int) -> None:
     if not (out / "metadata.json").is_file():
         return  # killed before the final save
     _, top = read_metadata(out)
-    if not top.get("interrupted") and int(top.get("steps_done", 0)) >= n_timesteps:
+    if is_finished(top, n_timesteps):
         raise ValueError(
             f"{out}: a finished run ({top.get('steps_done')} of {n_timesteps} steps, not interrupted); nothing to "
             "resume (raise n_timesteps to extend it, or choose a new output folder)"
