@@ -7,7 +7,24 @@
 # baselines/rl/training.py); no VecNormalize (a normalised reward would disagree with the relabelled
 # goals' compute_reward). 64 arms stepped as arrays, 8 gradient steps of 512 samples per batched step.
 # Budget: wall time, 12-18 min per model here with another training on the second core (400-460 env steps/s;
-# models/evaluation/models.csv). Not swept.
+# models/evaluation/models.csv).
+# Sweep aimed at settling (the models stop 2-13 cm short of the target; the policy's action goes to zero there):
+#   python scripts/sweep.py SAC-HER Planar2Reach-v0 --steps 150000 --trial A --trial B \
+#       'normalize:dict(norm_obs=True,norm_reward=False)' --trial C gamma:0.98 --trial D target_entropy:-6 \
+#       --trial E target_entropy:-12 --trial F "replay_buffer_kwargs:dict(n_sampled_goal=4,goal_selection_strategy='final')" \
+#       --trial G "policy_kwargs:dict(net_arch=[256,256])"
+# (logs/sweep/sac_her/Planar2Reach-v0/sweep.csv; training seed 0, 150 k steps, scored on the PyBullet env: 16 held-out
+# random targets / the paper targets; e_avg and final error e_ss [m]):
+#   A  this entry                                   e_avg 0.302 / 0.253   e_ss 0.047 / 0.043
+#   B  observation normalisation (VecNormalize)     e_avg 0.289 / 0.248   e_ss 0.056 / 0.036
+#   C  gamma 0.98                                   e_avg 0.305 / 0.275   e_ss 0.062 / 0.079
+#   D  target entropy -6 (default -2)               e_avg 0.297 / 0.282   e_ss 0.060 / 0.073
+#   E  target entropy -12                           e_avg 0.292 / 0.250   e_ss 0.047 / 0.034
+#   F  HER goal strategy 'final'                    e_avg 0.291 / 0.257   e_ss 0.043 / 0.052
+#   G  256x256 networks                             e_avg 0.278 / 0.228   e_ss 0.027 / 0.016   (937 s: 2.4x A's 385 s)
+# None settles to the seed's 1 mm: B-F stay at 3-8 cm; G halves the final error (one training seed) at 2.4x the
+# wall time, which would put a 300 k model at ~30 min here. The entry is kept (64x64) for the shipped seeds;
+# G is the next thing to try with more machine time.
 
 Planar2Reach-v0: &sac_her_batched
   n_envs: 64
