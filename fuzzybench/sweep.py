@@ -40,13 +40,17 @@ from fuzzybench.policies import ROOT
 
 #: where the sweeps train and write their tables
 SWEEPS = ROOT / "logs" / "sweep"
+#: trial overrides that are ``scripts/train.py`` flags rather than YAML entries: name → (flag, where the metadata
+#: records it)
+TRAIN_FLAGS = {"residual_fraction": ("--residual-fraction", ("residual", "fraction"))}
 
 
 @dataclass(frozen=True)
 class Trial:
     """One sweep trial: a name (its folder: a letter, then letters, digits, ``-`` or ``_``) and the overrides of
     the family's YAML entry (hyperparameter name → value, as ``scripts/train.py --hyperparams`` takes them;
-    not ``n_timesteps``, which is the sweep's budget)."""
+    not ``n_timesteps``, which is the sweep's budget) or a :data:`TRAIN_FLAGS` name (``residual_fraction``: the
+    residual correction's bound, a residual family only)."""
 
     name: str
     overrides: Mapping[str, Any] = field(default_factory=dict)
@@ -84,8 +88,14 @@ def trial_argv(family: str, env_id: str, trial: Trial, steps: int, seed: int = 0
     argv += ["--n-timesteps", str(steps), "--save-freq", str(max(1, steps // 4))]
     if env_kwargs:
         argv += ["--env-kwargs", *(f"{k}:{rl_suite.literal(v)}" for k, v in env_kwargs.items())]
-    if trial.overrides:
-        argv += ["--hyperparams", *(f"{k}:{rl_suite.literal(v)}" for k, v in trial.overrides.items())]
+    flags = {k: v for k, v in trial.overrides.items() if k in TRAIN_FLAGS}
+    yaml = {k: v for k, v in trial.overrides.items() if k not in TRAIN_FLAGS}
+    if flags and rl_suite.entry(family, env_id).residual_base is None:
+        raise ValueError(f"trial {trial.name!r}: {sorted(flags)} applies to a residual family, not {family!r}")
+    for key, value in flags.items():
+        argv += [TRAIN_FLAGS[key][0], str(value)]
+    if yaml:
+        argv += ["--hyperparams", *(f"{k}:{rl_suite.literal(v)}" for k, v in yaml.items())]
     return argv
 
 
@@ -103,7 +113,10 @@ def _trained_as(meta: Mapping[str, Any], trial: Trial, steps: int, seed: int,
         out.append(f"training seed {meta.get('seed')}, the sweep asks {seed}")
     if _as_json(meta.get("env_kwargs") or {}) != _as_json(dict(env_kwargs)):
         out.append(f"env kwargs {meta.get('env_kwargs')}, the sweep asks {dict(env_kwargs)}")
-    saved = meta.get("hyperparams") or {}
+    saved = dict(meta.get("hyperparams") or {})
+    for key, (_, (section, field_name)) in TRAIN_FLAGS.items():
+        if isinstance(meta.get(section), Mapping) and field_name in meta[section]:
+            saved[key] = meta[section][field_name]
     for key, value in trial.overrides.items():
         if key not in saved or _as_json(saved[key]) != _as_json(value):
             out.append(f"{key}={saved.get(key)!r}, the trial asks {value!r}")

@@ -89,6 +89,10 @@ def test_bad_sweeps_are_refused(tmp_path: Path, capsys: pytest.CaptureFixture[st
         sweep.trial_argv("PPO", ENV_ID, sweep.Trial("a"), 0)
     with pytest.raises(ValueError, match="seed must be an integer >= 0"):
         sweep.trial_argv("PPO", ENV_ID, sweep.Trial("a"), 10, seed=-1)
+    with pytest.raises(ValueError, match=r"\['residual_fraction'\] applies to a residual family, not 'PPO'"):
+        sweep.trial_argv("PPO", ENV_ID, sweep.Trial("f", {"residual_fraction": 0.1}), 10)
+    argv = sweep.trial_argv("ResidualPPO+FuzzyPD", ENV_ID, sweep.Trial("f", {"residual_fraction": 0.1}), 10)
+    assert argv[argv.index("--residual-fraction") + 1] == "0.1" and "--hyperparams" not in argv
     with pytest.raises(ValueError, match="trial names must differ"):
         sweep.run("PPO", ENV_ID, [sweep.Trial("a"), sweep.Trial("a")], 10, _train, root=tmp_path)
     assert not any(tmp_path.iterdir())  # nothing written by a refused sweep
