@@ -4,6 +4,16 @@
 #   python scripts/train_suite.py ResidualPPO+FuzzyPD Planar2Track-v0 --seed 0     (see fuzzybench/rl_suite.py)
 # gSDE's initial std exp(-2) = 0.14 of the correction range keeps early exploration close to the base.
 # 3 M env steps per model (a third of the PPO budget, to fit the session: the base already tracks; see models/README.md).
+# Sweep of the correction bound over SOFC (the one base the residual is worse than on its paper reference):
+#   python scripts/sweep.py ResidualPPO+SOFC ScaraTrack-v0 --steps 3000000 --trial f20 residual_fraction:0.2 \
+#       --trial f10 residual_fraction:0.1 --trial f05 residual_fraction:0.05
+# (logs/sweep/residual_ppo_sofc/ScaraTrack-v0/sweep.csv; training seed 0, scored on PyBullet: RMS [rad] on 16 held-out
+# episodes / the paper step at the 4 kg payload; SOFC alone 0.035 / 0.0036):
+#   f20  +-20 % (this entry; = the shipped s0's batched curve)   0.0225 / 0.0066
+#   f10  +-10 %                                                  0.0304 / 0.0068
+#   f05  +-5 %                                                   0.0339 / 0.0042
+# A smaller bound gives up the held-out gain (-36 % -> -3 %) without making the paper step no worse than SOFC
+# (x1.83 -> x1.17): the bound is kept at 20 %.
 
 Planar2Track-v0: &residual_ppo_batched
   n_envs: 1024
