@@ -5,7 +5,8 @@
 #   python scripts/train.py --algo ppo --env Planar2Track-v0 --conf-file hyperparams/ppo_batched.yml \
 #       --backend batched --seed 0 --env-kwargs control_dt:0.01 trajectory:random ...   (rl_suite.py)
 # 1024 arms stepped as arrays, rollouts of 16 steps (16 384 transitions), minibatches of 4096, 10 epochs,
-# 10 M env steps per model (the issue asks for >= 20 M: not met, see models/README.md).
+# 20 M env steps per model: the first 10 M trained at once, the second 10 M continued from the shipped
+# 10 M models (train_suite.py --reopen, then the same command; see models/README.md).
 # Small sweep that chose gamma and the learning rate (Planar2Track-v0 with the
 # suite's domain randomisation, 3 M steps, held-out RMS error [rad] on 16 held-out seeds; PD: 0.052):
 #   A  gamma 0.98, lr 3e-4, 64x64, gSDE                         0.116   (1 M: 0.64)
@@ -18,7 +19,7 @@
 
 Planar2Track-v0: &ppo_batched
   n_envs: 1024
-  n_timesteps: !!float 10e6
+  n_timesteps: !!float 20e6
   policy: 'MlpPolicy'
   n_steps: 16
   batch_size: 4096
@@ -38,16 +39,13 @@ Planar2Track-v0: &ppo_batched
         max_action: 1.0
   monitor_kwargs: "dict(info_keywords=('error',))"
 
-# DirectDrive2Track: the 10 M models continued to 20 M (train_suite.py --reopen, then the same command).
-DirectDrive2Track-v0:
-  <<: *ppo_batched
-  n_timesteps: !!float 20e6
+DirectDrive2Track-v0: *ppo_batched
 ScaraTrack-v0: *ppo_batched
 
 # Seed-000 path tracking (20 ms joint-increment actions, Cartesian error reward), trained on random straight
-# lines (path: random_line): 4 M steps per model, with another training on the second core 490 s (2R),
-# 974 s (4R) and 2235 s (7-DOF: 1.8 k env steps/s) here (models/evaluation/models.csv). Not swept: the
-# tracking entries' settings with 256 arms.
+# lines (path: random_line): 4 M steps per model, with another training on the second core 366-490 s (2R, 3 seeds),
+# 720-974 s (4R, 3 seeds) and 2235 s (7-DOF, 1 seed: 1.8 k env steps/s) here (models/evaluation/models.csv). Not
+# swept: the tracking entries' settings with 256 arms.
 Planar2PathTrack-v0: &ppo_batched_path
   n_envs: 256
   n_timesteps: !!float 4e6
