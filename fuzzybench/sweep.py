@@ -170,7 +170,6 @@ def run(family: str, env_id: str, trials: Sequence[Trial], steps: int, train: Ca
     argvs = [trial_argv(family, env_id, t, steps, seed, root, env_kwargs) for t in trials]  # checks all first
     kwargs = {**rl_suite.training_kwargs(env_id), **(env_kwargs or {})}
     table_path = trial_folder(family, env_id, trials[0], root).parent / "sweep.csv"
-    table = pd.DataFrame()
     for trial, argv in zip(trials, argvs):
         folder = trial_folder(family, env_id, trial, root)
         meta = read_metadata(folder)[1] if (folder / "metadata.json").is_file() else None

@@ -8,7 +8,7 @@
 # goals' compute_reward). 64 arms stepped as arrays, 8 gradient steps of 512 samples per batched step.
 # Budget: wall time, 12-18 min per model here with another training on the second core (400-460 env steps/s;
 # models/evaluation/models.csv).
-# Sweep aimed at settling (the models stop 2-13 cm short of the target; the policy's action goes to zero there):
+# Sweep aimed at settling (the shipped models stop 1.3-13 cm short of the target; the report's e_ss):
 #   python scripts/sweep.py SAC-HER Planar2Reach-v0 --steps 150000 --trial A --trial B \
 #       'normalize:dict(norm_obs=True,norm_reward=False)' --trial C gamma:0.98 --trial D target_entropy:-6 \
 #       --trial E target_entropy:-12 --trial F "replay_buffer_kwargs:dict(n_sampled_goal=4,goal_selection_strategy='final')" \
