@@ -4,11 +4,17 @@ All are deterministic :class:`~fuzzy_envs.policy.Policy` objects in the env's ph
 units. They read (q, q̇, q_d, q̇_d, q̈_d) from the observation through the env's ``obs_layout``;
 model-based ones get a :class:`~fuzzy_envs.policy.DynamicsModel` at construction (the analytic
 nominal model, a mismatched one, or a fitted fuzzy inverse dynamics) — never the env itself.
+
+On the wire digger (``WireDigger*-v0``: 4 joints, 5 actuators, the passive joints q4, q5 pulled by
+three wires) each law gives joint torques, and an ``actuator_map`` — the nominal model's
+:meth:`~fuzzy_envs.robots.wire_digger.WireDiggerModel.actuator_inputs`, the same tension
+distribution (every wire at ≥ the pre-tension) as seed 001's controller — turns them into the five
+actuator torques. Its presets (:func:`digger_gains`) are that controller's feedback gains.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -38,19 +44,47 @@ CTC_PRESETS: dict[str, tuple[tuple[float, ...], tuple[float, ...]]] = {
 }
 
 
+#: Wire-digger feedback bandwidths ω [rad/s] of q1, q2, q4, q5 (seed 001's controller, ``agents.fuzzy_id``)
+DIGGER_OMEGA = (20.0, 20.0, 20.0, 30.0)
+#: Configuration [rad] the digger's joint-space gains are computed at (the excitation centre)
+DIGGER_HOME = (0.0, 0.1, 0.6, 0.0)
+#: A map (q (…, n_joints) [rad], τ (…, n_joints) [N·m]) → actuator inputs (…, n_actions)
+ActuatorMap = Callable[[Array, Array], Array]
+
+
 def _robot(env: Any) -> str:
     return str(getattr(env.unwrapped, "robot_name", ""))
+
+
+def digger_gains(model: DynamicsModel, omega: Sequence[float] = DIGGER_OMEGA) -> dict[str, Array]:
+    """The wire digger's joint-space gains from the nominal mass matrix at :data:`DIGGER_HOME`:
+    PD K_p = M_ii ω² [N·m/rad], K_d = 2 M_ii ω [N·m·s/rad]; CTC K_p = ω² [1/s²], K_v = 2 ω [1/s]
+    (critically damped, the feedback of seed 001's controller)."""
+    w = np.asarray(omega, float)
+    m_diag = np.diag(model.mass_matrix(np.asarray(DIGGER_HOME, float)))
+    return {"kp": m_diag * w**2, "kd": 2.0 * m_diag * w, "ctc_kp": w**2, "ctc_kv": 2.0 * w}
 
 
 class _JointController(Controller):
     """What the joint controllers share: the five fields (q, q̇, q_d, q̇_d, q̈_d) read through
     ``obs_layout``, and one law for a row or a batch (numpy broadcasts it over rows); the
     :class:`~fuzzy_envs.controller.Controller` base does the checks, the clipping to the action bounds
-    and the float32 output."""
+    and the float32 output. The law gives one input per joint (:attr:`n_joints`, the width of ``q``);
+    ``actuator_map`` (q, τ) → u maps it onto the actuators where they differ from the joints (the wire
+    digger), and is required exactly then."""
 
-    def __init__(self, obs_layout: Mapping[str, slice], action_low: Array, action_high: Array) -> None:
+    def __init__(self, obs_layout: Mapping[str, slice], action_low: Array, action_high: Array,
+                 actuator_map: ActuatorMap | None = None) -> None:
         self.obs_layout = check_obs_layout(obs_layout, FIELDS)
         low, high = np.asarray(action_low, float), np.asarray(action_high, float)
+        q = self.obs_layout["q"]
+        self.n_joints = len(range(q.start or 0, q.stop, q.step or 1))
+        if actuator_map is None and self.n_joints != low.shape[0]:
+            raise ValueError(f"{type(self).__name__}: {self.n_joints} joints but {low.shape[0]} actuators; "
+                             "pass an actuator_map (q, tau) -> inputs (the wire digger's actuator_inputs)")
+        if actuator_map is not None and not callable(actuator_map):
+            raise ValueError(f"actuator_map must be callable (q, tau) -> inputs, got {actuator_map!r}")
+        self.actuator_map = actuator_map
         super().__init__(observation_size(self.obs_layout, FIELDS), low.shape[0], low, high)
 
     def _fields(self, obs: NDArray[Any]) -> tuple[Array, ...]:
@@ -61,8 +95,20 @@ class _JointController(Controller):
         return self._act_batch(obs)  # the law broadcasts: one row is a batch of one
 
     def _act_batch(self, obs: NDArray[Any]) -> Array:
-        """The law for ``(obs_dim,)`` or ``(N, obs_dim)`` observations → unclipped actions ``(n,)`` / ``(N, n)``."""
+        """Unclipped actions ``(n,)`` / ``(N, n)`` for ``(obs_dim,)`` / ``(N, obs_dim)`` observations: the law,
+        through the actuator map if there is one."""
+        if self.actuator_map is None:
+            return self._law(obs)
+        return np.asarray(self.actuator_map(self._fields(obs)[0], self._law(obs)), float)
+
+    def _law(self, obs: NDArray[Any]) -> Array:
+        """The law → one input per joint ``(n_joints,)`` / ``(N, n_joints)``."""
         raise NotImplementedError
+
+    @staticmethod
+    def _digger(env: Any) -> DynamicsModel | None:
+        """The wire digger's nominal model (joint dynamics + actuator map), or None on any other robot."""
+        return env.unwrapped.nominal_model() if _robot(env) == "wire_digger" else None
 
 
 class PD(_JointController):
@@ -79,24 +125,32 @@ class PD(_JointController):
         obs_layout: Mapping[str, slice],
         action_low: Array,
         action_high: Array,
+        actuator_map: ActuatorMap | None = None,
     ) -> None:
-        super().__init__(obs_layout, action_low, action_high)
-        self.kp = check.per_joint("kp", kp, self.n_actions, 0.0)
-        self.kd = check.per_joint("kd", kd, self.n_actions, 0.0)
+        super().__init__(obs_layout, action_low, action_high, actuator_map)
+        self.kp = check.per_joint("kp", kp, self.n_joints, 0.0)
+        self.kd = check.per_joint("kd", kd, self.n_joints, 0.0)
 
     @classmethod
     def _preset_kwargs(cls, env: Any) -> dict[str, Any]:
-        kp, kd = PD_PRESETS.get(_robot(env), ((1.0,) * 2, (0.1,) * 2))
         base = env.unwrapped
+        digger = cls._digger(env)
+        extra: dict[str, Any] = {}
+        if digger is not None:
+            gains = digger_gains(digger)
+            kp, kd = gains["kp"], gains["kd"]
+            extra["actuator_map"] = digger.actuator_inputs  # type: ignore[attr-defined]
+        else:
+            kp, kd = PD_PRESETS.get(_robot(env), ((1.0,) * 2, (0.1,) * 2))
         return {"kp": kp, "kd": kd, "obs_layout": base.obs_layout,
-                "action_low": base.action_space.low, "action_high": base.action_space.high}
+                "action_low": base.action_space.low, "action_high": base.action_space.high, **extra}
 
     @classmethod
     def from_env(cls, env: Any, **overrides: Any) -> PD:
         """The robot's PD preset (:data:`PD_PRESETS`); keyword overrides replace any argument."""
         return cls(**{**cls._preset_kwargs(env), **overrides})
 
-    def _act_batch(self, obs: NDArray[Any]) -> Array:
+    def _law(self, obs: NDArray[Any]) -> Array:
         q, qd, q_ref, qd_ref, _ = self._fields(obs)
         return self.kp * (q_ref - q) + self.kd * (qd_ref - qd)
 
@@ -105,15 +159,15 @@ class PDGravity(PD):
     """PD plus the nominal model's gravity torque: u = K_p e + K_d ė + ĝ(q) (torque-driven arms)."""
 
     def __init__(self, model: DynamicsModel, kp: Any, kd: Any, obs_layout: Mapping[str, slice],
-                 action_low: Array, action_high: Array) -> None:
-        super().__init__(kp, kd, obs_layout, action_low, action_high)
+                 action_low: Array, action_high: Array, actuator_map: ActuatorMap | None = None) -> None:
+        super().__init__(kp, kd, obs_layout, action_low, action_high, actuator_map)
         self.model = model
 
     @classmethod
     def _preset_kwargs(cls, env: Any) -> dict[str, Any]:
         return {"model": env.unwrapped.nominal_model(), **super()._preset_kwargs(env)}
 
-    def _act_batch(self, obs: NDArray[Any]) -> Array:
+    def _law(self, obs: NDArray[Any]) -> Array:
         q, qd, q_ref, qd_ref, _ = self._fields(obs)
         return self.kp * (q_ref - q) + self.kd * (qd_ref - qd) + self.model.gravity(q)
 
@@ -139,9 +193,10 @@ class ComputedTorque(_JointController):
         action_high: Array,
         input_gain: Array | None = None,
         velocity_damping: Array | None = None,
+        actuator_map: ActuatorMap | None = None,
     ) -> None:
-        super().__init__(obs_layout, action_low, action_high)
-        n = self.n_actions
+        super().__init__(obs_layout, action_low, action_high, actuator_map)
+        n = self.n_joints
         self.model = model
         self.kp, self.kv = check.per_joint("kp", kp, n, 0.0), check.per_joint("kv", kv, n, 0.0)
         self.input_gain = None if input_gain is None else np.asarray(input_gain, float)
@@ -149,8 +204,19 @@ class ComputedTorque(_JointController):
 
     @classmethod
     def from_env(cls, env: Any, model: DynamicsModel | None = None, **overrides: Any) -> ComputedTorque:
-        """CTC with the env's nominal model (or ``model``) and the robot's preset gains."""
+        """CTC with the env's nominal model (or ``model``) and the robot's preset gains (on the wire digger
+        :func:`digger_gains`, and the nominal model's actuator map whatever ``model`` is)."""
         base = env.unwrapped
+        digger = cls._digger(env)
+        if digger is not None:
+            gains = digger_gains(digger)
+            kwargs_d: dict[str, Any] = {
+                "model": model if model is not None else digger, "kp": gains["ctc_kp"], "kv": gains["ctc_kv"],
+                "obs_layout": base.obs_layout, "action_low": base.action_space.low,
+                "action_high": base.action_space.high,
+                "actuator_map": digger.actuator_inputs,  # type: ignore[attr-defined]
+            }
+            return cls(**{**kwargs_d, **overrides})
         kp, kv = CTC_PRESETS.get(_robot(env), ((100.0,) * 2, (20.0,) * 2))
         spec = base.base_spec
         gain = np.array([j.actuator.input_gain for j in spec.joints])
@@ -165,7 +231,7 @@ class ComputedTorque(_JointController):
         kwargs.update(overrides)
         return cls(**kwargs)
 
-    def _act_batch(self, obs: NDArray[Any]) -> Array:
+    def _law(self, obs: NDArray[Any]) -> Array:
         q, qd, q_ref, qd_ref, qdd_ref = self._fields(obs)
         v = qdd_ref + self.kv * (qd_ref - qd) + self.kp * (q_ref - q)
         tau = self.model.inverse_dynamics(q, qd, v)

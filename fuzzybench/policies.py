@@ -16,8 +16,11 @@ from pathlib import Path
 from typing import Any, NamedTuple
 
 KINEMATIC = tuple(f"{arm}{task}-v0" for task in ("Reach", "PathTrack") for arm in ("Planar2", "Planar4", "Arm7"))
+#: the wire-digger envs (joint space, 4 joints driven by 5 actuators)
+DIGGER = ("WireDiggerTrack-v0", "WireDiggerDig-v0")
 
-#: name → (module, class, env ids it applies to or None for every joint-tracking env)
+#: name → (module, class, env ids it applies to or None for every joint-space env: the tracking envs and the
+#: digger's, where the classical controllers map their joint torques onto the wires)
 CANDIDATES: dict[str, tuple[str, str, tuple[str, ...] | None]] = {
     "PD": ("baselines", "PD", None),
     "PD+g": ("baselines", "PDGravity", None),
@@ -26,7 +29,7 @@ CANDIDATES: dict[str, tuple[str, str, tuple[str, ...] | None]] = {
     "AdaptiveFuzzyCTC": ("agents", "AdaptiveFuzzyCTC", ("DirectDrive2Track-v0",)),
     "SelfOrganizingFuzzy": ("agents", "SelfOrganizingFuzzy", ("ScaraTrack-v0",)),
     "FixedRuleFuzzy": ("agents", "FixedRuleFuzzy", ("ScaraTrack-v0",)),
-    "FuzzyModelBased": ("agents", "FuzzyModelBasedController", ("WireDiggerTrack-v0", "WireDiggerDig-v0")),
+    "FuzzyModelBased": ("agents", "FuzzyModelBasedController", DIGGER),
     "FIKM": ("agents", "FuzzyInverseKinematics", KINEMATIC),
     "PseudoInverseIK": ("baselines.ik", "PseudoInverseIK", KINEMATIC),
     "DampedLeastSquaresIK": ("baselines.ik", "DampedLeastSquaresIK", KINEMATIC),
@@ -43,7 +46,8 @@ PAPER_CONTROLLERS: dict[str, str] = {
 
 class PolicyEntry(NamedTuple):
     """A listed policy: its factory ``env -> Policy``, the env ids it applies to (``None``: every
-    joint-tracking env) and env kwargs it requires (a shipped RL model acts at its training period)."""
+    joint-space env, the tracking envs and :data:`DIGGER`) and env kwargs it requires (a shipped RL model acts
+    at its training period)."""
 
     factory: Callable[[Any], Any]
     envs: tuple[str, ...] | None

@@ -15,7 +15,7 @@ import gymnasium as gym
 import numpy as np
 
 import fuzzy_envs
-from fuzzybench.policies import available_policies
+from fuzzybench.policies import DIGGER, available_policies
 
 
 def time_predict(policy, observations: list[np.ndarray], repeats: int) -> float:
@@ -39,8 +39,8 @@ def main() -> None:
     print(f"{'env':22s} {'policy':22s} {'µs/call':>9s} {'× PD':>7s}")
     for env_id in fuzzy_envs.ENV_IDS:
         names = [n for n, e in policies.items()
-                 if (e.envs is None and env_id.endswith("Track-v0") and "Path" not in env_id
-                     and "Wire" not in env_id) or (e.envs is not None and env_id in e.envs)]
+                 if (e.envs is None and ((env_id.endswith("Track-v0") and "Path" not in env_id) or env_id in DIGGER))
+                 or (e.envs is not None and env_id in e.envs)]
         if not names:
             continue
         reference = "PD" if "PD" in names else names[0]

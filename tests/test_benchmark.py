@@ -155,3 +155,21 @@ def test_ci_only_over_distinct_episodes() -> None:
     # a real but narrow spread gets the digits that show it, not a zero-width-looking "[0.0244, 0.0244]"
     assert benchmark.format_ci(0.0243953, 0.0243966) == "[0.024395, 0.024397]"
     assert benchmark.format_ci(1.0, 2.0) == "[1, 2]"
+
+
+def test_classical_baselines_run_on_the_digger_and_score_it() -> None:
+    from fuzzybench.benchmark.leaderboard import left_out, normalized_scores
+    from fuzzybench.policies import DIGGER, available_policies
+
+    policies = {k: v for k, v in available_policies().items() if k in ("PD", "CTC", "FuzzyModelBased", "FIKM")}
+    tasks = benchmark.plan(benchmark.conditions(list(DIGGER), quick=True), policies, (0, 1))
+    planned = {(t.env_id, t.condition): set() for t in tasks}
+    for t in tasks:
+        planned[(t.env_id, t.condition)].add(t.policy)
+    assert len(planned) == 4 and all(p == {"PD", "CTC", "FuzzyModelBased"} for p in planned.values())
+    # a digger task with a PD episode is normalised like a tracking task: PD = 1 on every joint with an error
+    table = pd.DataFrame([{"env_id": "WireDiggerDig-v0", "condition": "c", "policy": pol, "seed": 0,
+                           "failed": False, "rms_j1": 0.0, "rms_j2": 2.0 * k, "rms_j3": 3.0 * k, "rms_j4": k}
+                          for pol, k in (("PD", 1.0), ("CTC", 0.5))])
+    scores = normalized_scores(table).set_index("policy")["score"]
+    assert left_out(table) == [] and scores["PD"] == pytest.approx(1.0) and scores["CTC"] == pytest.approx(0.5)

@@ -45,7 +45,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-from fuzzybench.policies import RL_MODELS, PolicyEntry
+from fuzzybench.policies import DIGGER, RL_MODELS, PolicyEntry
 
 #: env id → control period [s] the shipped RL models act at (from their listing)
 RL_CONTROL_DT = {env: need["control_dt"] for _, _, envs, need in RL_MODELS.values() for env in envs
@@ -144,11 +144,12 @@ def conditions(env_ids: list[str], quick: bool) -> list[Setting]:
 
 def plan(settings: list[Setting], policies: Mapping[str, PolicyEntry], seeds: tuple[int, ...]) -> list[Task]:
     """The sweep: every policy on every setting it applies to (its env ids — ``None``: the tracking
-    envs — and the env kwargs it needs), all ``seeds`` for a multi-seed setting, the first otherwise."""
+    and digger envs — and the env kwargs it needs), all ``seeds`` for a multi-seed setting, the first otherwise."""
     return [
         Task(name, s.name, s.env_id, s.env_kwargs, seeds if s.multi_seed else seeds[:1])
         for s in settings
         for name, (_, envs, need) in policies.items()
-        if ((envs is None and s.env_id in TRACKING_ENVS) or (envs is not None and s.env_id in envs))
+        if ((envs is None and (s.env_id in TRACKING_ENVS or s.env_id in DIGGER))
+            or (envs is not None and s.env_id in envs))
         and all(s.env_kwargs.get(k) == v for k, v in need.items())
     ]

@@ -15,9 +15,10 @@ the same *task* = env × condition:
   ``"PseudoInverseIK"``.
 
 The reference's mean score is therefore 1 (exactly, up to rounding, when none of its episodes
-failed). A task without its reference policy (the digger envs, which PD does not run on), or whose
-reference failed every episode, is left out (:func:`left_out` says which and why). A joint on which
-the reference's mean RMS is 0 (or missing) has nothing to normalise against and is skipped.
+failed); the digger envs count as tracking envs (PD maps its joint torques onto the wires there). A
+task without its reference policy, or whose reference failed every episode, is left out (:func:`left_out`
+says which and why). A joint on which the reference's mean RMS is 0 (or missing) has nothing to normalise
+against and is skipped.
 
 **Failures.** A failed episode (``failed``: the env stopped it; its metrics are NaN) scores +inf.
 In a task's leaderboard row the mean and CI are over the finished episodes, shown with the failure

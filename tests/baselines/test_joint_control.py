@@ -1,4 +1,4 @@
-"""PD and computed torque on the tracking envs, through the common evaluation code."""
+"""PD and computed torque on the tracking envs and the wire digger, through the common evaluation code."""
 
 from __future__ import annotations
 
@@ -90,3 +90,50 @@ def test_incomplete_layout_is_refused() -> None:
     with pytest.raises(ValueError, match=r"obs_layout lacks \['qdd_ref'\]"):
         ComputedTorque(None, [1, 1], [1, 1], {"q": slice(0, 2), "qd": slice(2, 4), "q_ref": slice(4, 6),
                                               "qd_ref": slice(6, 8)}, np.full(2, -1.0), np.ones(2))
+
+
+def test_digger_controllers_map_joint_torques_onto_the_wires() -> None:
+    import gymnasium as gym
+
+    env = gym.make("WireDiggerTrack-v0")
+    obs, _ = env.reset(seed=0)
+    geometry = env.unwrapped.nominal_model()
+    pre = geometry.t_min * geometry.drum_radius  # drum torque of a wire at the pre-tension [N·m]
+    rng = np.random.default_rng(0)
+    batch = obs + rng.normal(0.0, 0.02, (8, obs.shape[0])).astype(np.float32)
+    for policy in (PD.from_env(env), PDGravity.from_env(env), ComputedTorque.from_env(env)):
+        assert policy.n_joints == 4 and policy.n_actions == 5
+        single, _ = policy.predict(obs)
+        many, _ = policy.predict(batch)
+        assert single.shape == (5,) and many.shape == (8, 5)
+        np.testing.assert_allclose(policy.predict(batch[3])[0], many[3], rtol=1e-6)
+        assert np.all(many[:, 2:] >= pre - 1e-4)  # pull-only wires, lifted to the pre-tension
+        # the joint torques the five inputs produce are the law's (where no limit clipped them)
+        q = batch[:, :4].astype(float)
+        law = policy._law(batch)
+        inside = np.all((many > env.action_space.low + 1e-3) & (many < env.action_space.high - 1e-3), axis=1)
+        assert inside.any()
+        np.testing.assert_allclose(geometry.joint_torques(q, many.astype(float))[inside], law[inside],
+                                   rtol=1e-4, atol=1e-4)
+    env.close()
+
+
+def test_model_and_gravity_help_on_the_digger() -> None:
+    # 1.5 s of seed 001's excitation: the nominal model (CTC) and its gravity (PD+g) beat plain PD
+    rows = {name: evaluate(make.from_env, "WireDiggerTrack-v0", seeds=[0], duration=1.5).iloc[0]
+            for name, make in (("PD", PD), ("PD+g", PDGravity), ("CTC", ComputedTorque))}
+    assert not any(r["failed"] for r in rows.values())
+
+    def mean_rms(r):
+        return np.mean([r[f"rms_j{j}"] for j in range(1, 5)])
+
+    assert mean_rms(rows["CTC"]) < mean_rms(rows["PD"]) and mean_rms(rows["PD+g"]) < mean_rms(rows["PD"])
+
+
+def test_more_actuators_than_joints_needs_a_map() -> None:
+    layout = {"q": slice(0, 4), "qd": slice(4, 8), "q_ref": slice(8, 12), "qd_ref": slice(12, 16),
+              "qdd_ref": slice(16, 20)}
+    with pytest.raises(ValueError, match="4 joints but 5 actuators; pass an actuator_map"):
+        PD([1.0] * 4, [0.1] * 4, layout, np.full(5, -1.0), np.ones(5))
+    with pytest.raises(ValueError, match="actuator_map must be callable"):
+        PD([1.0] * 4, [0.1] * 4, layout, np.full(5, -1.0), np.ones(5), actuator_map="wires")
