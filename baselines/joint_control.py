@@ -209,6 +209,10 @@ class ComputedTorque(_JointController):
         base = env.unwrapped
         digger = cls._digger(env)
         if digger is not None:
+            if model is not None and getattr(model, "n_outputs", 4) != 4:
+                raise ValueError(f"CTC on the wire digger needs a joint-space model (4 outputs: joint torques); "
+                                 f"{type(model).__name__} has {model.n_outputs} (an actuator-space model is "
+                                 "agents.FuzzyModelBasedController's)")
             gains = digger_gains(digger)
             kwargs_d: dict[str, Any] = {
                 "model": model if model is not None else digger, "kp": gains["ctc_kp"], "kv": gains["ctc_kv"],

@@ -137,3 +137,15 @@ def test_more_actuators_than_joints_needs_a_map() -> None:
         PD([1.0] * 4, [0.1] * 4, layout, np.full(5, -1.0), np.ones(5))
     with pytest.raises(ValueError, match="actuator_map must be callable"):
         PD([1.0] * 4, [0.1] * 4, layout, np.full(5, -1.0), np.ones(5), actuator_map="wires")
+
+
+def test_digger_ctc_refuses_an_actuator_space_model() -> None:
+    import gymnasium as gym
+
+    class FiveOutputs:
+        n_outputs = 5
+
+    env = gym.make("WireDiggerTrack-v0")
+    with pytest.raises(ValueError, match=r"needs a joint-space model .* FiveOutputs has 5"):
+        ComputedTorque.from_env(env, model=FiveOutputs())
+    env.close()
