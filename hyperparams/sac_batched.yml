@@ -4,6 +4,15 @@
 # (a replay ratio of 1/8 per transition); the budget is wall time, not steps: n_timesteps is what fits in
 # about 6 minutes here with another training on the second core (~900 env steps/s: 300 k steps).
 # A 300 k-step trial on Planar2Track-v0: held-out RMS 0.036 / 0.034 / 0.029 rad at 100 k / 200 k / 300 k (PD 0.052).
+# Sweep on Planar2Track-v0 at the shipped budget (training seed 0, scored on PyBullet: RMS [rad] on 16 held-out
+# episodes / the paper reference at the 0.205 kg payload; logs/sweep/sac/Planar2Track-v0/sweep.csv):
+#   python scripts/sweep.py SAC Planar2Track-v0 --steps 300000 --trial base --trial g98 gamma:0.98 \
+#       --trial lr3e4 learning_rate:0.0003
+#   base   (this entry)             0.0289 / 0.0380
+#   g98    gamma 0.98               0.0508 / 0.0584
+#   lr3e4  learning rate 3e-4       0.0424 / 0.0467
+# Both changes are worse on both scores: the entry is kept. (A 256x256-network trial was stopped unfinished for
+# the session's time.)
 
 Planar2Track-v0: &sac_batched
   n_envs: 64
