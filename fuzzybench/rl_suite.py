@@ -46,12 +46,15 @@ SHIPPED_FILES = ("model.zip", "vecnormalize.pkl", "metadata.json", "command.txt"
 @dataclass(frozen=True)
 class SuiteEntry:
     """One trained family on one env: algorithm, zoo hyperparameter file (relative to the project folder),
-    residual base (a policy name of :mod:`fuzzybench.policies`) and the held-out curve's period."""
+    residual base (a policy name of :mod:`fuzzybench.policies`), the held-out curve's period and, where the
+    shipped models are trained for less than the YAML's ``n_timesteps``, their budget (passed as
+    ``--n-timesteps``; the YAML keeps the target budget)."""
 
     algo: str
     conf_file: str
     residual_base: str | None = None
     curve_freq: int = 1_000_000  #: held-out learning-curve period [env steps]
+    n_timesteps: int | None = None  #: the shipped models' budget [env steps] where short of the YAML's
 
 
 def training_kwargs(env_id: str) -> dict[str, Any]:
@@ -84,10 +87,12 @@ SUITE: dict[tuple[str, str], SuiteEntry] = {
     ("ResidualPPO+FuzzyPD", "Planar2Track-v0"): SuiteEntry(
         "ppo", "hyperparams/residual_ppo_batched.yml", "LyapunovFuzzyPD"),
     ("ResidualPPO+CTC", "DirectDrive2Track-v0"): SuiteEntry("ppo", "hyperparams/residual_ppo_batched.yml", "CTC"),
+    # over AFC and SOFC the shipped models are still at 3 M of the YAML's 20 M (the sessions' time; continuing AFC
+    # to 8 M moved its held-out curve by 0.5-0.6 %: models/README.md)
     ("ResidualPPO+AFC", "DirectDrive2Track-v0"): SuiteEntry(
-        "ppo", "hyperparams/residual_ppo_batched.yml", "AdaptiveFuzzyCTC"),
+        "ppo", "hyperparams/residual_ppo_batched.yml", "AdaptiveFuzzyCTC", n_timesteps=3_000_000),
     ("ResidualPPO+SOFC", "ScaraTrack-v0"): SuiteEntry(
-        "ppo", "hyperparams/residual_ppo_batched.yml", "SelfOrganizingFuzzy"),
+        "ppo", "hyperparams/residual_ppo_batched.yml", "SelfOrganizingFuzzy", n_timesteps=3_000_000),
 }
 
 
@@ -141,6 +146,8 @@ def train_argv(family: str, env_id: str, seed: int, out: Path | None = None) -> 
             *(f"{k}:{literal(v)}" for k, v in training_kwargs(env_id).items())]
     if e.residual_base is not None:
         argv += ["--residual-base", e.residual_base]
+    if e.n_timesteps is not None:
+        argv += ["--n-timesteps", str(e.n_timesteps)]
     return argv
 
 

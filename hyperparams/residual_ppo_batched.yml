@@ -3,7 +3,9 @@
 # ppo_batched.yml; the RescaleAction maps [-1, 1] onto the correction box. Trained with
 #   python scripts/train_suite.py ResidualPPO+FuzzyPD Planar2Track-v0 --seed 0     (see fuzzybench/rl_suite.py)
 # gSDE's initial std exp(-2) = 0.14 of the correction range keeps early exploration close to the base.
-# 3 M env steps per model (a third of the PPO budget, to fit the session: the base already tracks; see models/README.md).
+# 20 M env steps per model. Over the fuzzy PD and CTC the shipped models were trained 3 M, then continued to 20 M
+# (train_suite.py --reopen); over AFC and SOFC they are still the 3 M models: fuzzybench/rl_suite.py gives those two
+# entries n_timesteps = 3 M (their retraining command passes --n-timesteps 3000000; see models/README.md).
 # Sweep of the correction bound over SOFC (the one base the residual is worse than on its paper reference):
 #   python scripts/sweep.py ResidualPPO+SOFC ScaraTrack-v0 --steps 3000000 --trial f20 residual_fraction:0.2 \
 #       --trial f10 residual_fraction:0.1 --trial f05 residual_fraction:0.05
@@ -17,7 +19,7 @@
 
 Planar2Track-v0: &residual_ppo_batched
   n_envs: 1024
-  n_timesteps: !!float 3e6
+  n_timesteps: !!float 20e6
   policy: 'MlpPolicy'
   n_steps: 16
   batch_size: 4096

@@ -28,6 +28,24 @@ def test_every_suite_entry_is_a_valid_training_command(family: str, env_id: str,
     assert not (tmp_path / "run").exists()
 
 
+def test_shipped_models_have_the_budget_their_suite_command_trains() -> None:
+    # the command a shipped model's folder is retrained with must train what is shipped: same budget
+    shipped = 0
+    for (family, env_id) in rl_suite.SUITE:
+        for seed_dir in sorted(rl_suite.folder(family, env_id, 0).parent.glob("s*")):
+            meta = json.loads((seed_dir / "metadata.json").read_text())
+            seed = int(seed_dir.name[1:])
+            spec = build_spec(train_args(rl_suite.train_argv(family, env_id, seed, out=seed_dir.parent / "x")), "t")
+            assert int(meta["n_timesteps"]) == int(spec.config.n_timesteps), (family, env_id, seed)
+            assert int(meta["steps_done"]) >= int(meta["n_timesteps"]), (family, env_id, seed)
+            shipped += 1
+    if shipped == 0:
+        pytest.skip("no shipped suite models in this checkout")
+    entry = rl_suite.entry("ResidualPPO+AFC", "DirectDrive2Track-v0")
+    argv = rl_suite.train_argv("ResidualPPO+AFC", "DirectDrive2Track-v0", 0)
+    assert entry.n_timesteps == 3_000_000 and argv[-2:] == ["--n-timesteps", "3000000"]
+
+
 def test_training_kwargs_randomise_every_benchmark_factor() -> None:
     kw = rl_suite.training_kwargs("DirectDrive2Track-v0")
     assert kw == {"control_dt": 0.01, "trajectory": "random", "payload_kg": (0.0, 0.5), "plant_perturbation": 0.2,
