@@ -9,7 +9,8 @@ On the wire digger (``WireDigger*-v0``: 4 joints, 5 actuators, the passive joint
 three wires) each law gives joint torques, and an ``actuator_map`` — the nominal model's
 :meth:`~fuzzy_envs.robots.wire_digger.WireDiggerModel.actuator_inputs`, the same tension
 distribution (every wire at ≥ the pre-tension) as seed 001's controller — turns them into the five
-actuator torques. Its presets (:func:`digger_gains`) are that controller's feedback gains.
+actuator torques. Its presets are that controller's feedback gains
+(:func:`~fuzzy_envs.robots.wire_digger.feedback_gains` at the excitation centre).
 """
 
 from __future__ import annotations
@@ -23,6 +24,8 @@ from numpy.typing import NDArray
 from fuzzy_envs import validation as check
 from fuzzy_envs.controller import Controller
 from fuzzy_envs.policy import DynamicsModel, check_obs_layout, observation_fields, observation_size
+from fuzzy_envs.robots.wire_digger import feedback_gains
+from fuzzy_envs.tasks.digger_references import EXCITATION_CENTER
 
 Array = NDArray[np.float64]
 FIELDS = ("q", "qd", "q_ref", "qd_ref", "qdd_ref")
@@ -44,10 +47,6 @@ CTC_PRESETS: dict[str, tuple[tuple[float, ...], tuple[float, ...]]] = {
 }
 
 
-#: Wire-digger feedback bandwidths ω [rad/s] of q1, q2, q4, q5 (seed 001's controller, ``agents.fuzzy_id``)
-DIGGER_OMEGA = (20.0, 20.0, 20.0, 30.0)
-#: Configuration [rad] the digger's joint-space gains are computed at (the excitation centre)
-DIGGER_HOME = (0.0, 0.1, 0.6, 0.0)
 #: A map (q (…, n_joints) [rad], τ (…, n_joints) [N·m]) → actuator inputs (…, n_actions)
 ActuatorMap = Callable[[Array, Array], Array]
 
@@ -56,13 +55,20 @@ def _robot(env: Any) -> str:
     return str(getattr(env.unwrapped, "robot_name", ""))
 
 
-def digger_gains(model: DynamicsModel, omega: Sequence[float] = DIGGER_OMEGA) -> dict[str, Array]:
-    """The wire digger's joint-space gains from the nominal mass matrix at :data:`DIGGER_HOME`:
-    PD K_p = M_ii ω² [N·m/rad], K_d = 2 M_ii ω [N·m·s/rad]; CTC K_p = ω² [1/s²], K_v = 2 ω [1/s]
-    (critically damped, the feedback of seed 001's controller)."""
-    w = np.asarray(omega, float)
-    m_diag = np.diag(model.mass_matrix(np.asarray(DIGGER_HOME, float)))
-    return {"kp": m_diag * w**2, "kd": 2.0 * m_diag * w, "ctc_kp": w**2, "ctc_kv": 2.0 * w}
+def _spaces(env: Any) -> dict[str, Any]:
+    """The constructor arguments every joint controller takes from its env: layout and action bounds."""
+    base = env.unwrapped
+    return {"obs_layout": base.obs_layout, "action_low": base.action_space.low,
+            "action_high": base.action_space.high}
+
+
+def _digger(env: Any) -> tuple[Any, dict[str, Array]] | None:
+    """On the wire digger its nominal model (joint dynamics + ``actuator_inputs``) and seed 001's feedback gains
+    at the excitation centre; None on any other robot."""
+    if _robot(env) != "wire_digger":
+        return None
+    model = env.unwrapped.nominal_model()
+    return model, feedback_gains(np.diag(model.mass_matrix(np.asarray(EXCITATION_CENTER, float))))
 
 
 class _JointController(Controller):
@@ -97,18 +103,13 @@ class _JointController(Controller):
     def _act_batch(self, obs: NDArray[Any]) -> Array:
         """Unclipped actions ``(n,)`` / ``(N, n)`` for ``(obs_dim,)`` / ``(N, obs_dim)`` observations: the law,
         through the actuator map if there is one."""
-        if self.actuator_map is None:
-            return self._law(obs)
-        return np.asarray(self.actuator_map(self._fields(obs)[0], self._law(obs)), float)
+        fields = self._fields(obs)
+        u = self._law(*fields)
+        return u if self.actuator_map is None else np.asarray(self.actuator_map(fields[0], u), float)
 
-    def _law(self, obs: NDArray[Any]) -> Array:
-        """The law → one input per joint ``(n_joints,)`` / ``(N, n_joints)``."""
+    def _law(self, q: Array, qd: Array, q_ref: Array, qd_ref: Array, qdd_ref: Array) -> Array:
+        """The law on the fields [rad, rad/s, rad/s²] → one input per joint ``(n_joints,)`` / ``(N, n_joints)``."""
         raise NotImplementedError
-
-    @staticmethod
-    def _digger(env: Any) -> DynamicsModel | None:
-        """The wire digger's nominal model (joint dynamics + actuator map), or None on any other robot."""
-        return env.unwrapped.nominal_model() if _robot(env) == "wire_digger" else None
 
 
 class PD(_JointController):
@@ -133,25 +134,19 @@ class PD(_JointController):
 
     @classmethod
     def _preset_kwargs(cls, env: Any) -> dict[str, Any]:
-        base = env.unwrapped
-        digger = cls._digger(env)
-        extra: dict[str, Any] = {}
+        digger = _digger(env)
         if digger is not None:
-            gains = digger_gains(digger)
-            kp, kd = gains["kp"], gains["kd"]
-            extra["actuator_map"] = digger.actuator_inputs  # type: ignore[attr-defined]
-        else:
-            kp, kd = PD_PRESETS.get(_robot(env), ((1.0,) * 2, (0.1,) * 2))
-        return {"kp": kp, "kd": kd, "obs_layout": base.obs_layout,
-                "action_low": base.action_space.low, "action_high": base.action_space.high, **extra}
+            model, gains = digger
+            return {"kp": gains["kp"], "kd": gains["kd"], **_spaces(env), "actuator_map": model.actuator_inputs}
+        kp, kd = PD_PRESETS.get(_robot(env), ((1.0,) * 2, (0.1,) * 2))
+        return {"kp": kp, "kd": kd, **_spaces(env)}
 
     @classmethod
     def from_env(cls, env: Any, **overrides: Any) -> PD:
         """The robot's PD preset (:data:`PD_PRESETS`); keyword overrides replace any argument."""
         return cls(**{**cls._preset_kwargs(env), **overrides})
 
-    def _law(self, obs: NDArray[Any]) -> Array:
-        q, qd, q_ref, qd_ref, _ = self._fields(obs)
+    def _law(self, q: Array, qd: Array, q_ref: Array, qd_ref: Array, qdd_ref: Array) -> Array:
         return self.kp * (q_ref - q) + self.kd * (qd_ref - qd)
 
 
@@ -167,8 +162,7 @@ class PDGravity(PD):
     def _preset_kwargs(cls, env: Any) -> dict[str, Any]:
         return {"model": env.unwrapped.nominal_model(), **super()._preset_kwargs(env)}
 
-    def _law(self, obs: NDArray[Any]) -> Array:
-        q, qd, q_ref, qd_ref, _ = self._fields(obs)
+    def _law(self, q: Array, qd: Array, q_ref: Array, qd_ref: Array, qdd_ref: Array) -> Array:
         return self.kp * (q_ref - q) + self.kd * (qd_ref - qd) + self.model.gravity(q)
 
 
@@ -204,39 +198,33 @@ class ComputedTorque(_JointController):
 
     @classmethod
     def from_env(cls, env: Any, model: DynamicsModel | None = None, **overrides: Any) -> ComputedTorque:
-        """CTC with the env's nominal model (or ``model``) and the robot's preset gains (on the wire digger
-        :func:`digger_gains`, and the nominal model's actuator map whatever ``model`` is)."""
+        """CTC with the env's nominal model (or ``model``) and the robot's preset gains (on the wire digger seed
+        001's feedback gains and the nominal model's actuator map whatever ``model`` is)."""
         base = env.unwrapped
-        digger = cls._digger(env)
+        digger = _digger(env)
         if digger is not None:
             if model is not None and getattr(model, "n_outputs", 4) != 4:
                 raise ValueError(f"CTC on the wire digger needs a joint-space model (4 outputs: joint torques); "
                                  f"{type(model).__name__} has {model.n_outputs} (an actuator-space model is "
                                  "agents.FuzzyModelBasedController's)")
-            gains = digger_gains(digger)
-            kwargs_d: dict[str, Any] = {
-                "model": model if model is not None else digger, "kp": gains["ctc_kp"], "kv": gains["ctc_kv"],
-                "obs_layout": base.obs_layout, "action_low": base.action_space.low,
-                "action_high": base.action_space.high,
-                "actuator_map": digger.actuator_inputs,  # type: ignore[attr-defined]
-            }
-            return cls(**{**kwargs_d, **overrides})
+            nominal, gains = digger
+            return cls(**{"model": model if model is not None else nominal, "kp": gains["ctc_kp"],
+                          "kv": gains["ctc_kv"], **_spaces(env), "actuator_map": nominal.actuator_inputs,
+                          **overrides})
         kp, kv = CTC_PRESETS.get(_robot(env), ((100.0,) * 2, (20.0,) * 2))
         spec = base.base_spec
         gain = np.array([j.actuator.input_gain for j in spec.joints])
         damping = np.array([j.actuator.velocity_damping for j in spec.joints])
         kwargs: dict[str, Any] = {
             "model": model if model is not None else base.nominal_model(),
-            "kp": kp, "kv": kv, "obs_layout": base.obs_layout,
-            "action_low": base.action_space.low, "action_high": base.action_space.high,
+            "kp": kp, "kv": kv, **_spaces(env),
             "input_gain": None if np.all(gain == 1.0) else gain,
             "velocity_damping": damping,
         }
         kwargs.update(overrides)
         return cls(**kwargs)
 
-    def _law(self, obs: NDArray[Any]) -> Array:
-        q, qd, q_ref, qd_ref, qdd_ref = self._fields(obs)
+    def _law(self, q: Array, qd: Array, q_ref: Array, qd_ref: Array, qdd_ref: Array) -> Array:
         v = qdd_ref + self.kv * (qd_ref - qd) + self.kp * (q_ref - q)
         tau = self.model.inverse_dynamics(q, qd, v)
         if self.input_gain is not None:  # voltage drive: τ = k V − b q̇  ⇒  V = (τ + b q̇)/k

@@ -44,14 +44,22 @@ PAPER_CONTROLLERS: dict[str, str] = {
 }
 
 
+#: the joint-space envs a policy listed with ``None`` env ids runs on: the tracking envs and the digger's
+JOINT_SPACE_ENVS = (*PAPER_CONTROLLERS, *DIGGER)
+
+
 class PolicyEntry(NamedTuple):
     """A listed policy: its factory ``env -> Policy``, the env ids it applies to (``None``: every
-    joint-space env, the tracking envs and :data:`DIGGER`) and env kwargs it requires (a shipped RL model acts
-    at its training period)."""
+    joint-space env, :data:`JOINT_SPACE_ENVS`) and env kwargs it requires (a shipped RL model acts at its
+    training period)."""
 
     factory: Callable[[Any], Any]
     envs: tuple[str, ...] | None
     env_kwargs: dict[str, Any]
+
+    def applies_to(self, env_id: str) -> bool:
+        """Whether the policy is meaningful on ``env_id`` (its env ids, or :data:`JOINT_SPACE_ENVS`)."""
+        return env_id in (JOINT_SPACE_ENVS if self.envs is None else self.envs)
 
 
 #: the project folder (the shipped models live in its ``models/``; an install without them lists no RL model)

@@ -15,7 +15,7 @@ import gymnasium as gym
 import numpy as np
 
 import fuzzy_envs
-from fuzzybench.policies import DIGGER, available_policies
+from fuzzybench.policies import available_policies
 
 
 def time_predict(policy, observations: list[np.ndarray], repeats: int) -> float:
@@ -38,9 +38,7 @@ def main() -> None:
     policies = available_policies()
     print(f"{'env':22s} {'policy':22s} {'µs/call':>9s} {'× PD':>7s}")
     for env_id in fuzzy_envs.ENV_IDS:
-        names = [n for n, e in policies.items()
-                 if (e.envs is None and ((env_id.endswith("Track-v0") and "Path" not in env_id) or env_id in DIGGER))
-                 or (e.envs is not None and env_id in e.envs)]
+        names = [n for n, e in policies.items() if e.applies_to(env_id)]
         if not names:
             continue
         reference = "PD" if "PD" in names else names[0]

@@ -159,7 +159,9 @@ def test_ci_only_over_distinct_episodes() -> None:
 
 def test_classical_baselines_run_on_the_digger_and_score_it() -> None:
     from fuzzybench.benchmark.leaderboard import left_out, normalized_scores
-    from fuzzybench.policies import DIGGER, available_policies
+    from fuzzybench.policies import DIGGER, JOINT_SPACE_ENVS, available_policies
+
+    assert set(JOINT_SPACE_ENVS) == set(benchmark.TRACKING_ENVS) | set(DIGGER)
 
     policies = {k: v for k, v in available_policies().items() if k in ("PD", "CTC", "FuzzyModelBased", "FIKM")}
     tasks = benchmark.plan(benchmark.conditions(list(DIGGER), quick=True), policies, (0, 1))

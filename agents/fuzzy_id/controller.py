@@ -43,28 +43,22 @@ from numpy.typing import NDArray
 from fuzzy_envs import validation as check
 from fuzzy_envs.controller import Controller
 from fuzzy_envs.policy import observation_fields, observation_size
-from fuzzy_envs.robots.wire_digger import WireDiggerModel, wire_torque_map
+from fuzzy_envs.robots.wire_digger import WireDiggerModel, feedback_gains, wire_torque_map
+from fuzzy_envs.tasks.digger_references import EXCITATION_CENTER
 from fuzzy_envs.validation import all_finite
 
 Array = NDArray[np.float64]
 FIELDS = ("q", "qd", "q_ref", "qd_ref", "qdd_ref")
 LAWS = ("robust", "ctc")
-HOME = np.array([0.0, 0.1, 0.6, 0.0])  # the excitation centre [rad]
+HOME = np.asarray(EXCITATION_CENTER, float)  # the excitation centre [rad]
 
 
 def default_gains(geometry: WireDiggerModel) -> dict[str, Array]:
-    """K_p [N·m/rad], K_d [N·m·s/rad], K_s [N·m], Λ [1/s] and the CTC K_p [1/s²], K_v [1/s] (module doc)."""
+    """K_p [N·m/rad], K_d [N·m·s/rad], K_s [N·m], Λ [1/s] and the CTC K_p [1/s²], K_v [1/s] (module doc;
+    K_p, K_d and the CTC gains are :func:`~fuzzy_envs.robots.wire_digger.feedback_gains` at :data:`HOME`)."""
     m_diag = np.diag(geometry.mass_matrix(HOME))
-    omega = np.array([20.0, 20.0, 20.0, 30.0])
     scale = np.abs(geometry.gravity(HOME)) + m_diag * 10.0  # ~ holding + 10 rad/s² torque
-    return {
-        "kp": m_diag * omega**2,
-        "kd": 2.0 * m_diag * omega,
-        "ks": 0.02 * scale,
-        "lam": np.full(4, 10.0),
-        "ctc_kp": omega**2,
-        "ctc_kv": 2.0 * omega,
-    }
+    return {**feedback_gains(m_diag), "ks": 0.02 * scale, "lam": np.full(4, 10.0)}
 
 
 class ActuatorNominalModel:

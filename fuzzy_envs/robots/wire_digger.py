@@ -92,6 +92,16 @@ from fuzzy_envs.robots.wire_kinematics import WireDiggerKinematics
 from fuzzy_envs.robots.wire_tensions import distribute_tensions, wire_torque_map
 
 Array = NDArray[np.float64]
+#: Joint-space feedback bandwidths ω [rad/s] of q1, q2, q4, q5: seed 001's controller
+#: (``agents.FuzzyModelBasedController``) and the classical baselines on the digger use the same
+FEEDBACK_OMEGA = (20.0, 20.0, 20.0, 30.0)
+
+
+def feedback_gains(m_diag: Array, omega: Array | tuple[float, ...] = FEEDBACK_OMEGA) -> dict[str, Array]:
+    """Critically damped joint gains from the mass matrix's diagonal ``m_diag`` [kg·m²] at a configuration:
+    PD ``kp`` = M_ii ω² [N·m/rad], ``kd`` = 2 M_ii ω [N·m·s/rad]; CTC ``ctc_kp`` = ω² [1/s²], ``ctc_kv`` = 2 ω [1/s]."""
+    w = np.asarray(omega, float)
+    return {"kp": m_diag * w**2, "kd": 2.0 * m_diag * w, "ctc_kp": w**2, "ctc_kv": 2.0 * w}
 
 
 class WireDiggerModel(RigidBodyModel):

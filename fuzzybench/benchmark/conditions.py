@@ -45,7 +45,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-from fuzzybench.policies import DIGGER, RL_MODELS, PolicyEntry
+from fuzzybench.policies import RL_MODELS, PolicyEntry
 
 #: env id → control period [s] the shipped RL models act at (from their listing)
 RL_CONTROL_DT = {env: need["control_dt"] for _, _, envs, need in RL_MODELS.values() for env in envs
@@ -148,8 +148,6 @@ def plan(settings: list[Setting], policies: Mapping[str, PolicyEntry], seeds: tu
     return [
         Task(name, s.name, s.env_id, s.env_kwargs, seeds if s.multi_seed else seeds[:1])
         for s in settings
-        for name, (_, envs, need) in policies.items()
-        if ((envs is None and (s.env_id in TRACKING_ENVS or s.env_id in DIGGER))
-            or (envs is not None and s.env_id in envs))
-        and all(s.env_kwargs.get(k) == v for k, v in need.items())
+        for name, entry in policies.items()
+        if entry.applies_to(s.env_id) and all(s.env_kwargs.get(k) == v for k, v in entry.env_kwargs.items())
     ]

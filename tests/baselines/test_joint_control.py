@@ -110,7 +110,7 @@ def test_digger_controllers_map_joint_torques_onto_the_wires() -> None:
         assert np.all(many[:, 2:] >= pre - 1e-4)  # pull-only wires, lifted to the pre-tension
         # the joint torques the five inputs produce are the law's (where no limit clipped them)
         q = batch[:, :4].astype(float)
-        law = policy._law(batch)
+        law = policy._law(*policy._fields(batch))
         inside = np.all((many > env.action_space.low + 1e-3) & (many < env.action_space.high - 1e-3), axis=1)
         assert inside.any()
         np.testing.assert_allclose(geometry.joint_torques(q, many.astype(float))[inside], law[inside],
