@@ -10,9 +10,12 @@ sweep's budget and the trial's ``key:value`` overrides of the YAML entry (``--hy
 on the **PyBullet** env — the reference plant the benchmark uses, not the batched env it trained on — in the
 run's two held-out curve settings (:func:`baselines.rl.training.curve_settings`): ``heldout`` (the training
 distribution at its hardest payload, on seeds the training never starts from) and ``paper`` (the env's paper
-reference or targets, never trained on). Columns per setting: the curve metric (RMS error [rad] averaged over
-joints, or ``e_avg`` [m] on the kinematic envs), the final error ``e_ss`` [m] where the env reports one, and the
-number of failed episodes.
+reference or targets, never trained on), and, where ``paper`` carries a payload, ``paper_unloaded`` (the same
+reference without it: a residual can be worse than its base there and better at the payload). Columns per
+setting: the curve metric (RMS error [rad] averaged over joints, or ``e_avg`` [m] on the kinematic envs), the final
+error ``e_ss`` [m] where the env reports one, and the number of failed episodes. For a residual family the table
+also has the row ``base:<policy>``: the residual's base controller alone, scored the same way (steps 0), so every
+trial reads against what it corrects.
 
 The table ``sweep.csv`` beside the trials is rewritten (atomically) after every trial, one row per trial name, so
 an interrupted sweep keeps what it measured; running the same command again scores finished trials without
@@ -123,16 +126,30 @@ def _trained_as(meta: Mapping[str, Any], trial: Trial, steps: int, seed: int,
     return out
 
 
-def score(folder: Path, env_id: str, env_kwargs: Mapping[str, Any], n_seeds: int) -> dict[str, float | int]:
-    """The trial's scores on the PyBullet env in its curve settings (module docstring): ``<setting>`` (curve
-    metric), ``<setting>_e_ss`` [m] (kinematic envs) and ``<setting>_failed``."""
-    from baselines.rl.training import curve_metric, curve_seeds, curve_settings
+def sweep_settings(env_kwargs: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
+    """The settings a trial is scored in (module docstring): the run's curve settings
+    (:func:`baselines.rl.training.curve_settings`) and, where ``paper`` has a nonzero ``payload_kg``,
+    ``paper_unloaded`` (the same, ``payload_kg=0``)."""
+    from baselines.rl.training import curve_settings
+
+    out = curve_settings(env_kwargs)
+    paper = out.get("paper")
+    if paper is not None and float(paper.get("payload_kg", 0.0) or 0.0) != 0.0:
+        out["paper_unloaded"] = {**paper, "payload_kg": 0.0}
+    return out
+
+
+def score(policy: Path | str, env_id: str, env_kwargs: Mapping[str, Any], n_seeds: int) -> dict[str, float | int]:
+    """The scores on the PyBullet env in :func:`sweep_settings` of a trial's folder or a policy name of
+    :mod:`fuzzybench.policies`: ``<setting>`` (curve metric), ``<setting>_e_ss`` [m] (kinematic envs) and
+    ``<setting>_failed``."""
+    from baselines.rl.training import curve_metric, curve_seeds
     from fuzzy_envs.evaluation import evaluate
     from fuzzybench.policies import policy_factory
 
-    factory = policy_factory(str(folder))
+    factory = policy_factory(str(policy))
     out: dict[str, float | int] = {}
-    for setting, kwargs in curve_settings(env_kwargs).items():
+    for setting, kwargs in sweep_settings(env_kwargs).items():
         table = evaluate(factory, env_id, curve_seeds(kwargs, n_seeds), **kwargs)
         out[setting] = curve_metric(table)
         if "e_ss" in table.columns:
@@ -158,7 +175,6 @@ def run(family: str, env_id: str, trials: Sequence[Trial], steps: int, train: Ca
     close) the race with another sweep of the same env writing at the same time."""
     from baselines.rl import read_metadata
     from baselines.rl.folder import is_finished
-    from fuzzy_envs.evaluation import write_csv_atomic
 
     if not trials:
         raise ValueError("a sweep needs at least one trial")
@@ -170,6 +186,11 @@ def run(family: str, env_id: str, trials: Sequence[Trial], steps: int, train: Ca
     argvs = [trial_argv(family, env_id, t, steps, seed, root, env_kwargs) for t in trials]  # checks all first
     kwargs = {**rl_suite.training_kwargs(env_id), **(env_kwargs or {})}
     table_path = trial_folder(family, env_id, trials[0], root).parent / "sweep.csv"
+    base = rl_suite.entry(family, env_id).residual_base
+    if base is not None:  # the base alone, in the trials' settings (scored again each run: it is cheap)
+        _write_row(table_path, {"family": family, "env_id": env_id, "trial": f"base:{base}", "overrides": "{}",
+                                "seed": seed, "steps": 0, "wall_time_s": 0.0,
+                                **score(base, env_id, kwargs, n_seeds)})
     for trial, argv in zip(trials, argvs):
         folder = trial_folder(family, env_id, trial, root)
         meta = read_metadata(folder)[1] if (folder / "metadata.json").is_file() else None
@@ -189,9 +210,16 @@ def run(family: str, env_id: str, trials: Sequence[Trial], steps: int, train: Ca
                "overrides": json.dumps(dict(trial.overrides), sort_keys=True, default=str), "seed": seed,
                "steps": int(meta["steps_done"]), "wall_time_s": float(meta["wall_time_s"]),
                **score(folder, env_id, kwargs, n_seeds)}  # the kwargs it trained with (checked above)
-        table = _read_table(table_path)
-        if len(table) and "trial" in table.columns:
-            table = table[table["trial"] != trial.name]
-        table = pd.concat([table, pd.DataFrame([row])], ignore_index=True)
-        write_csv_atomic(table, table_path)
-    return table
+        _write_row(table_path, row)
+    return _read_table(table_path)
+
+
+def _write_row(table_path: Path, row: Mapping[str, Any]) -> None:
+    """Replace (or add, at the end) ``row``'s trial in the sweep table at ``table_path``, atomically."""
+    from fuzzy_envs.evaluation import write_csv_atomic
+
+    table = _read_table(table_path)
+    if len(table) and "trial" in table.columns:
+        table = table[table["trial"] != row["trial"]]
+    table = pd.concat([table, pd.DataFrame([dict(row)])], ignore_index=True)
+    write_csv_atomic(table, table_path)

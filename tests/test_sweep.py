@@ -9,7 +9,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from fuzzybench import cli, sweep
+from baselines.rl.training import curve_metric
+from fuzzy_envs.evaluation import evaluate
+from fuzzybench import cli, rl_suite, sweep
+from fuzzybench.policies import policy_factory
 
 pytest.importorskip("stable_baselines3")
 
@@ -33,8 +36,8 @@ def test_trials_train_with_their_overrides_and_are_scored(swept: tuple[Path, pd.
     root, table = swept
     assert table["trial"].tolist() == ["a", "b"]
     assert (table["steps"] >= 1024).all() and (table["wall_time_s"] > 0).all()
-    assert np.isfinite(table[["heldout", "paper"]].to_numpy()).all()
-    assert (table[["heldout_failed", "paper_failed"]] == 0).all().all()
+    assert np.isfinite(table[["heldout", "paper", "paper_unloaded"]].to_numpy()).all()
+    assert (table[["heldout_failed", "paper_failed", "paper_unloaded_failed"]] == 0).all().all()
     gammas = [json.loads((root / "ppo" / ENV_ID / t / "metadata.json").read_text())["hyperparams"]["gamma"]
               for t in "ab"]
     assert gammas == [0.95, 0.9]  # the suite entry's, then the override
@@ -61,6 +64,29 @@ def test_a_finished_trial_is_scored_again_not_retrained(swept: tuple[Path, pd.Da
             sweep.run("PPO", ENV_ID, [sweep.Trial("a", over)], steps, _train, seed=seed, n_seeds=2, root=root,
                       env_kwargs=kw)
     assert model.stat().st_mtime_ns == before
+
+
+def test_the_unloaded_paper_reference_is_scored_where_the_paper_setting_has_a_payload() -> None:
+    for env_id in ("Planar2Track-v0", "DirectDrive2Track-v0", "ScaraTrack-v0"):
+        settings = sweep.sweep_settings(rl_suite.training_kwargs(env_id))
+        assert settings["paper"]["payload_kg"] > 0, env_id
+        assert settings["paper_unloaded"] == {**settings["paper"], "payload_kg": 0.0}
+    assert list(sweep.sweep_settings(rl_suite.training_kwargs("Planar2PathTrack-v0"))) == ["heldout", "paper"]
+    assert "paper_unloaded" not in sweep.sweep_settings({**rl_suite.training_kwargs(ENV_ID), "payload_kg": 0.0})
+
+
+def test_a_residual_sweep_scores_its_base_alone_in_the_same_settings(tmp_path: Path) -> None:
+    table = sweep.run("ResidualPPO+CTC", "DirectDrive2Track-v0", [sweep.Trial("f", TINY)], 1024, _train,
+                      n_seeds=2, root=tmp_path, env_kwargs=SHORT)
+    assert table["trial"].tolist() == ["base:CTC", "f"]
+    base, trial = table.iloc[0], table.iloc[1]
+    assert base["steps"] == 0 and trial["steps"] >= 1024
+    cols = ["heldout", "paper", "paper_unloaded"]
+    assert np.isfinite(table[cols].to_numpy()).all()
+    assert not np.allclose(base[cols].to_numpy(float), trial[cols].to_numpy(float))  # the correction acts
+    unloaded = sweep.sweep_settings({**rl_suite.training_kwargs("DirectDrive2Track-v0"), **SHORT})["paper_unloaded"]
+    ctc = evaluate(policy_factory("CTC"), "DirectDrive2Track-v0", [0], **unloaded)  # the one deterministic episode
+    assert base["paper_unloaded"] == pytest.approx(curve_metric(ctc), rel=1e-12)
 
 
 def test_an_unfinished_trial_without_checkpoints_is_refused_and_names_round_trip(tmp_path: Path) -> None:
