@@ -87,12 +87,10 @@ SUITE: dict[tuple[str, str], SuiteEntry] = {
     ("ResidualPPO+FuzzyPD", "Planar2Track-v0"): SuiteEntry(
         "ppo", "hyperparams/residual_ppo_batched.yml", "LyapunovFuzzyPD"),
     ("ResidualPPO+CTC", "DirectDrive2Track-v0"): SuiteEntry("ppo", "hyperparams/residual_ppo_batched.yml", "CTC"),
-    # over AFC and SOFC the shipped models are still at 3 M of the YAML's 20 M (the sessions' time; continuing AFC
-    # to 8 M moved its held-out curve by 0.5-0.6 %: models/README.md)
     ("ResidualPPO+AFC", "DirectDrive2Track-v0"): SuiteEntry(
-        "ppo", "hyperparams/residual_ppo_batched.yml", "AdaptiveFuzzyCTC", n_timesteps=3_000_000),
+        "ppo", "hyperparams/residual_ppo_batched.yml", "AdaptiveFuzzyCTC"),
     ("ResidualPPO+SOFC", "ScaraTrack-v0"): SuiteEntry(
-        "ppo", "hyperparams/residual_ppo_batched.yml", "SelfOrganizingFuzzy", n_timesteps=3_000_000),
+        "ppo", "hyperparams/residual_ppo_batched.yml", "SelfOrganizingFuzzy"),
 }
 
 

@@ -3,19 +3,26 @@
 # ppo_batched.yml; the RescaleAction maps [-1, 1] onto the correction box. Trained with
 #   python scripts/train_suite.py ResidualPPO+FuzzyPD Planar2Track-v0 --seed 0     (see fuzzybench/rl_suite.py)
 # gSDE's initial std exp(-2) = 0.14 of the correction range keeps early exploration close to the base.
-# 20 M env steps per model. Over the fuzzy PD and CTC the shipped models were trained 3 M, then continued to 20 M
-# (train_suite.py --reopen); over AFC and SOFC they are still the 3 M models: fuzzybench/rl_suite.py gives those two
-# entries n_timesteps = 3 M (their retraining command passes --n-timesteps 3000000; see models/README.md).
-# Sweep of the correction bound over SOFC (the one base the residual is worse than on its paper reference):
+# 20 M env steps per model (python scripts/train_suite.py FAMILY ENV --seed K); the shipped models were trained 3 M,
+# then continued to 20 M (train_suite.py --reopen; see models/README.md).
+# Sweep of the correction bound over SOFC (the residual at 3 M was worse than SOFC on its paper step):
 #   python scripts/sweep.py ResidualPPO+SOFC ScaraTrack-v0 --steps 3000000 --trial f20 residual_fraction:0.2 \
 #       --trial f10 residual_fraction:0.1 --trial f05 residual_fraction:0.05
 # (logs/sweep/residual_ppo_sofc/ScaraTrack-v0/sweep.csv; training seed 0, scored on PyBullet: RMS [rad] on 16 held-out
 # episodes / the paper step at the 4 kg payload; SOFC alone 0.035 / 0.0036):
-#   f20  +-20 % (this entry; = the shipped s0's batched curve)   0.0225 / 0.0066
-#   f10  +-10 %                                                  0.0304 / 0.0068
-#   f05  +-5 %                                                   0.0339 / 0.0042
+#   f20  +-20 % (this entry; = the shipped s0's batched curve at 3 M)   0.0225 / 0.0066
+#   f10  +-10 %                                                         0.0304 / 0.0068
+#   f05  +-5 %                                                          0.0339 / 0.0042
 # A smaller bound gives up the held-out gain (-36 % -> -3 %) without making the paper step no worse than SOFC
 # (x1.83 -> x1.17): the bound is kept at 20 %.
+# The same over CTC (worse than CTC on the unloaded paper reference; the sweep also scores paper_unloaded and CTC alone):
+#   python scripts/sweep.py ResidualPPO+CTC DirectDrive2Track-v0 --steps 3000000 --trial f05 residual_fraction:0.05
+# (logs/sweep/residual_ppo_ctc/DirectDrive2Track-v0/sweep.csv; RMS [rad]: held-out / paper at 0.5 kg / paper unloaded):
+#   CTC alone (row base:CTC)                                               0.00450 / 0.00939 / 0.00206
+#   f20  +-20 %, the shipped s0 at 20 M (sweep.score of its folder)        0.00205 / 0.00508 / 0.00603
+#   f05  +-5 %, 3 M                                                        0.00304 / 0.00721 / 0.00400
+# A smaller bound shrinks the loss on the unloaded reference (x2.93 -> x1.94 of CTC) and gives up most of the gain
+# at the payload (-46 % -> -23 %); no bound tried is no worse than CTC there: the bound is kept at 20 %.
 
 Planar2Track-v0: &residual_ppo_batched
   n_envs: 1024

@@ -3,6 +3,7 @@ suite installs them, and an unfinished run is never installed."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import shutil
 from pathlib import Path
@@ -41,9 +42,19 @@ def test_shipped_models_have_the_budget_their_suite_command_trains() -> None:
             shipped += 1
     if shipped == 0:
         pytest.skip("no shipped suite models in this checkout")
-    entry = rl_suite.entry("ResidualPPO+AFC", "DirectDrive2Track-v0")
-    argv = rl_suite.train_argv("ResidualPPO+AFC", "DirectDrive2Track-v0", 0)
-    assert entry.n_timesteps == 3_000_000 and argv[-2:] == ["--n-timesteps", "3000000"]
+
+
+def test_on_policy_tracking_runs_train_the_issue_budget_and_an_entry_budget_is_passed(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    for (family, env_id), e in rl_suite.SUITE.items():
+        if e.algo == "ppo" and env_id in rl_suite.TRACKING_ENVS:  # >= 20 M env steps per on-policy model
+            spec = build_spec(train_args(rl_suite.train_argv(family, env_id, 0, out=Path("x"))), "t")
+            assert int(spec.config.n_timesteps) >= 20_000_000, (family, env_id)
+    key = ("ResidualPPO+AFC", "DirectDrive2Track-v0")
+    monkeypatch.setitem(rl_suite.SUITE, key, dataclasses.replace(rl_suite.SUITE[key], n_timesteps=3_000_000))
+    argv = rl_suite.train_argv(*key, 0)
+    assert argv[-2:] == ["--n-timesteps", "3000000"]
+    assert int(build_spec(train_args(argv), "t").config.n_timesteps) == 3_000_000
 
 
 def test_training_kwargs_randomise_every_benchmark_factor() -> None:
