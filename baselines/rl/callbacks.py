@@ -179,7 +179,8 @@ class HeldOutCurveCallback(BaseCallback):
 
     ``wall_s`` is the training wall time [s] so far, excluding the evaluations themselves, plus
     ``wall_offset_s`` (for a resumed training: the ``wall_s`` the continued run had reached, which its
-    checkpoint records as :meth:`training_seconds`). The seeds of ``score``
+    checkpoint records as :meth:`training_seconds`). A resumed run keeps the CSV's rows up to its step and scores
+    that step only if no row has it. The seeds of ``score``
     are not the training env's (s + i for i < n_envs), so the curve measures generalisation within the
     training distribution and, for a setting outside it, to unseen references.
     """
@@ -205,13 +206,20 @@ class HeldOutCurveCallback(BaseCallback):
     def _on_training_start(self) -> None:
         self._start = time.perf_counter()
         self._next = int(self.num_timesteps)  # evaluate at the start (or at the resumed step)
+        scored = False
         if self.path.is_file() and self.path.stat().st_size > 0:  # a resumed run: keep its rows up to now
             import pandas as pd
 
             old = pd.read_csv(self.path)
-            old = old[old["steps"] < self.num_timesteps]
+            # the row at the resumed step itself is kept: it scored the checkpointed model before its VecNormalize
+            # statistics took in the resumed envs' reset observations (SB3 resets the envs when learn() starts)
+            scored = bool((old["steps"] == self.num_timesteps).any())
+            old = old[old["steps"] <= self.num_timesteps]
             self.rows = old.to_dict("records")
-        self._maybe_evaluate(force=True)
+        if scored:
+            self._next = (int(self.num_timesteps) // self.eval_freq + 1) * self.eval_freq
+        else:
+            self._maybe_evaluate(force=True)
 
     def training_seconds(self) -> float:
         """The training wall time so far [s] as ``wall_s`` counts it: evaluations excluded, offset included."""

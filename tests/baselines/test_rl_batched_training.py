@@ -109,6 +109,20 @@ def test_curve_callback_keeps_old_rows_and_its_grid(tmp_path: Path) -> None:
     assert curve["steps"].tolist() == [0, 2048, 3000, 5000, 7000]
     assert curve["x"].tolist() == [3.0, 2.0, 0.3, 0.5, 0.7]
     assert 1.5 <= curve["wall_s"].iloc[2] < 2.0 and np.all(np.diff(curve["wall_s"].iloc[2:]) > 0)
+    # resumed at a step the CSV has a row for (a reopened final model, a checkpoint on the curve's grid): that row is
+    # kept, not scored again, and the grid continues after it
+    old.to_csv(path, index=False)
+    model.num_timesteps = 4096
+    calls: list[int] = []
+    callback = rl_callbacks.HeldOutCurveCallback(lambda m: calls.append(m.num_timesteps) or {"x": 9.0}, 2048, path)
+    callback.init_callback(model)  # type: ignore[arg-type]
+    callback.on_training_start({}, {})
+    model.num_timesteps = 5000
+    callback.on_step()
+    model.num_timesteps = 6200
+    callback.on_step()
+    assert calls == [6200]
+    pd.testing.assert_frame_equal(pd.read_csv(path).iloc[:3], old)
 
 
 INTERRUPT_AT = 6400  # env steps: after the checkpoint at 4096 and the curve row at 6144
@@ -170,11 +184,11 @@ def test_resume_continues_from_the_checkpoint(interrupted: Path, tmp_path: Path)
     curve = pd.read_csv(out / "curve.csv")
     assert curve["steps"].tolist() == [0, 2048, 4096, 6144, 8192]
     pd.testing.assert_frame_equal(curve.iloc[:2], before.iloc[:2])  # the rows before the checkpoint are kept
-    # the checkpoint's model and VecNormalize statistics are restored: the same deterministic score at 4096, up to
-    # the reset observations of the resumed envs, which VecNormalize adds to its statistics before the evaluation
-    assert curve["heldout"].iloc[2] == pytest.approx(before["heldout"].iloc[2], rel=1e-4)
+    # the row at the checkpoint's step is the first run's (its model as checkpointed), not scored again after the
+    # resumed envs' reset observations entered VecNormalize's statistics
+    pd.testing.assert_frame_equal(curve.iloc[:3], before.iloc[:3])
     assert np.all(np.isfinite(curve.to_numpy(float))) and np.all(np.diff(curve["wall_s"]) > 0)
-    assert curve["wall_s"].iloc[2] <= before["wall_s"].iloc[2]  # continues from the checkpoint's training time
+    assert curve["wall_s"].iloc[3] > before["wall_s"].iloc[2]  # continues from the checkpoint's training time
     # the first part's episode log is kept, the resumed part's beside it
     assert (out / "monitor" / "batched.monitor.csv").is_file()
     assert (out / "monitor" / "resumed_step_000004096" / "batched.monitor.csv").is_file()
