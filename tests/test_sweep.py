@@ -9,12 +9,13 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from baselines.rl.training import curve_metric
-from fuzzy_envs.evaluation import evaluate
 from fuzzybench import cli, rl_suite, sweep
-from fuzzybench.policies import policy_factory
 
 pytest.importorskip("stable_baselines3")
+
+from baselines.rl.training import curve_metric
+from fuzzy_envs.evaluation import evaluate
+from fuzzybench.policies import policy_factory
 
 ENV_ID = "Planar2Track-v0"
 TINY = {"n_envs": 16, "n_steps": 64, "batch_size": 256, "n_epochs": 1, "policy_kwargs": "dict(net_arch=[16, 16])"}
