@@ -7,12 +7,15 @@
 # Sweep on Planar2Track-v0 at the shipped budget (training seed 0, scored on PyBullet: RMS [rad] on 16 held-out
 # episodes / the paper reference at the 0.205 kg payload; logs/sweep/sac/Planar2Track-v0/sweep.csv):
 #   python scripts/sweep.py SAC Planar2Track-v0 --steps 300000 --trial base --trial g98 gamma:0.98 \
-#       --trial lr3e4 learning_rate:0.0003
-#   base   (this entry)             0.0289 / 0.0380
-#   g98    gamma 0.98               0.0508 / 0.0584
-#   lr3e4  learning rate 3e-4       0.0424 / 0.0467
-# Both changes are worse on both scores: the entry is kept. (A 256x256-network trial was stopped unfinished for
-# the session's time.)
+#       --trial lr3e4 learning_rate:0.0003 --trial n256 'policy_kwargs:dict(net_arch=[256, 256])'
+#   base   (this entry)             0.0289 / 0.0380   456 s
+#   g98    gamma 0.98               0.0508 / 0.0584   389 s
+#   lr3e4  learning rate 3e-4       0.0424 / 0.0467   413 s
+#   n256   256x256 networks         0.0178 / 0.0088   938 s (stopped at 150 k and resumed a session later; both
+#                                                      halves shared the cores with other jobs)
+# gamma 0.98 and lr 3e-4 are worse on both scores. 256x256 networks are better on both (-38 % / -77 %) at about twice
+# the wall time: not adopted yet, since the 9 shipped SAC models would have to be retrained (about 70 min here) and
+# only Planar2Track was tried; the entry stays 64x64 until then.
 
 Planar2Track-v0: &sac_batched
   n_envs: 64
