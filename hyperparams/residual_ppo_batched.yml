@@ -21,6 +21,8 @@
 #   CTC alone (row base:CTC)                                               0.00450 / 0.00939 / 0.00206
 #   f20  +-20 %, the shipped s0 at 20 M (sweep.score of its folder)        0.00205 / 0.00508 / 0.00603
 #   f05  +-5 %, 3 M                                                        0.00304 / 0.00721 / 0.00400
+# (the f20 row: python -c "from fuzzybench import rl_suite, sweep; e = 'DirectDrive2Track-v0'; print(sweep.score(
+#   'models/residual_ppo_ctc/DirectDrive2Track-v0/s0', e, rl_suite.training_kwargs(e), 16))")
 # A smaller bound shrinks the loss on the unloaded reference (x2.93 -> x1.94 of CTC) and gives up most of the gain
 # at the payload (-46 % -> -23 %); no bound tried is no worse than CTC there: the bound is kept at 20 %.
 
