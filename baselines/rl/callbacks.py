@@ -217,9 +217,13 @@ class HeldOutCurveCallback(BaseCallback):
             old = old[old["steps"] <= self.num_timesteps]
             self.rows = old.to_dict("records")
         if scored:
-            self._next = (int(self.num_timesteps) // self.eval_freq + 1) * self.eval_freq
+            self._advance()
         else:
             self._maybe_evaluate(force=True)
+
+    def _advance(self) -> None:
+        """The next evaluation at the next multiple of eval_freq: a run resumed off that grid stays on it."""
+        self._next = (int(self.num_timesteps) // self.eval_freq + 1) * self.eval_freq
 
     def training_seconds(self) -> float:
         """The training wall time so far [s] as ``wall_s`` counts it: evaluations excluded, offset included."""
@@ -237,8 +241,7 @@ class HeldOutCurveCallback(BaseCallback):
         self._write()
         if self.verbose:
             print("held-out:", ", ".join(f"{k}={v:.4g}" for k, v in row.items()), flush=True)
-        # the next multiple of eval_freq: a run resumed from a checkpoint off that grid stays on it
-        self._next = (int(self.num_timesteps) // self.eval_freq + 1) * self.eval_freq
+        self._advance()
 
     def _write(self) -> None:
         import pandas as pd
