@@ -185,6 +185,8 @@ def _train_arguments(ap: argparse.ArgumentParser) -> None:
         "--residual-base", default=None, help="base policy for residual RL (e.g. LyapunovFuzzyPD, CTC)"
     )
     ap.add_argument("--residual-fraction", type=float, default=0.2)
+    ap.add_argument("--residual-cost", type=float, default=0.0,
+                    help="correction cost: reward per step at the full correction bound (0: none)")
     ap.add_argument("--threads", type=int, default=1, help="torch threads")
     ap.add_argument("--verbose", type=int, default=0)
     ap.add_argument("--curve-freq", type=int, default=0,
@@ -213,7 +215,8 @@ def _train_args(a: argparse.Namespace) -> Any:
         env_kwargs=_literal_items(a.env_kwargs, ":", "--env-kwargs"),
         hyperparams=_literal_items(a.hyperparams, ":", "--hyperparams"),
         vec_env=a.vec_env, save_freq=a.save_freq, tensorboard=not a.no_tensorboard, progress=not a.no_progress,
-        residual_base=a.residual_base, residual_fraction=a.residual_fraction, threads=a.threads, verbose=a.verbose,
+        residual_base=a.residual_base, residual_fraction=a.residual_fraction,
+        residual_cost=a.residual_cost, threads=a.threads, verbose=a.verbose,
         backend=a.backend, n_envs=a.n_envs, curve_freq=a.curve_freq, curve_seeds=a.curve_seeds, resume=a.resume,
     )
 

@@ -45,7 +45,10 @@ from fuzzybench.policies import ROOT
 SWEEPS = ROOT / "logs" / "sweep"
 #: trial overrides that are ``scripts/train.py`` flags rather than YAML entries: name → (flag, where the metadata
 #: records it)
-TRAIN_FLAGS = {"residual_fraction": ("--residual-fraction", ("residual", "fraction"))}
+TRAIN_FLAGS = {"residual_fraction": ("--residual-fraction", ("residual", "fraction")),
+               "residual_cost": ("--residual-cost", ("residual", "cost"))}
+#: a flag's value when the metadata's section does not record it (a run trained without a correction cost)
+TRAIN_FLAG_DEFAULTS = {"residual_cost": 0.0}
 
 
 @dataclass(frozen=True)
@@ -53,7 +56,8 @@ class Trial:
     """One sweep trial: a name (its folder: a letter, then letters, digits, ``-`` or ``_``) and the overrides of
     the family's YAML entry (hyperparameter name → value, as ``scripts/train.py --hyperparams`` takes them;
     not ``n_timesteps``, which is the sweep's budget) or a :data:`TRAIN_FLAGS` name (``residual_fraction``: the
-    residual correction's bound, a residual family only)."""
+    residual correction's bound; ``residual_cost``: its cost per step at the full bound; a residual family
+    only)."""
 
     name: str
     overrides: Mapping[str, Any] = field(default_factory=dict)
@@ -118,8 +122,11 @@ def _trained_as(meta: Mapping[str, Any], trial: Trial, steps: int, seed: int,
         out.append(f"env kwargs {meta.get('env_kwargs')}, the sweep asks {dict(env_kwargs)}")
     saved = dict(meta.get("hyperparams") or {})
     for key, (_, (section, field_name)) in TRAIN_FLAGS.items():
-        if isinstance(meta.get(section), Mapping) and field_name in meta[section]:
-            saved[key] = meta[section][field_name]
+        if isinstance(meta.get(section), Mapping):
+            if field_name in meta[section]:
+                saved[key] = meta[section][field_name]
+            elif key in TRAIN_FLAG_DEFAULTS:
+                saved[key] = TRAIN_FLAG_DEFAULTS[key]
     for key, value in trial.overrides.items():
         if key not in saved or _as_json(saved[key]) != _as_json(value):
             out.append(f"{key}={saved.get(key)!r}, the trial asks {value!r}")

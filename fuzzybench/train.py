@@ -9,6 +9,7 @@ format; ``conf_file`` overrides); the default output folder is ``logs/<algo>/<en
 from __future__ import annotations
 
 import importlib
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -35,6 +36,7 @@ class TrainArgs:
     progress: bool = True
     residual_base: str | None = None  #: policy name (fuzzybench/policies.py) or dotted class
     residual_fraction: float = 0.2  #: correction bound, fraction of the half actuator range
+    residual_cost: float = 0.0  #: correction cost, reward per step at the full bound (baselines.rl.residual)
     threads: int = 1
     verbose: int = 0
     backend: str | None = None  #: pybullet or batched; None: the YAML's ``backend`` key (default pybullet)
@@ -77,7 +79,11 @@ def build_spec(args: TrainArgs, command: str) -> Any:
     if args.residual_base is not None:
         if not 0 < args.residual_fraction <= 1:
             raise ValueError(f"--residual-fraction must be in (0, 1], got {args.residual_fraction}")
-        residual = residual_spec(args.residual_base, args.residual_fraction, ResidualSpec)
+        if not (math.isfinite(args.residual_cost) and args.residual_cost >= 0):
+            raise ValueError(f"--residual-cost must be a finite number >= 0, got {args.residual_cost}")
+        residual = residual_spec(args.residual_base, args.residual_fraction, ResidualSpec, args.residual_cost)
+    elif args.residual_cost != 0:
+        raise ValueError(f"--residual-cost {args.residual_cost} needs --residual-base (it prices the correction)")
     return TrainSpec(
         algo=args.algo.lower(),
         env_id=args.env,
@@ -100,16 +106,16 @@ def build_spec(args: TrainArgs, command: str) -> Any:
     )
 
 
-def residual_spec(name: str, fraction: float, spec_cls: Any) -> Any:
+def residual_spec(name: str, fraction: float, spec_cls: Any, cost: float = 0.0) -> Any:
     """The residual base policy ``name`` (a listed policy or a dotted ``module.Class`` with ``from_env``)
-    as a ``spec_cls`` (:class:`baselines.rl.ResidualSpec`)."""
+    as a ``spec_cls`` (:class:`baselines.rl.ResidualSpec`) with the correction bound ``fraction`` and ``cost``."""
     from fuzzybench.policies import CANDIDATES, available_policies
 
     avail = available_policies()
     if name in avail:
         klass = getattr(avail[name][0], "__self__", None)  # the factory is Class.from_env
         dotted = f"{klass.__module__}.{klass.__qualname__}" if klass is not None else ".".join(CANDIDATES[name][:2])
-        return spec_cls(base=avail[name][0], name=dotted, fraction=fraction)
+        return spec_cls(base=avail[name][0], name=dotted, fraction=fraction, cost=cost)
     module, _, attr = name.rpartition(".")
     try:
         klass = getattr(importlib.import_module(module), attr) if module else None
@@ -120,4 +126,4 @@ def residual_spec(name: str, fraction: float, spec_cls: Any) -> Any:
             f"unknown residual base policy {name!r}; available: {sorted(avail)} "
             "or a dotted 'module.Class' with from_env"
         )
-    return spec_cls(base=klass.from_env, name=name, fraction=fraction)
+    return spec_cls(base=klass.from_env, name=name, fraction=fraction, cost=cost)

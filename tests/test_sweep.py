@@ -102,6 +102,16 @@ def test_an_unfinished_trial_without_checkpoints_is_refused_and_names_round_trip
     assert back["trial"].tolist() == ["NA", "b001"] and np.isnan(back["heldout"].iloc[1])
 
 
+def test_a_run_without_a_recorded_correction_cost_was_trained_at_cost_zero() -> None:
+    meta = {"n_timesteps": 10, "seed": 0, "env_kwargs": {}, "hyperparams": {},
+            "residual": {"base": "baselines.joint_control.PD", "fraction": 0.2}}  # fmt: skip
+    assert sweep._trained_as(meta, sweep.Trial("c", {"residual_cost": 0.0}), 10, 0, {}) == []
+    assert sweep._trained_as(meta, sweep.Trial("c", {"residual_cost": 0.2}), 10, 0, {}) == [
+        "residual_cost=0.0, the trial asks 0.2"]
+    meta["residual"]["cost"] = 0.2
+    assert sweep._trained_as(meta, sweep.Trial("c", {"residual_cost": 0.2}), 10, 0, {}) == []
+
+
 def test_bad_sweeps_are_refused(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert sweep.parse_trial(["g", "gamma:0.98", "normalize:dict(norm_obs=True)"]) == sweep.Trial(
         "g", {"gamma": 0.98, "normalize": "dict(norm_obs=True)"})
@@ -120,6 +130,8 @@ def test_bad_sweeps_are_refused(tmp_path: Path, capsys: pytest.CaptureFixture[st
         sweep.trial_argv("PPO", ENV_ID, sweep.Trial("f", {"residual_fraction": 0.1}), 10)
     argv = sweep.trial_argv("ResidualPPO+FuzzyPD", ENV_ID, sweep.Trial("f", {"residual_fraction": 0.1}), 10)
     assert argv[argv.index("--residual-fraction") + 1] == "0.1" and "--hyperparams" not in argv
+    argv = sweep.trial_argv("ResidualPPO+FuzzyPD", ENV_ID, sweep.Trial("c", {"residual_cost": 0.2}), 10)
+    assert argv[argv.index("--residual-cost") + 1] == "0.2" and "--hyperparams" not in argv
     with pytest.raises(ValueError, match="trial names must differ"):
         sweep.run("PPO", ENV_ID, [sweep.Trial("a"), sweep.Trial("a")], 10, _train, root=tmp_path)
     assert not any(tmp_path.iterdir())  # nothing written by a refused sweep

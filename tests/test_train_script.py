@@ -33,6 +33,11 @@ FAST = ["--env-kwargs", "control_dt:0.01", "duration:0.5", "--no-progress", "--n
     (["--algo", "sac", "--env", "Planar2Track-v0", "--residual-base", "NoSuchPolicy"], "unknown residual base"),
     (["--algo", "sac", "--env", "Planar2Track-v0", "--residual-base", "PD", "--residual-fraction", "2"],
      "residual-fraction"),
+    (["--algo", "sac", "--env", "Planar2Track-v0", "--residual-base", "PD", "--residual-cost", "-1"],
+     "--residual-cost must be a finite number >= 0, got -1.0"),
+    (["--algo", "sac", "--env", "Planar2Track-v0", "--residual-base", "PD", "--residual-cost", "nan"],
+     "--residual-cost must be a finite number >= 0, got nan"),
+    (["--algo", "sac", "--env", "Planar2Track-v0", "--residual-cost", "0.1"], "needs --residual-base"),
 ])
 def test_bad_input_writes_nothing(tmp_path: Path, capsys: pytest.CaptureFixture[str], argv: list[str],
                                   message: str) -> None:

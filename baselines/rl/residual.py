@@ -10,6 +10,11 @@ by a fraction ``f`` of the actuator range (default f = 0.2: ±2 V on the ±10 V 
 able to destabilise the loop with full-range exploratory inputs. The env still clips the sum to
 its actuator limits.
 
+A **correction cost** ``c ≥ 0`` (default 0: the env's reward as it is) subtracts
+``c · mean_i((δ_i / bound_i)²)`` from each step's reward: the learner pays for every correction, so where the
+base is right on its own (the nominal plant for CTC) the cheapest policy is δ ≈ 0. It changes the training
+reward only; the deployed :class:`ResidualPolicy` is the same ``π_base + δ``.
+
 * :class:`ResidualAction` — the gymnasium wrapper used for training. Its action space is the
   correction ``Box(−f·u_half, +f·u_half)`` in physical units (put ``RescaleAction(−1, 1)``
   on top, as for any env here).
@@ -86,6 +91,14 @@ def _fraction(fraction: float | Sequence[float], n: int) -> NDArray[np.float64]:
     return arr
 
 
+def _cost(cost: float) -> float:
+    if isinstance(cost, bool) or not isinstance(cost, (int, float, np.floating)) or not np.isfinite(cost) \
+            or cost < 0:
+        raise ValueError(f"correction cost must be a finite number >= 0 (reward per step at the full bound), "
+                         f"got {cost!r}")
+    return float(cost)
+
+
 def correction_space(
     space: gym.Space, fraction: float | Sequence[float], who: str
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], gym.spaces.Box]:
@@ -103,14 +116,17 @@ def correction_space(
 class ResidualAction(gym.Wrapper):
     """Apply ``base(obs) + δ``; δ ∈ ``Box(−f·u_half, f·u_half)`` in the env's physical unit (V or N·m).
 
-    ``info`` gains ``base_action`` and ``residual_action`` [physical units]. The base policy is
-    reset at every ``reset`` and reads the raw (unnormalised) observation.
+    ``info`` gains ``base_action`` and ``residual_action`` [physical units] and, with a ``cost`` > 0 (module
+    docstring), ``correction_cost`` (what was subtracted from the reward). The base policy is reset at every
+    ``reset`` and reads the raw (unnormalised) observation.
     """
 
     def __init__(
-        self, env: gym.Env, base_policy: BaseLike, fraction: float | Sequence[float] = DEFAULT_FRACTION
+        self, env: gym.Env, base_policy: BaseLike, fraction: float | Sequence[float] = DEFAULT_FRACTION,
+        cost: float = 0.0,
     ):
         super().__init__(env)
+        self.cost = _cost(cost)
         self.fraction, self.bound, self.action_space = correction_space(env.action_space, fraction, "ResidualAction")
         self.base = resolve_base(base_policy, env)
         self.base_name = base_policy if isinstance(base_policy, str) else policy_name(self.base)
@@ -130,6 +146,10 @@ class ResidualAction(gym.Wrapper):
         info["base_action"] = np.asarray(u_base, dtype=float)
         info["residual_action"] = delta
         self._obs = obs
+        if self.cost:
+            penalty = self.cost * float(np.mean((delta / self.bound) ** 2))
+            info["correction_cost"] = penalty
+            reward = float(reward) - penalty
         return obs, float(reward), terminated, truncated, info
 
 
@@ -148,7 +168,8 @@ class ResidualVectorAction(VectorWrapper):
     episode's first, so the base of that env is reset before it acts on it. ``reset(options={"reset_mask": m})``
     resets the bases of the envs in ``m`` only, any other reset all of them.
 
-    ``info`` gains ``base_action`` and ``residual_action`` ((N, n) [physical units], with all-true ``_`` masks).
+    ``info`` gains ``base_action`` and ``residual_action`` ((N, n) [physical units], with all-true ``_`` masks)
+    and, with a ``cost`` > 0 (module docstring), ``correction_cost`` ((N,), subtracted from the rewards).
 
     Args:
         env: the vector env (Box action space with finite bounds, ``SAME_STEP`` autoreset).
@@ -156,6 +177,7 @@ class ResidualVectorAction(VectorWrapper):
             a stateful Policy *instance* cannot drive N > 1 plants and is refused.
         fraction: the correction bound, a fraction in (0, 1] of the half actuator range (per joint or one).
         single_env: the single env the factory builds the bases on (required unless ``base_policy`` is a Policy).
+        cost: the correction cost ``c`` (module docstring); 0 leaves the rewards as they are.
     """
 
     def __init__(
@@ -164,8 +186,10 @@ class ResidualVectorAction(VectorWrapper):
         base_policy: BaseLike,
         fraction: float | Sequence[float] = DEFAULT_FRACTION,
         single_env: gym.Env | None = None,
+        cost: float = 0.0,
     ) -> None:
         super().__init__(env)
+        self.cost = _cost(cost)
         mode = env.metadata.get("autoreset_mode")
         if mode != AutoresetMode.SAME_STEP:
             raise ValueError(
@@ -241,6 +265,10 @@ class ResidualVectorAction(VectorWrapper):
         self._obs = np.array(obs, copy=True)
         info = {**info, "base_action": u_base, "_base_action": self._all,
                 "residual_action": delta, "_residual_action": self._all}  # fmt: skip
+        if self.cost:
+            penalty = self.cost * np.mean((delta / self.bound) ** 2, axis=1)
+            info["correction_cost"], info["_correction_cost"] = penalty, self._all
+            reward = np.asarray(reward) - penalty.astype(np.asarray(reward).dtype)
         return obs, reward, terminated, truncated, info
 
 

@@ -91,11 +91,13 @@ ACTION_WRAPPERS = (
 @dataclass(frozen=True)
 class ResidualSpec:
     """Residual RL: ``base`` (Policy factory ``env -> Policy`` or dotted name), its recorded
-    ``name``, and the correction bound ``fraction`` of the half actuator range."""
+    ``name``, the correction bound ``fraction`` of the half actuator range and the correction ``cost``
+    (reward per step at the full bound, :mod:`baselines.rl.residual`; 0: none)."""
 
     base: Any
     name: str
     fraction: float = 0.2
+    cost: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -155,7 +157,8 @@ def wrapper_names(spec: TrainSpec) -> list[dict[str, Any]]:
         chain.append(
             {
                 "name": RESIDUAL_WRAPPER,
-                "kwargs": {"base_policy": spec.residual.name, "fraction": spec.residual.fraction},
+                "kwargs": {"base_policy": spec.residual.name, "fraction": spec.residual.fraction,
+                           **({"cost": spec.residual.cost} if spec.residual.cost else {})},
             }
         )
     chain += [{"name": n, "kwargs": jsonable(k)} for n, k in spec.config.wrappers]
@@ -170,7 +173,7 @@ def make_wrapper(spec: TrainSpec) -> Callable[[gym.Env], gym.Env] | None:
     residual = spec.residual
 
     def wrap(env: gym.Env) -> gym.Env:
-        env = ResidualAction(env, residual.base, residual.fraction)
+        env = ResidualAction(env, residual.base, residual.fraction, cost=residual.cost)
         return yaml_chain(env) if yaml_chain is not None else env
 
     return wrap
@@ -597,7 +600,7 @@ def _batched_vec_env(spec: TrainSpec, cfg: ZooConfig, monitor: Path) -> Any:
         single = gym.make(spec.env_id, **single_env_kwargs(spec.env_kwargs))  # what the bases' from_env reads
 
         def wrapper(venv: Any) -> Any:
-            return ResidualVectorAction(venv, residual.base, residual.fraction, single_env=single)
+            return ResidualVectorAction(venv, residual.base, residual.fraction, single_env=single, cost=residual.cost)
 
     try:
         venv = make_sb3_vec_env(
@@ -686,6 +689,7 @@ def _metadata(
             "base": spec.residual.name,
             "fraction": spec.residual.fraction,
             "bound": probe["physical_action_high"],
+            **({"cost": spec.residual.cost} if spec.residual.cost else {}),
         },
         "hyperparams": cfg.saved,
         "hyperparams_file": cfg.source,

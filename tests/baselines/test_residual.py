@@ -50,6 +50,22 @@ def test_bounds_are_a_fraction_of_the_actuator_range() -> None:
         resolve_base("nowhere.Nothing", gym.make("Planar2Track-v0", **KW))
 
 
+def test_the_correction_cost_prices_the_single_env_correction() -> None:
+    free, priced = (ResidualAction(gym.make("DirectDrive2Track-v0", **KW), ComputedTorque.from_env, cost=c)
+                    for c in (0.0, 2.0))  # fmt: skip
+    free.reset(seed=3)
+    priced.reset(seed=3)
+    delta = np.array([-30.0, 1.5], np.float32)  # the full bound, half of it
+    obs_f, r_f, _, _, info_f = free.step(delta)
+    obs_p, r_p, _, _, info_p = priced.step(delta)
+    np.testing.assert_array_equal(obs_f, obs_p)
+    assert info_p["correction_cost"] == pytest.approx(2.0 * (1.0 + 0.25) / 2)
+    assert r_f - r_p == pytest.approx(info_p["correction_cost"])
+    assert "correction_cost" not in info_f
+    with pytest.raises(ValueError, match=r"correction cost must be a finite number >= 0 \(reward .*\), got -1"):
+        ResidualAction(gym.make("DirectDrive2Track-v0", **KW), ComputedTorque.from_env, cost=-1)
+
+
 @pytest.mark.parametrize("base_name", ["PD", "LyapunovFuzzyPD"])
 def test_zero_correction_equals_base_policy(base_name: str) -> None:
     if base_name == "PD":

@@ -27,12 +27,13 @@ BASES = [("LyapunovFuzzyPD", "Planar2Track-v0"), ("CTC", "DirectDrive2Track-v0")
 RESCALE = [{"gymnasium.wrappers.RescaleAction": {"min_action": -1.0, "max_action": 1.0}}]
 
 
-def residual_venv(env_id: str, base: Any, n: int, fraction: float = 0.2, **kwargs: Any) -> ResidualVectorAction:
+def residual_venv(env_id: str, base: Any, n: int, fraction: float = 0.2, cost: float = 0.0,
+                  **kwargs: Any) -> ResidualVectorAction:
     single = gym.make(env_id, **kwargs)
     try:
         vec = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point",
                            autoreset_mode=AutoresetMode.SAME_STEP, **kwargs)  # fmt: skip
-        return ResidualVectorAction(vec, base, fraction, single_env=single)
+        return ResidualVectorAction(vec, base, fraction, single_env=single, cost=cost)
     finally:
         single.close()
 
@@ -63,6 +64,29 @@ def test_zero_correction_equals_the_base_batched_rollout(name: str, env_id: str)
         venv.close()
         reference.close()
         single.close()
+
+
+def test_the_correction_cost_is_subtracted_from_the_reward_and_nothing_else_changes() -> None:
+    base = residual_spec("CTC", 0.2, ResidualSpec).base
+    free, priced = (residual_venv("DirectDrive2Track-v0", base, 2, cost=c, **KW) for c in (0.0, 0.5))
+    try:
+        assert priced.cost == 0.5 and free.cost == 0.0
+        free.reset(seed=[1, 2])
+        priced.reset(seed=[1, 2])
+        delta = np.array([[15.0, -3.0], [0.0, 1.5]], np.float32)  # (1/2, 1) and (0, 1/2) of the bound (30, 3)
+        obs_f, r_f, _, _, info_f = free.step(delta)
+        obs_p, r_p, _, _, info_p = priced.step(delta)
+        np.testing.assert_array_equal(obs_f, obs_p)
+        expected = 0.5 * np.array([(0.25 + 1.0) / 2, (0.0 + 0.25) / 2])
+        np.testing.assert_allclose(info_p["correction_cost"], expected)
+        np.testing.assert_allclose(r_f - r_p, expected, rtol=1e-6)
+        assert "correction_cost" not in info_f
+    finally:
+        free.close()
+        priced.close()
+    for bad in (-0.1, float("nan"), float("inf"), True):
+        with pytest.raises(ValueError, match="correction cost must be a finite number >= 0"):
+            residual_venv("DirectDrive2Track-v0", base, 1, cost=bad, **KW)  # type: ignore[arg-type]
 
 
 def test_correction_bounds_and_clipping() -> None:
@@ -141,13 +165,13 @@ def test_residual_vector_refusals() -> None:
         single.close()
 
 
-@pytest.mark.parametrize(("name", "env_id"), [("AdaptiveFuzzyCTC", "DirectDrive2Track-v0"),
-                                              ("LyapunovFuzzyPD", "Planar2Track-v0")])  # fmt: skip
-def test_batched_residual_training_loads_on_pybullet(tmp_path: Path, name: str, env_id: str) -> None:
+@pytest.mark.parametrize(("name", "env_id", "cost"), [("AdaptiveFuzzyCTC", "DirectDrive2Track-v0", 0.0),
+                                                      ("LyapunovFuzzyPD", "Planar2Track-v0", 0.3)])  # fmt: skip
+def test_batched_residual_training_loads_on_pybullet(tmp_path: Path, name: str, env_id: str, cost: float) -> None:
     entry = {"n_timesteps": 4096, "n_envs": 16, "policy": "MlpPolicy", "policy_kwargs": "dict(net_arch=[16, 16])",
              "n_steps": 64, "batch_size": 256, "n_epochs": 1, "normalize": "dict(norm_obs=True, norm_reward=True)",
              "env_wrapper": RESCALE}  # fmt: skip
-    residual = residual_spec(name, 0.2, ResidualSpec)
+    residual = residual_spec(name, 0.2, ResidualSpec, cost)
     spec = TrainSpec(algo="ppo", env_id=env_id, out=tmp_path / "run", config=preprocess("ppo", env_id, entry),
                      env_kwargs=KW, progress_bar=False, tensorboard=False, save_freq=0, backend="batched",
                      residual=residual, curve_freq=2048, curve_seeds=2)  # fmt: skip
@@ -158,9 +182,11 @@ def test_batched_residual_training_loads_on_pybullet(tmp_path: Path, name: str, 
     pybullet = probe_env(TrainSpec(**{**spec.__dict__, "backend": "pybullet", "curve_freq": 0}))
     for key in ("physical_action_low", "physical_action_high", "model_action_space", "env_action_high"):
         assert meta[key] == pybullet[key], key
+    priced = {"cost": cost} if cost else {}  # a run without a correction cost records none
     assert meta["wrappers"][0] == {"name": "baselines.residual.ResidualAction",
-                                   "kwargs": {"base_policy": residual.name, "fraction": 0.2}}  # fmt: skip
-    assert meta["residual"] == {"base": residual.name, "fraction": 0.2, "bound": meta["physical_action_high"]}
+                                   "kwargs": {"base_policy": residual.name, "fraction": 0.2, **priced}}  # fmt: skip
+    assert meta["residual"] == {"base": residual.name, "fraction": 0.2, "bound": meta["physical_action_high"],
+                                **priced}  # fmt: skip
     curve = (folder / "curve.csv").read_text().splitlines()
     assert curve[0] == "steps,wall_s,heldout" and len(curve) == 4  # 0, 2048, 4096: base + correction scored
 
