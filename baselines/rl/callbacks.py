@@ -171,8 +171,9 @@ class TimedVecEnv(VecEnvWrapper):
 
 
 class HeldOutCurveCallback(BaseCallback):
-    """A learning curve on held-out episodes: at the first step reaching each multiple of ``eval_freq`` env
-    steps (all envs), and once at the start and at the end, score the current deterministic policy with
+    """A learning curve on held-out episodes: at the first rollout start (the model trained on every step so far)
+    reaching each multiple of ``eval_freq`` env steps (all envs), and once at the start and at the end (the saved
+    model), score the current deterministic policy with
     ``score(model) -> {name: value}`` (e.g. the mean RMS tracking error [rad] over fixed held-out seeds of
     one or more eval settings) and append ``steps, wall_s, <name>...`` to ``path`` (CSV, one row per
     evaluation, flushed each time).
@@ -253,8 +254,13 @@ class HeldOutCurveCallback(BaseCallback):
             pd.DataFrame(self.rows).to_csv(tmp, index=False)
 
     def _on_step(self) -> bool:
-        self._maybe_evaluate()
         return True
+
+    def _on_rollout_start(self) -> None:
+        # between rollouts the model has been trained on every step counted so far (PPO updates after its
+        # rollout, SAC/TD3 after each train_freq collection): a row at step N scores that model, and the last row
+        # the saved one; scoring inside a rollout (_on_step) would score the policy before its latest update
+        self._maybe_evaluate()
 
     def _on_training_end(self) -> None:
         if not self.rows or self.rows[-1]["steps"] != self.num_timesteps:

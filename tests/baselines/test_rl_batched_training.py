@@ -85,7 +85,8 @@ def test_latest_checkpoint_is_the_largest_step(tmp_path: Path) -> None:
 
 def test_curve_callback_keeps_old_rows_and_its_grid(tmp_path: Path) -> None:
     """A callback resumed at 3000 steps (off the 2048 grid) keeps the CSV's rows before 3000, evaluates at 3000 and
-    then at the first step reaching 4096, 6144, ...; wall_s starts at the offset."""
+    then at the first rollout start reaching 4096, 6144, ... (never inside a rollout: the model there has not been
+    trained on its latest steps); wall_s starts at the offset."""
     path = tmp_path / "curve.csv"
     old = pd.DataFrame({"steps": [0.0, 2048.0, 4096.0], "wall_s": [0.0, 1.0, 2.0], "x": [3.0, 2.0, 1.0]})
     old.to_csv(path, index=False)
@@ -103,7 +104,8 @@ def test_curve_callback_keeps_old_rows_and_its_grid(tmp_path: Path) -> None:
     callback.on_training_start({}, {})
     for steps in range(4000, 8000, 1000):
         model.num_timesteps = steps
-        callback.on_step()
+        callback.on_step()  # inside the rollout: not scored
+        callback.on_rollout_start()
     callback.on_training_end()
     curve = pd.read_csv(path)
     assert curve["steps"].tolist() == [0, 2048, 3000, 5000, 7000]
@@ -118,9 +120,11 @@ def test_curve_callback_keeps_old_rows_and_its_grid(tmp_path: Path) -> None:
     callback.init_callback(model)  # type: ignore[arg-type]
     callback.on_training_start({}, {})
     model.num_timesteps = 5000
-    callback.on_step()
+    callback.on_rollout_start()
     model.num_timesteps = 6200
     callback.on_step()
+    assert calls == []
+    callback.on_rollout_start()
     assert calls == [6200]
     pd.testing.assert_frame_equal(pd.read_csv(path).iloc[:3], old)
 
