@@ -289,14 +289,18 @@ def _curve_policy(spec: TrainSpec, model: Any, probe: Mapping[str, Any]) -> Any:
     """The deterministic policy the held-out curve scores: the model's (:class:`SB3Policy`) or, for residual RL,
     a factory ``env -> ResidualPolicy(base built on env, the model's correction)`` — what
     :meth:`ResidualPolicy.load` builds from the saved folder — which the batched evaluation calls once (a
-    stateless base and correction: one instance for the batch) or once per seed."""
+    stateless base and correction: one instance for the batch) or once per seed. With ``frame_stack`` the
+    model's policy stacks frames per plant (as the saved model does, :class:`SB3Policy`), so it is a factory too."""
     normalizer = model.get_vec_normalize_env()
+    meta = {**probe, "frame_stack": spec.config.frame_stack}
     if spec.residual is None:
-        return SB3Policy(model, probe, normalizer)
+        if not SB3Policy(model, meta, normalizer).stateful:
+            return SB3Policy(model, meta, normalizer)
+        return lambda env: SB3Policy(model, meta, normalizer)
     base, low, high = spec.residual.base, probe["env_action_low"], probe["env_action_high"]
 
     def build(env: gym.Env) -> ResidualPolicy:
-        return ResidualPolicy(resolve_base(base, env), SB3Policy(model, probe, normalizer), low, high)
+        return ResidualPolicy(resolve_base(base, env), SB3Policy(model, meta, normalizer), low, high)
 
     return build
 
