@@ -310,14 +310,15 @@ def _sweep(a: argparse.Namespace, call: Invocation) -> int:
 
     try:
         trials = [sweep.parse_trial(items) for items in a.trial]
+        env_kwargs = _literal_items(a.env_kwargs, ":", "--env-kwargs")
         table = sweep.run(a.family, a.env, trials, a.steps,
                           lambda argv: run_command("train", argv, prefix="python scripts/train.py"),
-                          a.seed, a.eval_seeds, env_kwargs=_literal_items(a.env_kwargs, ":", "--env-kwargs"))
+                          a.seed, a.eval_seeds, env_kwargs=env_kwargs)
     except (KeyError, ValueError, RuntimeError) as exc:
         print(f"error: {exc.args[0] if isinstance(exc, KeyError) else exc}", file=sys.stderr)
         return 2
     print(table.drop(columns=["family", "env_id"]).to_string(index=False))
-    print(f"wrote {sweep.trial_folder(a.family, a.env, trials[0]).parent / 'sweep.csv'}")
+    print(f"wrote {sweep.table_file(a.family, a.env, env_kwargs=env_kwargs)}")
     return 0
 
 

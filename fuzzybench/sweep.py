@@ -17,7 +17,8 @@ error ``e_ss`` [m] where the env reports one, and the number of failed episodes.
 also has the row ``base:<policy>``: the residual's base controller alone, scored the same way (steps 0), so every
 trial reads against what it corrects.
 
-The table ``sweep.csv`` beside the trials is rewritten (atomically) after every trial, one row per trial name, so
+The table ``sweep.csv`` beside the trials (``sweep_<key>-<value>.csv`` for a sweep with ``env_kwargs``:
+:func:`table_file`) is rewritten (atomically) after every trial, one row per trial name, so
 an interrupted sweep keeps what it measured; running the same command again scores finished trials without
 retraining them and resumes an unfinished one from its last checkpoint (training always passes ``--resume``; a
 trial checkpoints every quarter of its budget). A finished trial is only rescored with the settings it was
@@ -106,6 +107,18 @@ def trial_argv(family: str, env_id: str, trial: Trial, steps: int, seed: int = 0
     return argv
 
 
+def table_file(family: str, env_id: str, root: Path | None = None,
+               env_kwargs: Mapping[str, Any] | None = None) -> Path:
+    """The sweep table of ``family`` on ``env_id``: ``<env folder>/sweep.csv``, or for a sweep with extra training
+    kwargs ``sweep_<key>-<value>....csv`` (another training distribution: its heldout setting and its base row
+    differ, so its rows are not written beside the suite distribution's)."""
+    folder = rl_suite.folder(family, env_id, 0, SWEEPS if root is None else Path(root)).parent
+    if not env_kwargs:
+        return folder / "sweep.csv"
+    slug = "_".join(f"{k}-{rl_suite.literal(v)}" for k, v in sorted(env_kwargs.items()))
+    return folder / ("sweep_" + "".join(c if c.isalnum() or c in "-._" else "-" for c in slug) + ".csv")
+
+
 def _as_json(value: Any) -> Any:
     return json.loads(json.dumps(value, sort_keys=True, default=str))
 
@@ -192,7 +205,7 @@ def run(family: str, env_id: str, trials: Sequence[Trial], steps: int, train: Ca
         raise ValueError(f"n_seeds must be a positive integer, got {n_seeds!r}")
     argvs = [trial_argv(family, env_id, t, steps, seed, root, env_kwargs) for t in trials]  # checks all first
     kwargs = {**rl_suite.training_kwargs(env_id), **(env_kwargs or {})}
-    table_path = trial_folder(family, env_id, trials[0], root).parent / "sweep.csv"
+    table_path = table_file(family, env_id, root, env_kwargs)
     base = rl_suite.entry(family, env_id).residual_base
     if base is not None:  # the base alone, in the trials' settings (scored again each run: it is cheap)
         _write_row(table_path, {"family": family, "env_id": env_id, "trial": f"base:{base}", "overrides": "{}",

@@ -47,3 +47,22 @@ def test_random_reference_depends_on_generator_only() -> None:
     a, b, c = f(np.random.default_rng(5)), f(np.random.default_rng(5)), f(np.random.default_rng(6))
     assert a == b and a != c
     np.testing.assert_allclose(a(0.0)[0], 0.0, atol=1e-12)
+
+
+def _envelope(ref, duration: float) -> np.ndarray:
+    """max |q_d|, |q̇_d|, |q̈_d| over the episode, (3, n) [rad, rad/s, rad/s²]."""
+    return np.array([np.abs(x).max(axis=0) for x in ref(np.arange(0.0, duration, 0.01))])
+
+
+def test_the_wide_random_family_covers_the_direct_drive_paper_reference() -> None:
+    """``random_wide`` exists because "random" does not reach the paper reference's speeds: over 50 draws the
+    paper's velocity and acceleration envelope lies inside the wide family's and its acceleration outside the
+    narrow one's, and no draw asks more than the arm's velocity limit (6 rad/s)."""
+    s = TRACKING_SETTINGS["direct_drive2"].trajectories
+    paper = _envelope(s["exp_sinusoid"].factory(np.random.default_rng()), 10.0)
+    rng = np.random.default_rng(0)
+    wide = np.max([_envelope(s["random_wide"].factory(rng), 10.0) for _ in range(50)], axis=0)
+    narrow = np.max([_envelope(s["random"].factory(rng), 10.0) for _ in range(50)], axis=0)
+    assert np.all(wide[1:] >= paper[1:]) and np.all(narrow[2] < paper[2])
+    assert wide[0, 1] >= 0.8 * paper[0, 1]  # q_2: 2.1 of the paper's 2.44 rad (a wider amplitude breaks 6 rad/s)
+    assert np.all(wide[1] < 6.0)

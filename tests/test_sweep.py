@@ -43,7 +43,9 @@ def test_trials_train_with_their_overrides_and_are_scored(swept: tuple[Path, pd.
               for t in "ab"]
     assert gammas == [0.95, 0.9]  # the suite entry's, then the override
     assert json.loads(table["overrides"].iloc[1])["gamma"] == 0.9
-    pd.testing.assert_frame_equal(pd.read_csv(root / "ppo" / ENV_ID / "sweep.csv"), table, check_dtype=False)
+    written = sweep.table_file("PPO", ENV_ID, root, SHORT)  # a sweep with env kwargs: its own table
+    assert written.name.startswith("sweep_duration-") and not (written.parent / "sweep.csv").exists()
+    pd.testing.assert_frame_equal(pd.read_csv(written), table, check_dtype=False)
 
 
 def test_a_finished_trial_is_scored_again_not_retrained(swept: tuple[Path, pd.DataFrame]) -> None:
@@ -100,6 +102,12 @@ def test_an_unfinished_trial_without_checkpoints_is_refused_and_names_round_trip
     table.to_csv(tmp_path / "t.csv", index=False)
     back = sweep._read_table(tmp_path / "t.csv")
     assert back["trial"].tolist() == ["NA", "b001"] and np.isnan(back["heldout"].iloc[1])
+
+
+def test_a_sweep_with_other_training_kwargs_writes_its_own_table(tmp_path: Path) -> None:
+    assert sweep.table_file("PPO", ENV_ID, tmp_path) == tmp_path / "ppo" / ENV_ID / "sweep.csv"
+    named = sweep.table_file("PPO", ENV_ID, tmp_path, {"trajectory": "random_wide", "payload_kg": (0.0, 0.5)})
+    assert named == tmp_path / "ppo" / ENV_ID / "sweep_payload_kg--0.0-0.5-_trajectory-random_wide.csv"
 
 
 def test_a_run_without_a_recorded_correction_cost_was_trained_at_cost_zero() -> None:

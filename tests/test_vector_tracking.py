@@ -117,6 +117,11 @@ def test_noise_and_sensing_draw_like_the_single_env(kw: dict) -> None:
         assert worst["q"] <= TOL_Q and worst["obs"] <= 1e-6, (env_id, worst)
 
 
+def test_the_wide_random_family_draws_like_the_single_env() -> None:
+    worst = run_side_by_side("DirectDrive2Track-v0", 2.0, n=2, trajectory="random_wide", payload_kg=0.5)
+    assert worst["q"] <= TOL_Q and worst["obs"] <= 1e-6 and worst["reward"] <= 1e-9, worst
+
+
 def test_direct_drive_paper_plant_default() -> None:
     """The default DirectDrive2Track is the 'paper' plant: quantised encoders, differenced velocity, Stribeck."""
     worst = run_side_by_side("DirectDrive2Track-v0", 1.0, n=2, torque_disturbance=0.5)
