@@ -25,6 +25,26 @@
 #   'models/residual_ppo_ctc/DirectDrive2Track-v0/s0', e, rl_suite.training_kwargs(e), 16))")
 # A smaller bound shrinks the loss on the unloaded reference (x2.93 -> x1.94 of CTC) and gives up most of the gain
 # at the payload (-46 % -> -23 %); no bound tried is no worse than CTC there: the bound is kept at 20 %.
+# Three more ways to let the residual tell when CTC is right, each 3 M steps, training seed 0, same columns:
+#   python scripts/sweep.py ResidualPPO+CTC DirectDrive2Track-v0 --steps 3000000 --trial c20 residual_cost:0.2 \
+#       --trial s8 frame_stack:8 --trial s32 frame_stack:32
+#   python scripts/sweep.py ResidualPPO+CTC DirectDrive2Track-v0 --steps 3000000 --trial w20 \
+#       --env-kwargs trajectory:random_wide        (its own table: sweep_trajectory-random_wide.csv)
+#   c20  correction cost 0.2 per step at the full bound                   0.00278 / 0.00782 / 0.00637
+#   s8   the last 8 observations (80 ms of history)                       0.00236 / 0.00392 / 0.00582
+#   s32  the last 32 observations (320 ms)                                0.00365 / 0.00433 / 0.00481
+#   w20  trained on random_wide (covers the paper reference's speeds)     0.00626* / 0.00586 / 0.00691
+#   (* held-out on random_wide at 0.5 kg, where CTC alone scores 0.0105)
+# None is no worse than CTC on the unloaded paper reference (x2.3-3.4). The residual's error there is about its error
+# at the 0.5 kg payload (0.0048-0.0069 vs 0.0039-0.0078 rad), as for CTC given the mean payload's model (0.25 kg of
+# the training's U(0, 0.5 kg)): 0.00449 unloaded / 0.00401 at 0.5 kg, by
+#   python -c "import gymnasium as gym, fuzzy_envs; from baselines.joint_control import ComputedTorque as C; from
+#   fuzzy_envs.evaluation import evaluate; from baselines.rl.training import curve_metric as m; E='DirectDrive2Track-v0';
+#   M=gym.make(E, control_dt=0.01, payload_kg=0.25).unwrapped.nominal_model(include_payload=True); print([m(evaluate(
+#   lambda e: C.from_env(e, model=M), E, [0], control_dt=0.01, payload_kg=p)) for p in (0.0, 0.5)])"
+# The correction compensates a payload it cannot tell from the observations (not with 80-320 ms of history, not
+# with a price on it, not with references at the paper's speeds): one that is not there costs what one that is
+# there saves. The shipped entry stays as it is; "no worse than the base on unseen references" is not met over CTC.
 
 Planar2Track-v0: &residual_ppo_batched
   n_envs: 1024
