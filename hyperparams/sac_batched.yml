@@ -1,8 +1,9 @@
 # SAC on the batched envs (fuzzy_envs.vector), rl-baselines3-zoo format; trained with the batched backend only:
 #   python scripts/train_suite.py SAC Planar2Track-v0 --seed 0 --print      (see fuzzybench/rl_suite.py)
 # 64 arms stepped as arrays; after every batched step (64 transitions) 8 gradient steps of 512 samples
-# (a replay ratio of 1/8 per transition); the budget is wall time, not steps: n_timesteps is what fits in
-# about 6 minutes here with another training on the second core (~900 env steps/s: 300 k steps).
+# (a replay ratio of 1/8 per transition); the budget is wall time, not steps: n_timesteps is what fitted in
+# about 6 minutes here at 64x64 with another training on the second core (~900 env steps/s: 300 k steps); at
+# 256x256 the same 300 k steps take 19-23 min.
 # A 300 k-step trial on Planar2Track-v0: held-out RMS 0.036 / 0.034 / 0.029 rad at 100 k / 200 k / 300 k (PD 0.052).
 # Sweep on Planar2Track-v0 at the shipped budget (training seed 0, scored on PyBullet: RMS [rad] on 16 held-out
 # episodes / the paper reference at the 0.205 kg payload; logs/sweep/sac/Planar2Track-v0/sweep.csv):
@@ -14,8 +15,15 @@
 #   n256   256x256 networks         0.0178 / 0.0088   938 s (stopped at 150 k and resumed a session later; both
 #                                                      halves shared the cores with other jobs)
 # gamma 0.98 and lr 3e-4 are worse on both scores. 256x256 networks are better on both (-38 % / -77 %) at about twice
-# the wall time: not adopted yet, since the 9 shipped SAC models would have to be retrained (about 70 min here) and
-# only Planar2Track was tried; the entry stays 64x64 until then.
+# the wall time: adopted for Planar2Track-v0 and DirectDrive2Track-v0 (their 6 shipped models retrained with them,
+# 1119-1377 s each with another training on the second core, against 282-333 s at 64x64); ScaraTrack-v0 keeps 64x64
+# (its 3 models were not retrained: it did not fit the session). Last batched-curve row, held-out / paper [rad], per
+# training seed 0 / 1 / 2, 256x256 (64x64 before):
+#   Planar2Track-v0       0.0222 / 0.0156   0.0202 / 0.0189   0.0313 / 0.0314   (0.0289 / 0.0366, 0.0328 / 0.0456,
+#                                                                                 0.0435 / 0.0508)
+#   DirectDrive2Track-v0  0.0583 / 0.178    0.105 / 0.202     0.0724 / 0.177    (0.120 / 0.285, 0.0869 / 0.449,
+#                                                                                 0.0699 / 0.355)
+# (models/*/curve.csv; the PyBullet scores are the README's.)
 
 Planar2Track-v0: &sac_batched
   n_envs: 64
@@ -30,7 +38,7 @@ Planar2Track-v0: &sac_batched
   train_freq: 1
   gradient_steps: 8
   ent_coef: 'auto'
-  policy_kwargs: "dict(net_arch=[64, 64])"
+  policy_kwargs: "dict(net_arch=[256, 256])"
   normalize: "dict(norm_obs=True, norm_reward=True)"
   env_wrapper:
     - gymnasium.wrappers.RescaleAction:
@@ -39,4 +47,6 @@ Planar2Track-v0: &sac_batched
   monitor_kwargs: "dict(info_keywords=('error',))"
 
 DirectDrive2Track-v0: *sac_batched
-ScaraTrack-v0: *sac_batched
+ScaraTrack-v0:
+  <<: *sac_batched
+  policy_kwargs: "dict(net_arch=[64, 64])"

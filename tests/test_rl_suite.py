@@ -29,8 +29,10 @@ def test_every_suite_entry_is_a_valid_training_command(family: str, env_id: str,
     assert not (tmp_path / "run").exists()
 
 
-def test_shipped_models_have_the_budget_their_suite_command_trains() -> None:
-    # the command a shipped model's folder is retrained with must train what is shipped: same budget
+def test_shipped_models_have_the_budget_and_hyperparameters_their_suite_command_trains() -> None:
+    # the command a shipped model's folder is retrained with must train what is shipped: same budget and the same
+    # YAML entry (n_timesteps aside: a continued model recorded its first budget), so a changed entry (SAC's
+    # network size) cannot sit beside models trained with the old one
     shipped = 0
     for (family, env_id) in rl_suite.SUITE:
         for seed_dir in sorted(rl_suite.folder(family, env_id, 0).parent.glob("s*")):
@@ -39,6 +41,10 @@ def test_shipped_models_have_the_budget_their_suite_command_trains() -> None:
             spec = build_spec(train_args(rl_suite.train_argv(family, env_id, seed, out=seed_dir.parent / "x")), "t")
             assert int(meta["n_timesteps"]) == int(spec.config.n_timesteps), (family, env_id, seed)
             assert int(meta["steps_done"]) >= int(meta["n_timesteps"]), (family, env_id, seed)
+            trained = {k: v for k, v in meta["hyperparams"].items() if k != "n_timesteps"}
+            entry = {k: v for k, v in json.loads(json.dumps(spec.config.saved, default=str)).items()
+                     if k != "n_timesteps"}  # fmt: skip
+            assert trained == entry, (family, env_id, seed)
             shipped += 1
     if shipped == 0:
         pytest.skip("no shipped suite models in this checkout")
