@@ -17,13 +17,18 @@
 # gamma 0.98 and lr 3e-4 are worse on both scores. 256x256 networks are better on both (-38 % / -77 %) at about twice
 # the wall time: adopted for Planar2Track-v0 and DirectDrive2Track-v0 (their 6 shipped models retrained with them,
 # 1119-1377 s each with another training on the second core, against 282-333 s at 64x64); ScaraTrack-v0 keeps 64x64
-# (its 3 models were not retrained: it did not fit the session). Last batched-curve row, held-out / paper [rad], per
+# (its trial below is worse on the paper step). Last batched-curve row, held-out / paper [rad], per
 # training seed 0 / 1 / 2, 256x256 (64x64 before):
 #   Planar2Track-v0       0.0222 / 0.0156   0.0202 / 0.0189   0.0313 / 0.0314   (0.0289 / 0.0366, 0.0328 / 0.0456,
 #                                                                                 0.0435 / 0.0508)
 #   DirectDrive2Track-v0  0.0583 / 0.178    0.105 / 0.202     0.0724 / 0.177    (0.120 / 0.285, 0.0869 / 0.449,
 #                                                                                 0.0699 / 0.355)
 # (models/*/curve.csv; the PyBullet scores are the README's.)
+# The same trial on ScaraTrack-v0 (after the retraining; logs/sweep/sac/ScaraTrack-v0/sweep.csv):
+#   python scripts/sweep.py SAC ScaraTrack-v0 --steps 300000 --trial n256 'policy_kwargs:dict(net_arch=[256, 256])'
+#   n256   256x256 networks         0.121 / 0.211 / 0.211   1297 s   (held-out / paper at 4 kg / paper unloaded)
+#   the shipped 64x64 s0            0.128 / 0.128 / 0.128            (sweep.score of models/sac/ScaraTrack-v0/s0)
+# -5 % held-out, +65 % on the paper step: ScaraTrack keeps 64x64.
 
 Planar2Track-v0: &sac_batched
   n_envs: 64
