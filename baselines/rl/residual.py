@@ -100,6 +100,11 @@ def _cost(cost: float) -> float:
     return float(cost)
 
 
+def _penalty(delta: NDArray[np.float64], bound: NDArray[np.float64], cost: float) -> NDArray[np.float64]:
+    """``cost · mean_i((δ_i / bound_i)²)`` over the last axis (module docstring)."""
+    return cost * np.mean((delta / bound) ** 2, axis=-1)
+
+
 def correction_space(
     space: gym.Space, fraction: float | Sequence[float], who: str
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], gym.spaces.Box]:
@@ -148,7 +153,7 @@ class ResidualAction(gym.Wrapper):
         info["residual_action"] = delta
         self._obs = obs
         if self.cost:
-            penalty = self.cost * float(np.mean((delta / self.bound) ** 2))
+            penalty = float(_penalty(delta, self.bound, self.cost))
             info["correction_cost"] = penalty
             reward = float(reward) - penalty
         return obs, float(reward), terminated, truncated, info
@@ -267,7 +272,7 @@ class ResidualVectorAction(VectorWrapper):
         info = {**info, "base_action": u_base, "_base_action": self._all,
                 "residual_action": delta, "_residual_action": self._all}  # fmt: skip
         if self.cost:
-            penalty = self.cost * np.mean((delta / self.bound) ** 2, axis=1)
+            penalty = _penalty(delta, self.bound, self.cost)
             info["correction_cost"], info["_correction_cost"] = penalty, self._all
             reward = np.asarray(reward) - penalty.astype(np.asarray(reward).dtype)
         return obs, reward, terminated, truncated, info

@@ -294,7 +294,7 @@ def _curve_policy(spec: TrainSpec, model: Any, probe: Mapping[str, Any]) -> Any:
     normalizer = model.get_vec_normalize_env()
     meta = {**probe, "frame_stack": spec.config.frame_stack}
     if spec.residual is None:
-        if not SB3Policy(model, meta, normalizer).stateful:
+        if int(spec.config.frame_stack or 0) <= 1:  # SB3Policy.stateful
             return SB3Policy(model, meta, normalizer)
         return lambda env: SB3Policy(model, meta, normalizer)
     base, low, high = spec.residual.base, probe["env_action_low"], probe["env_action_high"]

@@ -113,8 +113,8 @@ TRACKING_SETTINGS: dict[str, TrackingSetting] = {
             ),
             "random": TrajectoryChoice(_random((0.0, 0.0), (0.8, 0.8), 0.5), 10.0, random=True),
             # the paper reference's envelope (|q̇_d| to 2.9 / 3.8 rad/s, |q̈_d| to 22 / 12 rad/s², q_2 to 2.4 rad)
-            # is outside "random"'s (|q̈_d| at most about 6 / 4 rad/s²): a training family that covers its speeds
-            # (q_2 to about 2.1 rad: a wider amplitude at 1.2 Hz would ask more than the 6 rad/s limit);
+            # is outside "random"'s (|q̈_d| at most 4.3 / 5.0 rad/s² over 50 draws): a training family that covers
+            # its speeds (q_2 to about 2.1 rad: a wider amplitude at 1.2 Hz would ask more than the 6 rad/s limit);
             # tests/test_references.py checks the envelopes
             "random_wide": TrajectoryChoice(_random((0.0, 0.8), (0.8, 0.8), 1.2), 10.0, random=True),
         },
