@@ -18,9 +18,11 @@ module                         what it holds
                                layout, control period, bounds or swapped files)
 :mod:`baselines.rl.residual`   residual RL over any base Policy: the training wrapper
                                :class:`ResidualAction` and :class:`ResidualPolicy` (base + model)
+:mod:`baselines.rl.features`   the leaky error integral appended to observations (the
+                               ``error_integral`` key), in training and in :class:`SB3Policy`
 =============================  ===============================================================
 
-Imports go one way: ``config`` and ``folder`` ← ``policy`` ← ``residual`` ← ``training``, which
+Imports go one way: ``features`` ← ``config`` and ``folder`` ← ``policy`` ← ``residual`` ← ``training``, which
 also imports ``callbacks``. ``baselines.residual`` is a deprecated alias of
 :mod:`baselines.rl.residual`.
 """

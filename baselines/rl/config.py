@@ -22,6 +22,8 @@ key                meaning (zoo semantics)
                    :mod:`fuzzy_envs.vector` in one process, :mod:`fuzzy_envs.vector.sb3`). The
                    zoo would hand it to the algorithm's constructor and fail, so the shipped
                    files leave it out; ``--backend`` sets it from the command line
+``error_integral`` *ours, not the zoo's*: append the leaky integral of the tracking error with
+                   this time constant [s] to the observation (:mod:`baselines.rl.features`)
 =================  ==========================================================================
 
 Every other key must be an argument of the algorithm's constructor (checked here, so a typo is
@@ -80,6 +82,8 @@ import gymnasium as gym
 import numpy as np
 import yaml  # type: ignore[import-untyped]  # PyYAML (rl extra), the zoo's reader
 
+from baselines.rl.features import check_tau
+
 #: algorithm name → (module, class) in stable-baselines3
 ALGO_CLASSES: dict[str, str] = {"ppo": "PPO", "sac": "SAC", "td3": "TD3", "a2c": "A2C", "ddpg": "DDPG"}
 OFF_POLICY = ("sac", "td3", "ddpg")
@@ -95,6 +99,7 @@ ZOO_KEYS = (
     "callback",
     "vec_env_wrapper",
     "backend",
+    "error_integral",
 )
 #: simulation backends of a training run (the ``backend`` key)
 BACKENDS = ("pybullet", "batched")
@@ -181,6 +186,7 @@ class ZooConfig:
     monitor_kwargs: dict[str, Any] = field(default_factory=dict)
     noise: tuple[str, float] | None = None
     backend: str = "pybullet"
+    error_integral: float | None = None  #: the error integral's time constant [s] (baselines.rl.features)
 
 
 def read_entry(conf_file: str | Path, env_id: str) -> dict[str, Any]:
@@ -340,6 +346,9 @@ def preprocess(
     frame_stack = hp.pop("frame_stack", None)
     wrappers = parse_wrappers(hp.pop("env_wrapper", None))
     noise = _preprocess_noise(hp, algo, source)
+    error_integral = hp.pop("error_integral", None)
+    if error_integral is not None:
+        error_integral = check_tau(error_integral, f"{source}: error_integral")
     backend = hp.pop("backend", "pybullet")
     if backend not in BACKENDS:
         raise ValueError(f"{source}: backend must be one of {BACKENDS}, got {backend!r}")
@@ -360,6 +369,7 @@ def preprocess(
         monitor_kwargs=monitor,
         noise=noise,
         backend=backend,
+        error_integral=error_integral,
     )
 
 

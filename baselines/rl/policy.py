@@ -18,6 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from baselines.rl.config import OFF_POLICY, algo_class, as_box
+from baselines.rl.features import ErrorIntegral
 from baselines.rl.folder import check_file_hashes, read_metadata
 from fuzzy_envs.validation import finite_observation
 
@@ -25,7 +26,8 @@ from fuzzy_envs.validation import finite_observation
 class SB3Policy:
     """A saved SB3 model as a deterministic :class:`~fuzzy_envs.policy.Policy` in physical units.
 
-    ``predict`` normalises the observation with the saved VecNormalize statistics (if any),
+    ``predict`` appends the error integral (if trained with ``error_integral``, :mod:`baselines.rl.features`),
+    normalises the observation with the saved VecNormalize statistics (if any),
     stacks frames (if trained with ``frame_stack``), asks the model for its deterministic action
     in [-1, 1] and undoes ``RescaleAction``: u = low + (a + 1)(high − low)/2 [V or N·m].
     """
@@ -38,6 +40,10 @@ class SB3Policy:
         self.high = None if high is None else np.asarray(high, float)
         self.n_stack = int(metadata.get("frame_stack") or 0)
         self._stack: NDArray[np.float64] | None = None
+        tau = metadata.get("error_integral")
+        #: the error integral the model was trained with (None: none)
+        self.integral = None if tau is None else ErrorIntegral.from_layout(
+            tau, metadata.get("control_dt"), metadata.get("obs_layout"))
         #: for a goal-conditioned model on the flat reach env: (observation, achieved, desired goal) indices
         self.goal_keys = goal_keys
 
@@ -111,12 +117,14 @@ class SB3Policy:
 
     @property
     def stateful(self) -> bool:
-        """True with frame stacking (the stack is per plant); otherwise one instance takes an
+        """True with frame stacking or the error integral (both are per plant); otherwise one instance takes an
         ``(N, obs_dim)`` batch of N plants (``evaluate(..., backend="batched")``)."""
-        return self.n_stack > 1
+        return self.n_stack > 1 or self.integral is not None
 
     def reset(self) -> None:
         self._stack = None
+        if self.integral is not None:
+            self.integral.reset()
 
     def _stacked(self, obs: NDArray[np.float64]) -> NDArray[np.float64]:
         if self.n_stack <= 1:
@@ -141,6 +149,8 @@ class SB3Policy:
             obs: Any = {k: np.asarray(v, np.float32) for k, v in observation.items()}
         else:
             obs = finite_observation(observation, "SB3Policy").astype(np.float32)
+            if self.integral is not None:
+                obs = self.integral.augment(obs)
         if self.normalizer is not None:
             obs = self.normalizer.normalize_obs(obs)
         if not isinstance(obs, Mapping):

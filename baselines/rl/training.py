@@ -61,6 +61,7 @@ from baselines.rl.config import (
     chain_wrappers,
     is_goal_space,
 )
+from baselines.rl.features import vec_error_integral
 from baselines.rl.folder import (
     check_file_hashes,
     check_output_dir,
@@ -290,11 +291,12 @@ def _curve_policy(spec: TrainSpec, model: Any, probe: Mapping[str, Any]) -> Any:
     a factory ``env -> ResidualPolicy(base built on env, the model's correction)`` — what
     :meth:`ResidualPolicy.load` builds from the saved folder — which the batched evaluation calls once (a
     stateless base and correction: one instance for the batch) or once per seed. With ``frame_stack`` the
-    model's policy stacks frames per plant (as the saved model does, :class:`SB3Policy`), so it is a factory too."""
+    model's policy stacks frames per plant (as the saved model does, :class:`SB3Policy`), so it is a factory too;
+    the same with ``error_integral`` (the integral is per plant)."""
     normalizer = model.get_vec_normalize_env()
-    meta = {**probe, "frame_stack": spec.config.frame_stack}
+    meta = {**probe, "frame_stack": spec.config.frame_stack, "error_integral": spec.config.error_integral}
     if spec.residual is None:
-        if int(spec.config.frame_stack or 0) <= 1:  # SB3Policy.stateful
+        if int(spec.config.frame_stack or 0) <= 1 and spec.config.error_integral is None:  # SB3Policy.stateful
             return SB3Policy(model, meta, normalizer)
         return lambda env: SB3Policy(model, meta, normalizer)
     base, low, high = spec.residual.base, probe["env_action_low"], probe["env_action_high"]
@@ -429,7 +431,7 @@ def _check_unfinished(out: Path, n_timesteps: int) -> None:
 
 #: metadata entries a resumed run must share with its checkpoint (besides algo, env id, seed, env kwargs and
 #: the hyperparameters other than n_timesteps): what the loaded model or the rebuilt env would silently mix
-RESUME_KEYS = ("backend", "n_envs", "residual", "frame_stack")
+RESUME_KEYS = ("backend", "n_envs", "residual", "frame_stack", "error_integral")
 
 
 def _resume_mismatches(saved: Mapping[str, Any], meta: Mapping[str, Any]) -> list[str]:
@@ -626,10 +628,12 @@ def _batched_vec_env(spec: TrainSpec, cfg: ZooConfig, monitor: Path) -> Any:
 
 
 def _vec_env(
-    spec: TrainSpec, cfg: ZooConfig, make_env: Callable[..., gym.Env], vec_cls: type, monitor: Path
+    spec: TrainSpec, cfg: ZooConfig, make_env: Callable[..., gym.Env], vec_cls: type, monitor: Path,
+    probe: Mapping[str, Any],
 ) -> Any:
     """The vectorised training env: make_vec_env (Monitor to the folder ``monitor``, then :func:`make_wrapper`)
-    or the batched env, then VecNormalize and VecFrameStack if the entry asks for them."""
+    or the batched env, then the error integral (:mod:`baselines.rl.features`), VecNormalize and VecFrameStack
+    if the entry asks for them."""
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import VecFrameStack, VecNormalize
 
@@ -646,6 +650,8 @@ def _vec_env(
             vec_env_cls=vec_cls,
             monitor_kwargs=dict(cfg.monitor_kwargs),
         )
+    if cfg.error_integral is not None:
+        venv = vec_error_integral(venv, cfg.error_integral, probe["control_dt"], probe["obs_layout"])
     if cfg.normalize:
         venv = VecNormalize(venv, **cfg.normalize_kwargs)
     if cfg.frame_stack:
@@ -687,6 +693,7 @@ def _metadata(
         "normalize": cfg.normalize,
         "normalize_kwargs": cfg.normalize_kwargs,
         "frame_stack": cfg.frame_stack,
+        **({"error_integral": cfg.error_integral} if cfg.error_integral is not None else {}),
         "residual": None
         if spec.residual is None
         else {
@@ -726,7 +733,7 @@ def _build(
     to ``monitor``, default ``out/monitor``)."""
     from stable_baselines3 import HerReplayBuffer
 
-    venv = _vec_env(spec, cfg, make_env, vec_cls, out / "monitor" if monitor is None else monitor)
+    venv = _vec_env(spec, cfg, make_env, vec_cls, out / "monitor" if monitor is None else monitor, probe)
     kwargs = _model_kwargs(cfg, probe, venv)
     meta = _metadata(spec, cfg, probe, vec_cls, her=kwargs.get("replay_buffer_class") is HerReplayBuffer)
     try:

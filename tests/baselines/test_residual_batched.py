@@ -217,27 +217,30 @@ def test_batched_residual_training_loads_on_pybullet(tmp_path: Path, name: str, 
     assert not row["failed"] and abs(row["rms_j1"] - batched["rms_j1"]) < 1e-6
 
 
-@pytest.mark.parametrize("stack", [1, 3])
-def test_the_last_curve_row_scores_the_saved_model(tmp_path: Path, stack: int) -> None:
+@pytest.mark.parametrize(("stack", "tau"), [(1, None), (3, None), (1, 0.5)])
+def test_the_last_curve_row_scores_the_saved_model(tmp_path: Path, stack: int, tau: float | None) -> None:
     """The curve's last row is the saved model's score: scored after the last update (rows used to be scored
     inside a rollout, before the policy's latest update), and with ``frame_stack`` by a policy that stacks frames
-    per plant like the loaded model (the curve used to score single frames and failed on its first row)."""
+    per plant like the loaded model (the curve used to score single frames and failed on its first row); the
+    same with the error integral (per plant as well)."""
     from baselines.rl.training import curve_metric, curve_seeds, curve_settings
 
     entry = {"n_timesteps": 2048, "n_envs": 16, "policy": "MlpPolicy", "policy_kwargs": "dict(net_arch=[16, 16])",
              "n_steps": 64, "batch_size": 256, "n_epochs": 1, "normalize": "dict(norm_obs=True, norm_reward=True)",
-             "frame_stack": stack, "env_wrapper": RESCALE}  # fmt: skip
+             "frame_stack": stack, "env_wrapper": RESCALE,
+             **({} if tau is None else {"error_integral": tau})}  # fmt: skip
     env_id = "DirectDrive2Track-v0"
     spec = TrainSpec(algo="ppo", env_id=env_id, out=tmp_path / "run", config=preprocess("ppo", env_id, entry),
                      env_kwargs=KW, progress_bar=False, tensorboard=False, save_freq=0, backend="batched",
                      residual=residual_spec("CTC", 0.2, ResidualSpec), curve_freq=2048, curve_seeds=2)  # fmt: skip
     folder, meta = read_metadata(train(spec))
-    assert meta["frame_stack"] == stack
+    assert meta["frame_stack"] == stack and meta.get("error_integral") == tau
     rows = (folder / "curve.csv").read_text().splitlines()
     assert rows[0] == "steps,wall_s,heldout" and len(rows) == 3  # 0 and 2048
     single = gym.make(env_id, **KW)
     try:
-        assert ResidualPolicy.load(folder, single).correction.n_stack == stack
+        correction = ResidualPolicy.load(folder, single).correction
+        assert correction.n_stack == stack and (correction.integral is None) == (tau is None)
     finally:
         single.close()
     kwargs = curve_settings(KW)["heldout"]
