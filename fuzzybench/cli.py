@@ -184,7 +184,8 @@ def _train_arguments(ap: argparse.ArgumentParser) -> None:
     ap.add_argument(
         "--residual-base", default=None, help="base policy for residual RL (e.g. LyapunovFuzzyPD, CTC)"
     )
-    ap.add_argument("--residual-fraction", type=float, default=0.2)
+    ap.add_argument("--residual-fraction", type=float, nargs="+", default=[0.2],
+                    help="correction bound, fraction of the half actuator range: one for every joint or one per joint")
     ap.add_argument("--residual-cost", type=float, default=0.0,
                     help="correction cost: reward per step at the full correction bound (0: none)")
     ap.add_argument("--threads", type=int, default=1, help="torch threads")
@@ -210,12 +211,13 @@ def train_args(argv: list[str]) -> Any:
 def _train_args(a: argparse.Namespace) -> Any:
     from fuzzybench.train import TrainArgs
 
+    fraction = a.residual_fraction[0] if len(a.residual_fraction) == 1 else tuple(a.residual_fraction)  # per joint
     return TrainArgs(
         algo=a.algo, env=a.env, conf_file=a.conf_file, out=a.out, seed=a.seed, n_timesteps=a.n_timesteps,
         env_kwargs=_literal_items(a.env_kwargs, ":", "--env-kwargs"),
         hyperparams=_literal_items(a.hyperparams, ":", "--hyperparams"),
         vec_env=a.vec_env, save_freq=a.save_freq, tensorboard=not a.no_tensorboard, progress=not a.no_progress,
-        residual_base=a.residual_base, residual_fraction=a.residual_fraction,
+        residual_base=a.residual_base, residual_fraction=fraction,
         residual_cost=a.residual_cost, threads=a.threads, verbose=a.verbose,
         backend=a.backend, n_envs=a.n_envs, curve_freq=a.curve_freq, curve_seeds=a.curve_seeds, resume=a.resume,
     )

@@ -100,8 +100,8 @@ def trial_argv(family: str, env_id: str, trial: Trial, steps: int, seed: int = 0
     yaml = {k: v for k, v in trial.overrides.items() if k not in TRAIN_FLAGS}
     if flags and rl_suite.entry(family, env_id).residual_base is None:
         raise ValueError(f"trial {trial.name!r}: {sorted(flags)} applies to a residual family, not {family!r}")
-    for key, value in flags.items():
-        argv += [TRAIN_FLAGS[key][0], str(value)]
+    for key, value in flags.items():  # a per-joint residual_fraction is a list: one value per joint
+        argv += [TRAIN_FLAGS[key][0], *(map(str, value) if isinstance(value, (list, tuple)) else [str(value)])]
     if yaml:
         argv += ["--hyperparams", *(f"{k}:{rl_suite.literal(v)}" for k, v in yaml.items())]
     return argv

@@ -35,7 +35,8 @@ class TrainArgs:
     tensorboard: bool = True
     progress: bool = True
     residual_base: str | None = None  #: policy name (fuzzybench/policies.py) or dotted class
-    residual_fraction: float = 0.2  #: correction bound, fraction of the half actuator range
+    #: correction bound, fraction of the half actuator range: one for every joint, or one per joint
+    residual_fraction: float | tuple[float, ...] = 0.2
     residual_cost: float = 0.0  #: correction cost, reward per step at the full bound (baselines.rl.residual)
     threads: int = 1
     verbose: int = 0
@@ -77,8 +78,9 @@ def build_spec(args: TrainArgs, command: str) -> Any:
         check_output_dir(out)
     residual = None
     if args.residual_base is not None:
-        if not 0 < args.residual_fraction <= 1:
-            raise ValueError(f"--residual-fraction must be in (0, 1], got {args.residual_fraction}")
+        fraction = args.residual_fraction
+        if not all(math.isfinite(f) and 0 < f <= 1 for f in (fraction if isinstance(fraction, tuple) else (fraction,))):
+            raise ValueError(f"--residual-fraction must be in (0, 1] (one, or one per joint), got {fraction}")
         if not (math.isfinite(args.residual_cost) and args.residual_cost >= 0):
             raise ValueError(f"--residual-cost must be a finite number >= 0, got {args.residual_cost}")
         residual = residual_spec(args.residual_base, args.residual_fraction, ResidualSpec, args.residual_cost)
@@ -106,7 +108,7 @@ def build_spec(args: TrainArgs, command: str) -> Any:
     )
 
 
-def residual_spec(name: str, fraction: float, spec_cls: Any, cost: float = 0.0) -> Any:
+def residual_spec(name: str, fraction: float | tuple[float, ...], spec_cls: Any, cost: float = 0.0) -> Any:
     """The residual base policy ``name`` (a listed policy or a dotted ``module.Class`` with ``from_env``)
     as a ``spec_cls`` (:class:`baselines.rl.ResidualSpec`) with the correction bound ``fraction`` and ``cost``."""
     from fuzzybench.policies import CANDIDATES, available_policies

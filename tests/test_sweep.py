@@ -138,6 +138,9 @@ def test_bad_sweeps_are_refused(tmp_path: Path, capsys: pytest.CaptureFixture[st
         sweep.trial_argv("PPO", ENV_ID, sweep.Trial("f", {"residual_fraction": 0.1}), 10)
     argv = sweep.trial_argv("ResidualPPO+FuzzyPD", ENV_ID, sweep.Trial("f", {"residual_fraction": 0.1}), 10)
     assert argv[argv.index("--residual-fraction") + 1] == "0.1" and "--hyperparams" not in argv
+    argv = sweep.trial_argv("ResidualPPO+FuzzyPD", ENV_ID, sweep.Trial("f", {"residual_fraction": [0.2, 0.05]}), 10)
+    i = argv.index("--residual-fraction")
+    assert argv[i + 1:i + 3] == ["0.2", "0.05"] and (len(argv) == i + 3 or argv[i + 3].startswith("--"))
     argv = sweep.trial_argv("ResidualPPO+FuzzyPD", ENV_ID, sweep.Trial("c", {"residual_cost": 0.2}), 10)
     assert argv[argv.index("--residual-cost") + 1] == "0.2" and "--hyperparams" not in argv
     with pytest.raises(ValueError, match="trial names must differ"):

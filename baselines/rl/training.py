@@ -92,12 +92,12 @@ ACTION_WRAPPERS = (
 @dataclass(frozen=True)
 class ResidualSpec:
     """Residual RL: ``base`` (Policy factory ``env -> Policy`` or dotted name), its recorded
-    ``name``, the correction bound ``fraction`` of the half actuator range and the correction ``cost``
-    (reward per step at the full bound, :mod:`baselines.rl.residual`; 0: none)."""
+    ``name``, the correction bound ``fraction`` of the half actuator range (one, or one per joint) and the
+    correction ``cost`` (reward per step at the full bound, :mod:`baselines.rl.residual`; 0: none)."""
 
     base: Any
     name: str
-    fraction: float = 0.2
+    fraction: float | tuple[float, ...] = 0.2
     cost: float = 0.0
 
 
