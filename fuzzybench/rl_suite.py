@@ -46,15 +46,17 @@ SHIPPED_FILES = ("model.zip", "vecnormalize.pkl", "metadata.json", "command.txt"
 @dataclass(frozen=True)
 class SuiteEntry:
     """One trained family on one env: algorithm, zoo hyperparameter file (relative to the project folder),
-    residual base (a policy name of :mod:`fuzzybench.policies`), the held-out curve's period and, where the
+    residual base (a policy name of :mod:`fuzzybench.policies`), the held-out curve's period, where the
     shipped models are trained for less than the YAML's ``n_timesteps``, their budget (passed as
-    ``--n-timesteps``; the YAML keeps the target budget)."""
+    ``--n-timesteps``; the YAML keeps the target budget) and a residual's correction cost (``--residual-cost``,
+    :mod:`baselines.rl.residual`; 0: none)."""
 
     algo: str
     conf_file: str
     residual_base: str | None = None
     curve_freq: int = 1_000_000  #: held-out learning-curve period [env steps]
     n_timesteps: int | None = None  #: the shipped models' budget [env steps] where short of the YAML's
+    residual_cost: float = 0.0  #: the residual correction's cost per step at the full bound
 
 
 def training_kwargs(env_id: str) -> dict[str, Any]:
@@ -144,6 +146,8 @@ def train_argv(family: str, env_id: str, seed: int, out: Path | None = None) -> 
             *(f"{k}:{literal(v)}" for k, v in training_kwargs(env_id).items())]
     if e.residual_base is not None:
         argv += ["--residual-base", e.residual_base]
+    if e.residual_cost:
+        argv += ["--residual-cost", str(e.residual_cost)]
     if e.n_timesteps is not None:
         argv += ["--n-timesteps", str(e.n_timesteps)]
     return argv

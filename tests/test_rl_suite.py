@@ -45,6 +45,11 @@ def test_shipped_models_have_the_budget_and_hyperparameters_their_suite_command_
             entry = {k: v for k, v in json.loads(json.dumps(spec.config.saved, default=str)).items()
                      if k != "n_timesteps"}  # fmt: skip
             assert trained == entry, (family, env_id, seed)
+            assert meta.get("error_integral") == spec.config.error_integral, (family, env_id, seed)
+            if spec.residual is not None:  # the residual's bound and correction cost are flags, not YAML
+                res = meta["residual"]
+                assert json.loads(json.dumps(spec.residual.fraction)) == res["fraction"], (family, env_id, seed)
+                assert float(res.get("cost", 0.0)) == spec.residual.cost, (family, env_id, seed)
             shipped += 1
     if shipped == 0:
         pytest.skip("no shipped suite models in this checkout")
