@@ -29,6 +29,14 @@
 #   n256   256x256 networks         0.121 / 0.211 / 0.211   1297 s   (held-out / paper at 4 kg / paper unloaded)
 #   the shipped 64x64 s0            0.128 / 0.128 / 0.128            (sweep.score of models/sac/ScaraTrack-v0/s0)
 # -5 % held-out, +65 % on the paper step: ScaraTrack keeps 64x64.
+# Two more ScaraTrack-v0 trials at 64x64 (the shipped s0 sits still after the paper step at 4 kg, 0.087 / -0.17 rad off with
+# ~0 N*m out, so it was tried with slower target updates and with the error integral, baselines.rl.features):
+#   python scripts/sweep.py SAC ScaraTrack-v0 --steps 300000 --trial t005 tau:0.005 --trial ei05 error_integral:0.5
+#   t005   target update tau 0.005  0.124 / 0.085 / 0.086    482 s
+#   ei05   error integral, 0.5 s    0.151 / 0.210 / 0.209    459 s
+# t005 is -3 % held-out and -33 % on the paper step against the shipped s0, still ~4x PD (0.083 / 0.075), one seed:
+# not adopted on that alone; the error integral does not help SAC here. (gamma 0.98 and lr 3e-4 were queued in the
+# same command and stopped for time.)
 
 Planar2Track-v0: &sac_batched
   n_envs: 64
