@@ -45,6 +45,42 @@
 # The correction compensates a payload it cannot tell from the observations (not with 80-320 ms of history, not
 # with a price on it, not with references at the paper's speeds): one that is not there costs what one that is
 # there saves. The shipped entry stays as it is; "no worse than the base on unseen references" is not met over CTC.
+# An estimate in the observation: the leaky integral of the tracking error (key error_integral: its time constant
+# [s], baselines.rl.features; with the model right the error averages to ~0, with a payload it has a bias), alone and
+# with a correction cost (3 M, training seed 0, same columns; the random_wide rows in sweep_trajectory-random_wide.csv,
+# held-out there on random_wide, CTC 0.0105):
+#   python scripts/sweep.py ResidualPPO+CTC DirectDrive2Track-v0 --steps 3000000 --trial i05 error_integral:0.5 \
+#       --trial i20 error_integral:2.0 --trial ic05 error_integral:0.5 residual_cost:0.2 \
+#       --trial ic1 error_integral:0.5 residual_cost:1.0 --trial ic5 error_integral:0.5 residual_cost:5.0 \
+#       --trial ic10 error_integral:0.5 residual_cost:10.0 --trial ic20 error_integral:0.5 residual_cost:20.0 \
+#       --trial icj error_integral:0.5 residual_cost:1.0 'residual_fraction:[0.2,0.05]' --trial c5 residual_cost:5.0
+#   python scripts/sweep.py ResidualPPO+CTC DirectDrive2Track-v0 --steps 3000000 --env-kwargs trajectory:random_wide \
+#       --trial iw05 error_integral:0.5 --trial icw05 error_integral:0.5 residual_cost:0.2 \
+#       --trial icw1 error_integral:0.5 residual_cost:1.0 --trial icw5 error_integral:0.5 residual_cost:5.0
+#   i05   integral, tau 0.5 s                                             0.00198 / 0.00891 / 0.00465
+#   i20   integral, tau 2 s                                               0.00205 / 0.00992 / 0.00643
+#   ic05  tau 0.5 s, cost 0.2                                             0.00221 / 0.00789 / 0.00360
+#   ic1   tau 0.5 s, cost 1                                               0.00268 / 0.00743 / 0.00309
+#   ic5   tau 0.5 s, cost 5                                               0.00361 / 0.00863 / 0.00230
+#   ic10  tau 0.5 s, cost 10                                              0.00392 / 0.00922 / 0.00215
+#   ic20  tau 0.5 s, cost 20                                              0.00416 / 0.00928 / 0.00210
+#   icj   tau 0.5 s, cost 1, bound 20 % / 5 % (joint 1 / joint 2)         0.00364 / 0.00850 / 0.00245
+#   c5    cost 5, no integral                                             0.00407 / 0.00860 / 0.00268
+#   iw05  tau 0.5 s, random_wide                                          0.00672* / 0.00486 / 0.00365
+#   icw05 tau 0.5 s, cost 0.2, random_wide                                0.00625* / 0.00462 / 0.00332
+#   icw1  tau 0.5 s, cost 1, random_wide                                  0.00655* / 0.00497 / 0.00259
+#   icw5  tau 0.5 s, cost 5, random_wide                                  0.00838* / 0.00733 / 0.00236
+# The integral helps at every cost tried (c 0.2: 0.00360 vs 0.00637 unloaded; c 5: 0.00230 vs 0.00268, and -11 %
+# held-out), and the cost trades the gain where CTC's model is wrong for the loss where it is right: -56 % held-out /
+# +126 % unloaded without a cost, -20 % / +12 % at c 5, -8 % / +2 % at c 20. No trial is no worse than CTC on the
+# unloaded paper reference; the loss shrinks as the correction shrinks towards zero (the base itself). Unloaded, i05
+# reduces joint 1's RMS error (0.00239 vs CTC's 0.00309 rad) and raises joint 2's (0.00691 vs 0.00103; joint 2's
+# +-3 N*m bound acts on a 0.102 kg*m^2 inertia), by
+#   python -c "from baselines.rl.residual import ResidualPolicy as R; from fuzzybench.policies import policy_factory as
+#   P; from fuzzy_envs.evaluation import evaluate as ev; E='DirectDrive2Track-v0'; F='logs/sweep/residual_ppo_ctc/'+E+
+#   '/i05'; print([ev(p, E, [0], control_dt=0.01, payload_kg=0.0)[['rms_j1','rms_j2']].values for p in (P('CTC'),
+#   lambda e: R.load(F, e))])"
+# The shipped entry is unchanged (20 M, no integral, no cost).
 
 Planar2Track-v0: &residual_ppo_batched
   n_envs: 1024
