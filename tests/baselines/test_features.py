@@ -4,6 +4,7 @@ episode ends (terminal observations included), and the config key's bad values."
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -78,3 +79,41 @@ def test_an_env_without_a_joint_reference_is_refused() -> None:
         ErrorIntegral.from_layout(0.5, 0.01, {"q": [0, 2], "target": [2, 4]})
     with pytest.raises(ValueError, match="equal length"):
         ErrorIntegral(0.5, 0.01, [0, 2], [2, 5])
+
+
+def test_a_saved_model_sees_at_deployment_what_it_saw_in_training(tmp_path: Path) -> None:
+    """SB3Policy (integral from the metadata, then the saved VecNormalize) gives the model the observation the
+    training chain (VecErrorIntegral, then VecNormalize) gives it, step by step over an episode."""
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    from baselines.rl import SB3Policy, TrainSpec, read_metadata, train
+
+    entry = {"n_timesteps": 2048, "n_envs": 16, "policy": "MlpPolicy", "policy_kwargs": "dict(net_arch=[16, 16])",
+             "n_steps": 64, "batch_size": 256, "n_epochs": 1, "normalize": "dict(norm_obs=True, norm_reward=True)",
+             "error_integral": 0.3, "env_wrapper": [{"gymnasium.wrappers.RescaleAction":
+                                                     {"min_action": -1.0, "max_action": 1.0}}]}  # fmt: skip
+    kw = {"control_dt": 0.01, "duration": 0.3, "sensor_noise": 1e-3}
+    spec = TrainSpec(algo="ppo", env_id=ENV, out=tmp_path / "run", config=preprocess("ppo", ENV, entry),
+                     env_kwargs=kw, progress_bar=False, tensorboard=False, save_freq=0, backend="batched")
+    folder, meta = read_metadata(train(spec))
+    assert meta["error_integral"] == 0.3
+    single = gym.make(ENV, **kw)
+    policy = SB3Policy.load(folder, single)
+    assert policy.stateful and policy.integral is not None
+    venv = vec_error_integral(DummyVecEnv([lambda: gym.make(ENV, **kw)]), 0.3, meta["control_dt"], meta["obs_layout"])
+    venv.seed(5)
+    aug = venv.reset()
+    policy.reset()
+    low, high = np.asarray(meta["physical_action_low"]), np.asarray(meta["physical_action_high"])
+    ends = 0
+    for _ in range(45):  # across an episode end (30 steps)
+        u, _ = policy.predict(aug[0, :10])
+        a, _ = policy.model.predict(policy.normalizer.normalize_obs(aug), deterministic=True)
+        np.testing.assert_allclose(u, low + (np.clip(a[0], -1, 1) + 1) * 0.5 * (high - low), rtol=1e-5, atol=1e-5)
+        aug, _, dones, _ = venv.step(u[None, :])
+        if dones[0]:
+            policy.reset()
+            ends += 1
+    assert ends == 1
+    venv.close()
+    single.close()
