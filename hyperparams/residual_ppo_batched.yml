@@ -80,7 +80,13 @@
 #   P; from fuzzy_envs.evaluation import evaluate as ev; E='DirectDrive2Track-v0'; F='logs/sweep/residual_ppo_ctc/'+E+
 #   '/i05'; print([ev(p, E, [0], control_dt=0.01, payload_kg=0.0)[['rms_j1','rms_j2']].values for p in (P('CTC'),
 #   lambda e: R.load(F, e))])"
-# The shipped entry is unchanged (20 M, no integral, no cost).
+# Seeds and budget (python scripts/sweep.py ... --seed K --trial ic20sK error_integral:0.5 residual_cost:20.0 --trial
+# ic5sK error_integral:0.5 residual_cost:5.0, K = 1, 2; and --steps 20000000 --trial ic5L error_integral:0.5
+# residual_cost:5.0), against CTC, held-out / paper at 0.5 kg / paper unloaded:
+#   cost 20, seeds 0 / 1 / 2    -7.6 / -1.2 / +1.9 %    -7.6 / -1.7 / -0.3 %    -7.5 / -3.2 / +3.1 %
+#   cost 5,  seeds 0 / 1 / 2    -19.9 / -8.1 / +11.4 %  -19.7 / -7.0 / +9.7 %   -20.4 / -12.8 / +10.6 %
+#   cost 5, seed 0, 20 M        -19.0 / -9.6 / +12.4 %  (1920 s: the 3 M trade-off, unchanged)
+# The shipped entry is unchanged (20 M, no integral, no cost): no variant is no worse than CTC unloaded on every seed.
 
 Planar2Track-v0: &residual_ppo_batched
   n_envs: 1024
