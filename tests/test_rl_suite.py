@@ -66,6 +66,10 @@ def test_on_policy_tracking_runs_train_the_issue_budget_and_an_entry_budget_is_p
     argv = rl_suite.train_argv(*key, 0)
     assert argv[-2:] == ["--n-timesteps", "3000000"]
     assert int(build_spec(train_args(argv), "t").config.n_timesteps) == 3_000_000
+    key = ("ResidualPPO+CTC", "DirectDrive2Track-v0")
+    monkeypatch.setitem(rl_suite.SUITE, key, dataclasses.replace(rl_suite.SUITE[key], residual_cost=5.0))
+    spec = build_spec(train_args(rl_suite.train_argv(*key, 0, out=Path("x"))), "t")
+    assert spec.residual is not None and spec.residual.cost == 5.0  # an entry's correction cost reaches the run
 
 
 def test_training_kwargs_randomise_every_benchmark_factor() -> None:
