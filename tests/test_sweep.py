@@ -148,3 +148,23 @@ def test_bad_sweeps_are_refused(tmp_path: Path, capsys: pytest.CaptureFixture[st
     assert not any(tmp_path.iterdir())  # nothing written by a refused sweep
     assert cli.main(["sweep", "PPO9", ENV_ID, "--steps", "10", "--trial", "a"]) == 2
     assert "unknown RL family 'PPO9'" in capsys.readouterr().err
+
+
+def test_condition_scores_are_normalised_to_pd_and_refuse_bad_input(monkeypatch: pytest.MonkeyPatch) -> None:
+    import importlib
+
+    cond = importlib.import_module("fuzzybench.benchmark.conditions")  # the module (the package exports a function)
+    real = cond.conditions
+    monkeypatch.setattr(cond, "conditions", lambda envs, quick: [  # two short conditions keep it fast
+        cond.Setting(s.name, s.env_id, {**s.env_kwargs, "duration": 0.5}, s.draws) for s in real(envs, quick)
+        if s.name in ("paper reference @10 ms", "random references @10 ms")])
+    table = sweep.condition_scores("DirectDrive2Track-v0", ["CTC"], n_seeds=2)
+    assert list(table.index) == ["paper reference @10 ms", "random references @10 ms"]
+    assert list(table.columns) == ["PD", "CTC"] and np.allclose(table["PD"], 1.0)
+    assert (table["CTC"] < 1).all()  # the nominal-model CTC beats PD here
+    with pytest.raises(KeyError, match="unknown policy 'NoSuch'"):
+        sweep.condition_scores("DirectDrive2Track-v0", ["NoSuch"])
+    with pytest.raises(ValueError, match="tracking envs"):
+        sweep.condition_scores("Planar2Reach-v0", ["PD"])
+    with pytest.raises(ValueError, match="n_seeds must be an integer >= 1, got 0"):
+        sweep.condition_scores("DirectDrive2Track-v0", ["PD"], n_seeds=0)
