@@ -93,7 +93,8 @@
 #   python scripts/sweep.py ResidualPPO+AFC DirectDrive2Track-v0 --steps 3000000 \
 #       --trial ia1 error_integral:0.5 residual_cost:1.0 --trial ia5 error_integral:0.5 residual_cost:5.0
 #   python scripts/score_conditions.py DirectDrive2Track-v0 AdaptiveFuzzyCTC \
-#       models/residual_ppo_afc/DirectDrive2Track-v0/s0 logs/sweep/residual_ppo_afc/DirectDrive2Track-v0/ia1 logs/sweep/residual_ppo_afc/DirectDrive2Track-v0/ia5
+#       models/residual_ppo_afc/DirectDrive2Track-v0/s0 logs/sweep/residual_ppo_afc/DirectDrive2Track-v0/ia1 \
+#       logs/sweep/residual_ppo_afc/DirectDrive2Track-v0/ia5
 #   condition (@10 ms)        AFC      shipped s0 (20 M)   ia1 (3 M)   ia5 (3 M)
 #   paper reference           0.1117   0.0771              0.0958      0.1071
 #   nominal                   0.1106   0.0918              0.1072      0.1066
