@@ -168,3 +168,17 @@ def test_condition_scores_are_normalised_to_pd_and_refuse_bad_input(monkeypatch:
         sweep.condition_scores("Planar2Reach-v0", ["PD"])
     with pytest.raises(ValueError, match="n_seeds must be an integer >= 1, got 0"):
         sweep.condition_scores("DirectDrive2Track-v0", ["PD"], n_seeds=0)
+
+
+def test_score_conditions_script_refuses_an_unknown_policy_and_writes_nothing(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(
+        "score_conditions", Path(__file__).resolve().parent.parent / "scripts" / "score_conditions.py")
+    assert spec is not None and spec.loader is not None
+    script = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(script)
+    out = tmp_path / "t.csv"
+    assert script.main(["DirectDrive2Track-v0", "NoSuch", "--csv", str(out)]) == 2
+    assert "unknown policy 'NoSuch'" in capsys.readouterr().err and not out.exists()
