@@ -247,29 +247,29 @@ def _write_row(table_path: Path, row: Mapping[str, Any]) -> None:
 
 def condition_scores(env_id: str, policies: Sequence[str], n_seeds: int = 5, rl_rate_only: bool = True) -> pd.DataFrame:
     """The benchmark's normalised score of each policy in each quick condition of the tracking env ``env_id``,
-    on PyBullet: the mean over joints of the policy's mean RMS joint error over PD's on the same episodes (PD = 1,
-    lower is better; the leaderboard's score, :mod:`fuzzybench.benchmark.leaderboard`). ``policies``: names of
-    :mod:`fuzzybench.policies` or trained model folders (a sweep trial's, ``logs/sweep/...``); a multi-seed condition
-    runs seeds ``0 .. n_seeds-1``, a one-episode condition seed 0. ``rl_rate_only``: only the conditions at the RL
-    control period (``"... @10 ms"``), where the trained models act. Rows: conditions; columns: PD, then
-    ``policies``."""
+    on PyBullet: :func:`fuzzybench.benchmark.leaderboard.normalized_scores` of the episodes (the mean over joints of
+    the episode's RMS joint error over PD's mean on the same episodes; PD = 1, lower is better, a failed episode
+    +inf), averaged per policy. ``policies``: names of :mod:`fuzzybench.policies` or trained model folders (a sweep
+    trial's, ``logs/sweep/...``); a multi-seed condition runs seeds ``0 .. n_seeds-1``, a one-episode condition seed
+    0. ``rl_rate_only``: only the conditions at the RL control period (``"... @10 ms"``), where the trained models
+    act. Rows: conditions; columns: PD, then ``policies``."""
     from fuzzy_envs.evaluation import evaluate
     from fuzzybench.benchmark.conditions import TRACKING_ENVS, conditions
+    from fuzzybench.benchmark.leaderboard import REFERENCES, normalized_scores
     from fuzzybench.policies import policy_factory
 
     if env_id not in TRACKING_ENVS:
         raise ValueError(f"condition scores are for the tracking envs {sorted(TRACKING_ENVS)}, got {env_id!r}")
     if isinstance(n_seeds, bool) or not isinstance(n_seeds, int) or n_seeds < 1:
         raise ValueError(f"n_seeds must be an integer >= 1, got {n_seeds!r}")
-    factories = {"PD": policy_factory("PD"), **{name: policy_factory(name) for name in policies}}  # fails early
-    rows: dict[str, dict[str, float]] = {}
-    for setting in conditions([env_id], quick=True):
-        if rl_rate_only and not setting.name.endswith(" ms"):
-            continue
-        seeds = list(range(n_seeds)) if setting.draws else [0]
-        rms = {}
-        for name, factory in factories.items():
-            table = evaluate(factory, env_id, seeds, **setting.env_kwargs)
-            rms[name] = table[[c for c in table.columns if c.startswith("rms_j")]].mean()
-        rows[setting.name] = {name: float((value / rms["PD"]).mean()) for name, value in rms.items()}
-    return pd.DataFrame.from_dict(rows, orient="index")
+    names = [REFERENCES["tracking"], *policies]
+    factories = {name: policy_factory(name) for name in names}  # an unknown name fails before any rollout
+    episodes = [
+        evaluate(factory, env_id, list(range(n_seeds)) if setting.draws else [0], **setting.env_kwargs).assign(
+            env_id=env_id, condition=setting.name, policy=name)
+        for setting in conditions([env_id], quick=True) if not rl_rate_only or setting.name.endswith(" ms")
+        for name, factory in factories.items()
+    ]  # fmt: skip
+    scores = normalized_scores(pd.concat(episodes, ignore_index=True))
+    table = scores.pivot_table(index="condition", columns="policy", values="score", aggfunc="mean", sort=False)
+    return table.reindex(columns=names).rename_axis(index=None, columns=None)

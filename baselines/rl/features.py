@@ -19,6 +19,7 @@ observation, below :class:`VecNormalize`, so the normaliser scales it like any o
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Mapping, Sequence
 from typing import Any
@@ -29,9 +30,10 @@ from numpy.typing import NDArray
 
 
 def check_tau(tau: Any, where: str = "error_integral") -> float:
-    """``tau`` as a float if it is a finite number > 0 [s], else a ValueError naming it."""
+    """``tau`` (the leak's time constant, or the control period) as a float if it is a finite number of seconds
+    > 0, else a ValueError naming ``where`` and the value."""
     if isinstance(tau, bool) or not isinstance(tau, (int, float)) or not math.isfinite(tau) or tau <= 0:
-        raise ValueError(f"{where} must be the leak's time constant, a finite number of seconds > 0, got {tau!r}")
+        raise ValueError(f"{where} must be a finite number of seconds > 0, got {tau!r}")
     return float(tau)
 
 
@@ -80,12 +82,16 @@ class ErrorIntegral:
         z = np.zeros((*obs.shape[:-1], self.n)) if z is None else z
         return self.decay * z + self.dt * (obs[..., self.q_ref] - obs[..., self.q])
 
+    @staticmethod
+    def append(obs: NDArray[Any], z: NDArray[np.float64]) -> NDArray[np.float32]:
+        """``obs`` with the integral ``z`` appended, ``(..., obs_dim + n)`` float32."""
+        return np.concatenate([np.asarray(obs, np.float32), z.astype(np.float32)], axis=-1)
+
     def augment(self, obs: NDArray[Any]) -> NDArray[np.float32]:
         """Update the integral with ``obs`` (one plant ``(obs_dim,)`` or a batch ``(N, obs_dim)``) and return
-        ``obs`` with it appended, ``(..., obs_dim + n)`` float32."""
-        obs = np.asarray(obs)
+        ``obs`` with it appended (:meth:`append`)."""
         self.z = self.next(self.z, obs)
-        return np.concatenate([obs.astype(np.float64), self.z], axis=-1).astype(np.float32)
+        return self.append(obs, self.z)
 
     def space(self, space: gym.spaces.Space) -> gym.spaces.Box:
         """The observation space with the feature appended (unbounded entries)."""
@@ -96,7 +102,9 @@ class ErrorIntegral:
         return gym.spaces.Box(low, high, dtype=np.float32)
 
 
+@functools.cache
 def _vec_env_wrapper() -> type:
+    """The ``VecErrorIntegral`` class (defined on first use: stable-baselines3 is imported only then)."""
     from stable_baselines3.common.vec_env import VecEnvWrapper
 
     class VecErrorIntegral(VecEnvWrapper):  # type: ignore[misc]
@@ -119,8 +127,7 @@ def _vec_env_wrapper() -> type:
                 term = infos[i].get("terminal_observation")
                 if term is not None and self.feature.z is not None:
                     z = self.feature.next(self.feature.z[i], term)
-                    full = np.concatenate([np.asarray(term, np.float64), z])
-                    infos[i]["terminal_observation"] = full.astype(np.float32)
+                    infos[i]["terminal_observation"] = self.feature.append(term, z)
             self.feature.reset_rows(dones)
             return self.feature.augment(obs), rewards, dones, infos
 
