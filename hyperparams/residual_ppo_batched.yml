@@ -72,8 +72,9 @@
 #   icw5  tau 0.5 s, cost 5, random_wide                                  0.00838* / 0.00733 / 0.00236
 # The integral helps at every cost tried (c 0.2: 0.00360 vs 0.00637 unloaded; c 5: 0.00230 vs 0.00268, and -11 %
 # held-out), and the cost trades the gain where CTC's model is wrong for the loss where it is right: -56 % held-out /
-# +126 % unloaded without a cost, -20 % / +12 % at c 5, -8 % / +2 % at c 20. No trial is no worse than CTC on the
-# unloaded paper reference; the loss shrinks as the correction shrinks towards zero (the base itself). Unloaded, i05
+# +126 % unloaded without a cost, -20 % / +12 % at c 5, -8 % / +2 % at c 20. No seed-0 trial is no worse than CTC on
+# the unloaded paper reference (one seed of three at c 20 is, below); the loss shrinks as the correction shrinks
+# towards zero (the base itself). Unloaded, i05
 # reduces joint 1's RMS error (0.00239 vs CTC's 0.00309 rad) and raises joint 2's (0.00691 vs 0.00103; joint 2's
 # +-3 N*m bound acts on a 0.102 kg*m^2 inertia), by
 #   python -c "from baselines.rl.residual import ResidualPolicy as R; from fuzzybench.policies import policy_factory as

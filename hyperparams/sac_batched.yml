@@ -29,8 +29,8 @@
 #   n256   256x256 networks         0.121 / 0.211 / 0.211   1297 s   (held-out / paper at 4 kg / paper unloaded)
 #   the shipped 64x64 s0            0.128 / 0.128 / 0.128            (sweep.score of models/sac/ScaraTrack-v0/s0)
 # -5 % held-out, +65 % on the paper step: ScaraTrack keeps 64x64.
-# Two more ScaraTrack-v0 trials at 64x64 (the shipped s0 sits still after the paper step at 4 kg, 0.087 / -0.17 rad off with
-# ~0 N*m out, so it was tried with slower target updates and with the error integral, baselines.rl.features):
+# Two more ScaraTrack-v0 trials at 64x64, for its weak paper step: slower target updates, and the error integral
+# (baselines.rl.features) that would let the policy see a steady error:
 #   python scripts/sweep.py SAC ScaraTrack-v0 --steps 300000 --trial t005 tau:0.005 --trial ei05 error_integral:0.5
 #   t005   target update tau 0.005  0.124 / 0.085 / 0.086    482 s
 #   ei05   error integral, 0.5 s    0.151 / 0.210 / 0.209    459 s

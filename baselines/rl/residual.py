@@ -14,8 +14,9 @@ A **correction cost** ``c ≥ 0`` (default 0: the env's reward as it is) subtrac
 ``c · mean_i((δ_i / bound_i)²)`` from each step's reward: the learner pays for every correction, so a correction
 has to earn its price in tracking (over CTC, c = 0.2 did not keep the residual from correcting an absent payload;
 with the error integral in the observation, :mod:`baselines.rl.features`, c = 1 / 5 / 20 trade the gain at the payload
-for the loss without it, the loss never reaching zero: ``hyperparams/residual_ppo_batched.yml``). It changes the
-training reward only; the deployed :class:`ResidualPolicy` is the same ``π_base + δ``.
+for the loss without it, the loss reaching zero on one training seed of three at c = 20:
+``hyperparams/residual_ppo_batched.yml``). It changes the training reward only; the deployed
+:class:`ResidualPolicy` is the same ``π_base + δ``.
 
 * :class:`ResidualAction` — the gymnasium wrapper used for training. Its action space is the
   correction ``Box(−f·u_half, +f·u_half)`` in physical units (put ``RescaleAction(−1, 1)``
