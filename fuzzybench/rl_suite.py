@@ -90,7 +90,7 @@ SUITE: dict[tuple[str, str], SuiteEntry] = {
         "ppo", "hyperparams/residual_ppo_batched.yml", "LyapunovFuzzyPD"),
     ("ResidualPPO+CTC", "DirectDrive2Track-v0"): SuiteEntry("ppo", "hyperparams/residual_ppo_batched.yml", "CTC"),
     ("ResidualPPO+AFC", "DirectDrive2Track-v0"): SuiteEntry(
-        "ppo", "hyperparams/residual_ppo_batched.yml", "AdaptiveFuzzyCTC"),
+        "ppo", "hyperparams/residual_ppo_afc_batched.yml", "AdaptiveFuzzyCTC", residual_cost=1.0),
     ("ResidualPPO+SOFC", "ScaraTrack-v0"): SuiteEntry(
         "ppo", "hyperparams/residual_ppo_batched.yml", "SelfOrganizingFuzzy"),
 }

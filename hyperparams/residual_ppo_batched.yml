@@ -88,8 +88,9 @@
 #   cost 5,  seeds 0 / 1 / 2    -19.9 / -8.1 / +11.4 %  -19.7 / -7.0 / +9.7 %   -20.4 / -12.8 / +10.6 %
 #   cost 5, seed 0, 20 M        -19.0 / -9.6 / +12.4 %  (1920 s: the 3 M trade-off, unchanged)
 # The shipped entry is unchanged (20 M, no integral, no cost): no variant is no worse than CTC unloaded on every seed.
-# The same over AFC (3 M, training seed 0; its shipped 20 M models are worse than AFC with the unknown payload and on
-# the random references), scored in every quick benchmark condition at 10 ms by scripts/score_conditions.py (the
+# The same over AFC (3 M, training seed 0; the AFC entry was then this file's, and its 20 M models, shipped until
+# commit 878e970, are worse than AFC with the unknown payload and on the random references; "shipped s0" below is
+# that model: git show 878e970:models/residual_ppo_afc/DirectDrive2Track-v0/s0/model.zip etc.), scored in every quick benchmark condition at 10 ms by scripts/score_conditions.py (the
 # leaderboard's score, PD = 1; 5 seeds per multi-seed condition):
 #   python scripts/sweep.py ResidualPPO+AFC DirectDrive2Track-v0 --steps 3000000 \
 #       --trial ia1 error_integral:0.5 residual_cost:1.0 --trial ia5 error_integral:0.5 residual_cost:5.0
@@ -106,8 +107,8 @@
 # (sweep columns held-out / paper at 0.5 kg / paper unloaded: AFC 0.00692 / 0.00554 / 0.0157; ia1 0.00592 / 0.00542
 # / 0.0137; ia5 0.00662 / 0.00556 / 0.0136.) With the integral and a cost of 1, one training seed at 3 M is better
 # than AFC in all six conditions (-0.4 % with the payload to -14 %), where the shipped 20 M s0 is worse in two;
-# its gains elsewhere are smaller than s0's. Not shipped: one seed, 3 M (the issue asks >= 20 M and 3 seeds: 3 x
-# ~45 min over AFC, whose stateful bases run arm by arm); the next candidate for the AFC entry.
+# its gains elsewhere are smaller than s0's. Adopted for the AFC entry (3 seeds x 20 M): residual_ppo_afc_batched.yml,
+# whose table scores the shipped models.
 
 Planar2Track-v0: &residual_ppo_batched
   n_envs: 1024
@@ -131,5 +132,5 @@ Planar2Track-v0: &residual_ppo_batched
         max_action: 1.0
   monitor_kwargs: "dict(info_keywords=('error',))"
 
-DirectDrive2Track-v0: *residual_ppo_batched
+DirectDrive2Track-v0: *residual_ppo_batched     # over CTC; over AFC: residual_ppo_afc_batched.yml
 ScaraTrack-v0: *residual_ppo_batched
