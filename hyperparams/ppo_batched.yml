@@ -45,10 +45,12 @@ ScaraTrack-v0: *ppo_batched
 # Seed-000 path tracking (20 ms joint-increment actions, Cartesian error reward), trained on random straight
 # lines (path: random_line): 4 M steps per model, with another training on the second core 366-490 s (2R, 3 seeds),
 # 720-974 s (4R, 3 seeds) and 2235 s (7-DOF, 1 seed: 1.8 k env steps/s) here (models/evaluation/models.csv). Not
-# swept: the tracking entries' settings with 256 arms.
+# swept: the tracking entries' settings with 256 arms. The target is the issue's 20 M per on-policy model (this
+# entry's n_timesteps); the 2R models were continued to it (train_suite.py --reopen), the 4R and 7-DOF ones are
+# shipped at 4 M (their suite entries pass --n-timesteps 4000000: 20 M would be ~1-3 h per model here).
 Planar2PathTrack-v0: &ppo_batched_path
   n_envs: 256
-  n_timesteps: !!float 4e6
+  n_timesteps: !!float 20e6
   policy: 'MlpPolicy'
   n_steps: 32
   batch_size: 2048
