@@ -11,7 +11,7 @@
 # condition) by
 #   python scripts/score_conditions.py DirectDrive2Track-v0 AdaptiveFuzzyCTC models/residual_ppo_afc/DirectDrive2Track-v0/s0 \
 #       models/residual_ppo_afc/DirectDrive2Track-v0/s1 models/residual_ppo_afc/DirectDrive2Track-v0/s2
-#   condition (@10 ms)        AFC      s0       s1       s2       (the earlier entry's s0, 20 M)
+#   condition (@10 ms)        AFC      s0       s1       s2       (the earlier entry's s0, 20 M, at commit 878e970)
 #   paper reference           0.1117   0.0970   0.0942   0.1061   0.0771
 #   nominal                   0.1106   0.1010   0.1064   0.1057   0.0918
 #   payload 0.5 kg (unknown)  0.0493   0.0480   0.0481   0.0479   0.0536

@@ -90,8 +90,9 @@
 # The shipped entry is unchanged (20 M, no integral, no cost): no variant is no worse than CTC unloaded on every seed.
 # The same over AFC (3 M, training seed 0; the AFC entry was then this file's, and its 20 M models, shipped until
 # commit 878e970, are worse than AFC with the unknown payload and on the random references; "shipped s0" below is
-# that model: git show 878e970:models/residual_ppo_afc/DirectDrive2Track-v0/s0/model.zip etc.), scored in every quick benchmark condition at 10 ms by scripts/score_conditions.py (the
-# leaderboard's score, PD = 1; 5 seeds per multi-seed condition):
+# that model, git show 878e970:models/residual_ppo_afc/DirectDrive2Track-v0/s0/model.zip etc.), scored in every
+# quick benchmark condition at 10 ms by scripts/score_conditions.py (the leaderboard's score, PD = 1; 5 seeds per
+# multi-seed condition):
 #   python scripts/sweep.py ResidualPPO+AFC DirectDrive2Track-v0 --steps 3000000 \
 #       --trial ia1 error_integral:0.5 residual_cost:1.0 --trial ia5 error_integral:0.5 residual_cost:5.0
 #   python scripts/score_conditions.py DirectDrive2Track-v0 AdaptiveFuzzyCTC \
