@@ -88,6 +88,16 @@
 #   cost 5,  seeds 0 / 1 / 2    -19.9 / -8.1 / +11.4 %  -19.7 / -7.0 / +9.7 %   -20.4 / -12.8 / +10.6 %
 #   cost 5, seed 0, 20 M        -19.0 / -9.6 / +12.4 %  (1920 s: the 3 M trade-off, unchanged)
 # The shipped entry is unchanged (20 M, no integral, no cost): no variant is no worse than CTC unloaded on every seed.
+# Which randomisation costs the unloaded reference (ic5's settings, 3 M, seed 0; each its own table):
+#   python scripts/sweep.py ResidualPPO+CTC DirectDrive2Track-v0 --steps 3000000 --env-kwargs plant_perturbation:0.0 \
+#       --trial np5 error_integral:0.5 residual_cost:5.0     (sweep_plant_perturbation-0.0.csv)
+#   python scripts/sweep.py ResidualPPO+CTC DirectDrive2Track-v0 --steps 3000000 --env-kwargs payload_kg:0.0 \
+#       --trial pl5 error_integral:0.5 residual_cost:5.0     (sweep_payload_kg-0.0.csv; its paper column is unloaded)
+#   np5  no plant +-20 % in training        0.00367 / 0.00850 / 0.00230   (ic5 0.00361 / 0.00863 / 0.00230)
+#   pl5  no payload in training             held-out (unloaded) 0.00236, CTC 0.00254; paper unloaded 0.00217
+# The plant randomisation changes nothing; without the payload the loss unloaded shrinks from +11.6 % to +5.3 %
+# (0.00217 vs 0.00206) and is not gone: a correction trained on random references with the disturbance and the
+# sensor noise still costs CTC's exact model on the paper reference.
 # The same over AFC (3 M, training seed 0; the AFC entry was then this file's, and its 20 M models, shipped until
 # commit 878e970, are worse than AFC with the unknown payload and on the random references; "shipped s0" below is
 # that model, git show 878e970:models/residual_ppo_afc/DirectDrive2Track-v0/s0/model.zip etc.), scored in every
