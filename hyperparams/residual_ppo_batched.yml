@@ -95,7 +95,7 @@
 #       --trial pl5 error_integral:0.5 residual_cost:5.0     (sweep_payload_kg-0.0.csv; its paper column is unloaded)
 #   np5  no plant +-20 % in training        0.00367 / 0.00850 / 0.00230   (ic5 0.00361 / 0.00863 / 0.00230)
 #   pl5  no payload in training             held-out (unloaded) 0.00236, CTC 0.00254; paper unloaded 0.00217
-# The plant randomisation changes nothing; without the payload the loss unloaded shrinks from +11.6 % to +5.3 %
+# The plant randomisation changes little (+11.8 % unloaded, ic5 +11.4 %); without the payload the loss unloaded is +5.3 %
 # (0.00217 vs 0.00206) and is not gone: a correction trained on random references with the disturbance and the
 # sensor noise still costs CTC's exact model on the paper reference.
 # The same over AFC (3 M, training seed 0; the AFC entry was then this file's, and its 20 M models, shipped until
