@@ -96,8 +96,13 @@
 #   np5  no plant +-20 % in training        0.00367 / 0.00850 / 0.00230   (ic5 0.00361 / 0.00863 / 0.00230)
 #   pl5  no payload in training             held-out (unloaded) 0.00236, CTC 0.00254; paper unloaded 0.00217
 # The plant randomisation changes little (+11.8 % unloaded, ic5 +11.4 %); without the payload the loss unloaded is +5.3 %
-# (0.00217 vs 0.00206) and is not gone: a correction trained on random references with the disturbance and the
-# sensor noise still costs CTC's exact model on the paper reference.
+# (0.00217 vs 0.00206) and is not gone. The same with the disturbance and the sensor noise off too (--env-kwargs
+# torque_disturbance:0.0 sensor_noise:0.0, with and without payload_kg:0.0; trials dn5, pdn5, their own tables):
+#   dn5  payload, no disturbance / noise    0.00312* / 0.00874 / 0.00223  (* CTC 0.00377 there): unloaded +8.1 %
+#   pdn5 plant +-20 % only                  held-out (unloaded, no noise) 0.000807, CTC 0.000892; paper 0.00203 (-1.4 %)
+# Trained on the plant randomisation alone the residual is no worse than CTC on the unloaded paper reference; the
+# payload and the disturbance / noise each cost it there — the randomisation the issue asks for is what the
+# correction cannot tell apart from CTC's model being right.
 # The same over AFC (3 M, training seed 0; the AFC entry was then this file's, and its 20 M models, shipped until
 # commit 878e970, are worse than AFC with the unknown payload and on the random references; "shipped s0" below is
 # that model, git show 878e970:models/residual_ppo_afc/DirectDrive2Track-v0/s0/model.zip etc.), scored in every
