@@ -29,6 +29,17 @@ def test_every_suite_entry_is_a_valid_training_command(family: str, env_id: str,
     assert not (tmp_path / "run").exists()
 
 
+def test_the_afc_residual_entry_is_the_ctc_one_plus_the_error_integral() -> None:
+    # residual_ppo_afc_batched.yml is a copy of residual_ppo_batched.yml's entry with error_integral added (its
+    # header says so): a change to the shared settings must reach both files
+    def cfg(family: str) -> dict:
+        spec = build_spec(train_args(rl_suite.train_argv(family, "DirectDrive2Track-v0", 0, out=Path("x"))), "t")
+        return json.loads(json.dumps(spec.config.saved, default=str))
+    afc, ctc = cfg("ResidualPPO+AFC"), cfg("ResidualPPO+CTC")
+    assert afc.pop("error_integral") == 0.5 and "error_integral" not in ctc
+    assert afc == ctc
+
+
 def test_shipped_models_have_the_budget_and_hyperparameters_their_suite_command_trains() -> None:
     # the command a shipped model's folder is retrained with must train what is shipped: same budget and the same
     # YAML entry (n_timesteps aside: a continued model recorded its first budget), so a changed entry (SAC's
