@@ -92,3 +92,26 @@ def test_batched_refusals_write_nothing(tmp_path: Path, capsys: pytest.CaptureFi
     assert _load_train().main(args) == 2
     assert message in capsys.readouterr().err
     assert not out.exists()
+
+
+@pytest.mark.parametrize("kwarg", ["nominal_fraction:0.3", "payload_kg:(0.0,0.5)"])
+def test_batched_only_env_kwargs_refused_on_pybullet(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                                     kwarg: str) -> None:
+    """The batched envs' training extensions (a nominal-episode share, a payload range) are refused on the
+    PyBullet backend before anything is written, naming the kwarg and the backend it needs."""
+    out = tmp_path / "run"
+    args = ["--algo", "ppo", "--env", "Planar2Track-v0", "--conf-file", str(_conf(tmp_path)), "--out", str(out),
+            "--env-kwargs", "control_dt:0.01", kwarg, "--no-progress", "--no-tensorboard"]
+    assert _load_train().main(args) == 2
+    err = capsys.readouterr().err
+    assert kwarg.split(":")[0] in err and "need backend 'batched'" in err
+    assert not out.exists()
+
+
+def test_single_env_kwargs_leave_out_the_nominal_share() -> None:
+    from baselines.rl.training import curve_settings, single_env_kwargs
+
+    kw = {"trajectory": "random", "payload_kg": (0.0, 0.5), "nominal_fraction": 0.3, "control_dt": 0.01}
+    assert single_env_kwargs(kw) == {"trajectory": "random", "payload_kg": 0.5, "control_dt": 0.01}
+    assert "nominal_fraction" not in curve_settings(kw)["heldout"]
+    gym.make("DirectDrive2Track-v0", **single_env_kwargs(kw)).close()  # the single env takes them

@@ -8,6 +8,7 @@ env's order — also across autoresets.
 
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
 
@@ -260,6 +261,51 @@ def test_payload_range_extension() -> None:
     assert np.abs(q - q_v).max() <= TOL_Q
     with pytest.raises(ValueError, match="payload_kg"):
         _vec("ScaraTrack-v0", 2, payload_kg=(2.0, 1.0))
+
+
+#: the training randomisation of fuzzybench.rl_suite (DirectDrive2Track-v0), written out so the env test stands alone
+_RANDOMISED = {"trajectory": "random", "payload_kg": (0.0, 0.5), "plant_perturbation": 0.2, "torque_disturbance": 1.0,
+               "sensor_noise": 1e-3, "random_initial_error": 0.02, "control_dt": 0.01}
+
+
+def _rollout(vec: TrackingVectorEnv, steps: int) -> tuple[np.ndarray, np.ndarray]:
+    """Observations (steps + 1, N, obs) and per-step ``nominal`` flags (steps, N) under PD + exploration
+    (NEXT_STEP autoreset, so episodes end and restart inside the run)."""
+    rng = np.random.default_rng(7)
+    obs, _ = vec.reset(seed=11)
+    out, flags = [obs], []
+    for _ in range(steps):
+        obs = vec.step(_policy(vec, obs, rng))[0]
+        out.append(obs)
+        flags.append(vec.nominal.copy())
+    return np.array(out), np.array(flags)
+
+
+def test_nominal_fraction_mixes_in_nominal_episodes() -> None:
+    """``nominal_fraction``: 0 is bit-identical to leaving it out; an env whose episodes are never nominal is
+    bit-identical to ``f = 0``; ``f = 1`` gives the nominal plant on the same references, initial errors and
+    draws: bit-identical to the same kwargs with the randomisation amounts at 1e-300 (each draw still made,
+    its effect below round-off: payload 0, links × 1 ± 1e-300 = 1, disturbance and noise + ~1e-300)."""
+    n, steps = 6, 450  # DirectDrive2Track at 10 ms: 200-step episodes, so two autoresets per env
+    base = _rollout(_vec("DirectDrive2Track-v0", n, **_RANDOMISED), steps)[0]
+    assert np.array_equal(base, _rollout(_vec("DirectDrive2Track-v0", n, nominal_fraction=0.0, **_RANDOMISED),
+                                         steps)[0])
+    half_vec = _vec("DirectDrive2Track-v0", n, nominal_fraction=0.5, **_RANDOMISED)
+    half, flags = _rollout(half_vec, steps)
+    assert 0 < flags.mean() < 1  # a mixture
+    for i in range(n):
+        assert np.array_equal(half[:, i], base[:, i]) == (not flags[:, i].any())
+    tiny = {**_RANDOMISED, "payload_kg": (0.0, 0.0), "plant_perturbation": 1e-300, "torque_disturbance": 1e-300,
+            "sensor_noise": 1e-300}
+    all_vec = _vec("DirectDrive2Track-v0", n, nominal_fraction=1.0, **_RANDOMISED)
+    nominal, flags = _rollout(all_vec, steps)
+    assert flags.all() and np.all(all_vec.payload_kg == 0.0) and np.all(all_vec.link_scale == 1.0)
+    assert all_vec.plant_spec(0) == _vec("DirectDrive2Track-v0", 1, **tiny).template.plant_spec
+    assert np.array_equal(nominal, _rollout(_vec("DirectDrive2Track-v0", n, **tiny), steps)[0])
+    assert not np.array_equal(nominal[:, 0], base[:, 0])
+    for bad in (-0.1, 1.5, float("nan"), True, "half"):
+        with pytest.raises(ValueError, match=r"nominal_fraction .*" + re.escape(repr(bad))):
+            _vec("DirectDrive2Track-v0", 1, nominal_fraction=bad)
 
 
 def test_failure_terminates_like_the_single_env() -> None:

@@ -220,8 +220,10 @@ def randomises(env_kwargs: Mapping[str, Any]) -> bool:
 def single_env_kwargs(env_kwargs: Mapping[str, Any]) -> dict[str, Any]:
     """The kwargs of the single PyBullet env for training kwargs that only the batched envs take: a payload
     range ``payload_kg=(lo, hi)`` [kg] (drawn per env and episode, :mod:`fuzzy_envs.vector.tracking`)
-    becomes its upper end ``hi`` — the observation layout, bounds and control period do not depend on it."""
+    becomes its upper end ``hi`` — the observation layout, bounds and control period do not depend on it — and
+    the training mixture ``nominal_fraction`` (a share of nominal episodes) is left out."""
     out = dict(env_kwargs)
+    out.pop("nominal_fraction", None)
     payload = out.get("payload_kg")
     if isinstance(payload, (tuple, list)):
         if len(payload) != 2:
@@ -371,6 +373,11 @@ def train(spec: TrainSpec) -> Path:
         _check_batched(spec)
     elif spec.backend != "pybullet":
         raise ValueError(f"backend must be 'pybullet' or 'batched', got {spec.backend!r}")
+    else:
+        batched_only = [k for k in ("nominal_fraction",) if k in spec.env_kwargs]
+        if batched_only or isinstance(spec.env_kwargs.get("payload_kg"), (tuple, list)):
+            raise ValueError(f"env kwargs {batched_only or ['payload_kg (a range)']} need backend 'batched' "
+                             f"(fuzzy_envs.vector); got backend 'pybullet' with {dict(spec.env_kwargs)}")
     out = Path(spec.out)
     resume_from = latest_checkpoint(out) if spec.resume else None
     if resume_from is None:

@@ -35,7 +35,14 @@ single env's ``plant_spec`` property of env i).
 
 **Extension.** ``payload_kg=(lo, hi)`` draws each episode's payload per env from U(lo, hi) [kg] with a second
 per-env generator (``SeedSequence(s + i).spawn(1)[0]``), so every other draw still equals the single env
-with that env's payload (``vec.payload_kg[i]``).
+with that env's payload (``vec.payload_kg[i]``). ``nominal_fraction=f`` (0 ≤ f ≤ 1, default 0) makes each
+episode of env i, with probability f (one uniform per episode from a third per-env generator,
+``SeedSequence(s + i).spawn(2)[1]``), a *nominal* one: payload 0, links unscaled, no torque disturbance
+and no sensor noise — the benchmark's ``nominal`` condition on the episode's reference (``vec.nominal[i]``
+says which). Every draw is still made (the payload, the link scaling, the normals, multiplied by zero), so
+the other episodes and the references are those of ``f = 0``; with ``f = 0`` nothing extra is drawn
+(bit-identical to no argument). A training mixture: a residual over an exact-model base sees the case where
+its base needs no correction. Batched only (the single env and the PyBullet training backend refuse it).
 
 **Differences from the PyBullet env** (all measured by the tests):
 
@@ -88,6 +95,7 @@ class TrackingVectorEnv(BatchedArmEnv):
         num_envs: N ≥ 1.
         autoreset_mode: ``AutoresetMode.NEXT_STEP`` (default) or ``AutoresetMode.SAME_STEP`` (or their values).
         payload_kg: [kg] a value (as the single env) or a (lo, hi) range drawn per env and episode.
+        nominal_fraction: probability in [0, 1] that an episode is nominal (module docstring; batched only).
         **kwargs: the single env's keyword arguments (``gym.make(env_id, **kwargs)``), checked by it.
     """
 
@@ -97,6 +105,7 @@ class TrackingVectorEnv(BatchedArmEnv):
         num_envs: int = 1,
         autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
         payload_kg: float | Sequence[float] = 0.0,
+        nominal_fraction: float = 0.0,
         **kwargs: Any,
     ) -> None:
         if env_id not in registration.TRACKING_IDS:
@@ -106,6 +115,7 @@ class TrackingVectorEnv(BatchedArmEnv):
         if kwargs.get("render_mode") is not None:
             raise ValueError("the batched env has no camera: render_mode must be None (use gym.make for images)")
         self._payload_range = _payload_range(payload_kg)
+        self._nominal_fraction = _fraction(nominal_fraction)
         lo = self._payload_range[0] if self._payload_range else float(payload_kg)  # type: ignore[arg-type]
         template = registration.make(env_id, payload_kg=lo, **kwargs).unwrapped
         assert isinstance(template, RobotTaskEnv)
@@ -140,6 +150,8 @@ class TrackingVectorEnv(BatchedArmEnv):
         self._effort_weight = float(getattr(t, "_effort_weight", 0.01))
         self.payload_kg = np.full(n_envs, lo)
         self.link_scale = np.ones((n_envs, n))
+        self.nominal = np.zeros(n_envs, dtype=bool)
+        self._live = np.ones((1, n_envs))  # 0 in a nominal episode's column: its disturbance and noise off
         self._plant = TwoLinkPlant(self._params(), self._friction, self._lower, self._upper, self.physics_dt)
 
         # --- task ----------------------------------------------------------------------------------------------
@@ -162,6 +174,7 @@ class TrackingVectorEnv(BatchedArmEnv):
 
         # --- state (joint-major for the integrator) ------------------------------------------------------------
         self._payload_rngs: list[np.random.Generator | None] = [None] * n_envs
+        self._nominal_rngs: list[np.random.Generator | None] = [None] * n_envs
         self._streams = NormalStreams(self._rngs, block=max(1024, 4 * (2 * n + self._n_disturb)))  # type: ignore[arg-type]
         self._q = np.zeros((n, n_envs))
         self._qd = np.zeros((n, n_envs))
@@ -211,6 +224,7 @@ class TrackingVectorEnv(BatchedArmEnv):
         self._streams.rewind(i)
         self._rngs[i], _ = seeding.np_random(seed)
         self._payload_rngs[i] = _payload_rng(seed)
+        self._nominal_rngs[i] = _payload_rng(seed, child=1)
 
     def _observations(self) -> NDArray[np.float32]:
         return np.ascontiguousarray(self._obs_t.T)
@@ -224,6 +238,7 @@ class TrackingVectorEnv(BatchedArmEnv):
         n, t = self.n_dof, self.template
         p = t.plant_perturbation
         e_rand = t.random_initial_error
+        f_nom = self._nominal_fraction
         q0 = np.empty((len(idx), n))
         for r, i in enumerate(idx.tolist()):
             self._streams.rewind(i)
@@ -237,9 +252,15 @@ class TrackingVectorEnv(BatchedArmEnv):
             if e_rand > 0:
                 e = e + rng.uniform(-e_rand, e_rand, n)
             q0[r] = e
+            if f_nom > 0.0:
+                self.nominal[i] = self._nominal_rngs[i].random() < f_nom  # type: ignore[union-attr]
             if self._payload_range is not None:
                 self.payload_kg[i] = self._payload_rngs[i].uniform(*self._payload_range)  # type: ignore[union-attr]
-        self._plant.params = self._params() if (p > 0 or self._payload_range) else self._plant.params
+            if self.nominal[i]:
+                self.payload_kg[i], self.link_scale[i] = 0.0, 1.0
+            self._live[0, i] = 0.0 if self.nominal[i] else 1.0
+        if p > 0 or self._payload_range or f_nom > 0.0:
+            self._plant.params = self._params()
         self._k[idx] = 0
         if len(idx) == self.num_envs:
             self._k_shared = 0
@@ -253,6 +274,8 @@ class TrackingVectorEnv(BatchedArmEnv):
         self._qd[:, idx] = 0.0
         k_reset = self._sensor.normals_per_reset
         z = self._streams.take(k_reset + self._sensor.normals_per_measure, env_mask(idx, self.num_envs))[idx].T
+        if f_nom > 0.0:
+            z = z * self._live[:, idx]
         self._sensor.reset(idx, q, z[:k_reset] if k_reset else None)
         q_m, qd_m = self._sensor.measure(idx, q, np.zeros_like(q), z[k_reset:] if self._noisy else None)
         self._write_obs(idx, q_m, qd_m, cols, ahead)
@@ -279,7 +302,8 @@ class TrackingVectorEnv(BatchedArmEnv):
         applied = np.clip(np.ascontiguousarray(u.T), -self._u_high_c, self._u_high_c)  # (n, N)
         drive = self._gain_c * applied
         if self._n_disturb:
-            drive += self._streams.take(n, stepping).T * self._disturbance_c
+            kick = self._streams.take(n, stepping).T * self._disturbance_c
+            drive += kick if self._nominal_fraction == 0.0 else kick * self._live
         q, qd = self._q, self._qd
         q_prev, qd_prev = q.copy(), qd.copy()
         with np.errstate(all="ignore"):
@@ -300,6 +324,8 @@ class TrackingVectorEnv(BatchedArmEnv):
         ok = stepping if failed is None else (~failed if stepping is None else ~failed & stepping)
         sel: Any = slice(None) if ok is None else np.flatnonzero(ok)
         z = self._streams.take(self._sensor.normals_per_measure, ok).T if self._noisy else None
+        if z is not None and self._nominal_fraction > 0.0:
+            z = z * self._live
         k_now: Any = self._k_shared if self._k_shared is not None else self._k[sel]
         cols, ahead = self._references.columns(k_now, sel)
         q_m, qd_m = self._sensor.measure(sel, q[:, sel], qd[:, sel], None if z is None else z[:, sel])
@@ -351,6 +377,16 @@ def _payload_range(value: Any) -> tuple[float, float] | None:
     return None
 
 
-def _payload_rng(seed: int | None) -> np.random.Generator:
-    """The per-env payload generator: a child of the env's seed sequence (independent of its ``np_random``)."""
-    return np.random.Generator(np.random.PCG64(np.random.SeedSequence(seed).spawn(1)[0]))
+def _fraction(value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float | np.floating | np.integer):
+        raise ValueError(f"nominal_fraction must be a number in [0, 1], got {value!r}")
+    f = float(value)
+    if not 0.0 <= f <= 1.0:  # also refuses NaN
+        raise ValueError(f"nominal_fraction must be in [0, 1] (the probability of a nominal episode), got {value!r}")
+    return f
+
+
+def _payload_rng(seed: int | None, child: int = 0) -> np.random.Generator:
+    """The per-env payload (``child=0``) or nominal-episode (``child=1``) generator: a child of the env's seed
+    sequence (independent of its ``np_random`` and of each other)."""
+    return np.random.Generator(np.random.PCG64(np.random.SeedSequence(seed).spawn(child + 1)[child]))
