@@ -48,8 +48,9 @@ class SuiteEntry:
     """One trained family on one env: algorithm, zoo hyperparameter file (relative to the project folder),
     residual base (a policy name of :mod:`fuzzybench.policies`), the held-out curve's period, where the
     shipped models are trained for less than the YAML's ``n_timesteps``, their budget (passed as
-    ``--n-timesteps``; the YAML keeps the target budget) and a residual's correction cost (``--residual-cost``,
-    :mod:`baselines.rl.residual`; 0: none)."""
+    ``--n-timesteps``; the YAML keeps the target budget), a residual's correction cost (``--residual-cost``,
+    :mod:`baselines.rl.residual`; 0: none) and the share of nominal training episodes (the batched env's
+    ``nominal_fraction``, added to :func:`training_kwargs`; 0: none)."""
 
     algo: str
     conf_file: str
@@ -57,6 +58,7 @@ class SuiteEntry:
     curve_freq: int = 1_000_000  #: held-out learning-curve period [env steps]
     n_timesteps: int | None = None  #: the shipped models' budget [env steps] where short of the YAML's
     residual_cost: float = 0.0  #: the residual correction's cost per step at the full bound
+    nominal_fraction: float = 0.0  #: probability that a training episode is nominal (fuzzy_envs.vector.tracking)
 
 
 def training_kwargs(env_id: str) -> dict[str, Any]:
@@ -136,6 +138,12 @@ def literal_items(items: Sequence[str] | None, sep: str, what: str) -> dict[str,
     return out
 
 
+def entry_env_kwargs(family: str, env_id: str) -> dict[str, Any]:
+    """The env kwargs an entry trains with: :func:`training_kwargs`, plus its ``nominal_fraction`` if set."""
+    e = entry(family, env_id)
+    return {**training_kwargs(env_id), **({"nominal_fraction": e.nominal_fraction} if e.nominal_fraction else {})}
+
+
 def train_argv(family: str, env_id: str, seed: int, out: Path | None = None) -> list[str]:
     """The ``scripts/train.py`` flags of one suite run (``out`` defaults to :data:`LOGS`'s folder)."""
     e = entry(family, env_id)
@@ -144,7 +152,7 @@ def train_argv(family: str, env_id: str, seed: int, out: Path | None = None) -> 
     argv = ["--algo", e.algo, "--env", env_id, "--conf-file", e.conf_file, "--seed", str(seed),
             "--backend", "batched", "--out", str(out), "--resume", "--curve-freq", str(e.curve_freq),
             "--save-freq", str(min(e.curve_freq, 1_000_000)), "--no-progress", "--env-kwargs",
-            *(f"{k}:{literal(v)}" for k, v in training_kwargs(env_id).items())]
+            *(f"{k}:{literal(v)}" for k, v in entry_env_kwargs(family, env_id).items())]
     if e.residual_base is not None:
         argv += ["--residual-base", e.residual_base]
     if e.residual_cost:

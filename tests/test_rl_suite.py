@@ -23,7 +23,9 @@ def test_every_suite_entry_is_a_valid_training_command(family: str, env_id: str,
     argv = rl_suite.train_argv(family, env_id, 2, out=tmp_path / "run")
     spec = build_spec(train_args(argv), "test")  # validates YAML entry, env kwargs, residual base; writes nothing
     assert spec.backend == "batched" and spec.resume and spec.curve_freq > 0
-    assert dict(spec.env_kwargs) == rl_suite.training_kwargs(env_id)
+    share = rl_suite.entry(family, env_id).nominal_fraction
+    mixture = {"nominal_fraction": share} if share else {}
+    assert dict(spec.env_kwargs) == {**rl_suite.training_kwargs(env_id), **mixture}
     assert spec.seed == 2 and spec.config.n_timesteps >= 100_000
     assert (spec.residual is not None) == (RL_FAMILIES[family][1] is not None)
     assert not (tmp_path / "run").exists()
@@ -57,6 +59,8 @@ def test_shipped_models_have_the_budget_and_hyperparameters_their_suite_command_
                      if k != "n_timesteps"}  # fmt: skip
             assert trained == entry, (family, env_id, seed)
             assert meta.get("error_integral") == spec.config.error_integral, (family, env_id, seed)
+            kwargs = json.loads(json.dumps(dict(spec.env_kwargs)))  # the randomisation (and nominal share) trained
+            assert meta["env_kwargs"] == kwargs, (family, env_id, seed)
             if spec.residual is not None:  # the residual's bound and correction cost are flags, not YAML
                 res = meta["residual"]
                 assert json.loads(json.dumps(spec.residual.fraction)) == res["fraction"], (family, env_id, seed)
@@ -81,6 +85,9 @@ def test_on_policy_tracking_runs_train_the_issue_budget_and_an_entry_budget_is_p
     monkeypatch.setitem(rl_suite.SUITE, key, dataclasses.replace(rl_suite.SUITE[key], residual_cost=5.0))
     spec = build_spec(train_args(rl_suite.train_argv(*key, 0, out=Path("x"))), "t")
     assert spec.residual is not None and spec.residual.cost == 5.0  # an entry's correction cost reaches the run
+    monkeypatch.setitem(rl_suite.SUITE, key, dataclasses.replace(rl_suite.SUITE[key], nominal_fraction=0.25))
+    spec = build_spec(train_args(rl_suite.train_argv(*key, 0, out=Path("x"))), "t")
+    assert spec.env_kwargs["nominal_fraction"] == 0.25  # and its share of nominal episodes
 
 
 def test_training_kwargs_randomise_every_benchmark_factor() -> None:
