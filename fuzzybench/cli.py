@@ -188,6 +188,8 @@ def _train_arguments(ap: argparse.ArgumentParser) -> None:
                     help="correction bound, fraction of the half actuator range: one for every joint or one per joint")
     ap.add_argument("--residual-cost", type=float, default=0.0,
                     help="correction cost: reward per step at the full correction bound (0: none)")
+    ap.add_argument("--residual-deadzone", type=float, default=0.0,
+                    help="correction dead zone: fraction in [0, 1) of the bound that applies zero (0: none)")
     ap.add_argument("--threads", type=int, default=1, help="torch threads")
     ap.add_argument("--verbose", type=int, default=0)
     ap.add_argument("--curve-freq", type=int, default=0,
@@ -218,7 +220,7 @@ def _train_args(a: argparse.Namespace) -> Any:
         hyperparams=_literal_items(a.hyperparams, ":", "--hyperparams"),
         vec_env=a.vec_env, save_freq=a.save_freq, tensorboard=not a.no_tensorboard, progress=not a.no_progress,
         residual_base=a.residual_base, residual_fraction=fraction,
-        residual_cost=a.residual_cost, threads=a.threads, verbose=a.verbose,
+        residual_cost=a.residual_cost, residual_deadzone=a.residual_deadzone, threads=a.threads, verbose=a.verbose,
         backend=a.backend, n_envs=a.n_envs, curve_freq=a.curve_freq, curve_seeds=a.curve_seeds, resume=a.resume,
     )
 

@@ -47,9 +47,10 @@ SWEEPS = ROOT / "logs" / "sweep"
 #: trial overrides that are ``scripts/train.py`` flags rather than YAML entries: name → (flag, where the metadata
 #: records it)
 TRAIN_FLAGS = {"residual_fraction": ("--residual-fraction", ("residual", "fraction")),
-               "residual_cost": ("--residual-cost", ("residual", "cost"))}
-#: a flag's value when the metadata's section does not record it (a run trained without a correction cost)
-TRAIN_FLAG_DEFAULTS = {"residual_cost": 0.0}
+               "residual_cost": ("--residual-cost", ("residual", "cost")),
+               "residual_deadzone": ("--residual-deadzone", ("residual", "deadzone"))}
+#: a flag's value when the metadata's section does not record it (a run trained without a cost or dead zone)
+TRAIN_FLAG_DEFAULTS = {"residual_cost": 0.0, "residual_deadzone": 0.0}
 
 
 @dataclass(frozen=True)
@@ -57,8 +58,8 @@ class Trial:
     """One sweep trial: a name (its folder: a letter, then letters, digits, ``-`` or ``_``) and the overrides of
     the family's YAML entry (hyperparameter name → value, as ``scripts/train.py --hyperparams`` takes them;
     not ``n_timesteps``, which is the sweep's budget) or a :data:`TRAIN_FLAGS` name (``residual_fraction``: the
-    residual correction's bound; ``residual_cost``: its cost per step at the full bound; a residual family
-    only)."""
+    residual correction's bound; ``residual_cost``: its cost per step at the full bound; ``residual_deadzone``:
+    its dead zone; a residual family only)."""
 
     name: str
     overrides: Mapping[str, Any] = field(default_factory=dict)

@@ -38,6 +38,7 @@ class TrainArgs:
     #: correction bound, fraction of the half actuator range: one for every joint, or one per joint
     residual_fraction: float | tuple[float, ...] = 0.2
     residual_cost: float = 0.0  #: correction cost, reward per step at the full bound (baselines.rl.residual)
+    residual_deadzone: float = 0.0  #: correction dead zone, fraction in [0, 1) of the bound (baselines.rl.residual)
     threads: int = 1
     verbose: int = 0
     backend: str | None = None  #: pybullet or batched; None: the YAML's ``backend`` key (default pybullet)
@@ -83,9 +84,15 @@ def build_spec(args: TrainArgs, command: str) -> Any:
             raise ValueError(f"--residual-fraction must be in (0, 1] (one, or one per joint), got {fraction}")
         if not (math.isfinite(args.residual_cost) and args.residual_cost >= 0):
             raise ValueError(f"--residual-cost must be a finite number >= 0, got {args.residual_cost}")
-        residual = residual_spec(args.residual_base, args.residual_fraction, ResidualSpec, args.residual_cost)
+        if not (math.isfinite(args.residual_deadzone) and 0 <= args.residual_deadzone < 1):
+            raise ValueError(f"--residual-deadzone must be in [0, 1) (of the correction bound), "
+                             f"got {args.residual_deadzone}")
+        residual = residual_spec(args.residual_base, args.residual_fraction, ResidualSpec, args.residual_cost,
+                                 args.residual_deadzone)
     elif args.residual_cost != 0:
         raise ValueError(f"--residual-cost {args.residual_cost} needs --residual-base (it prices the correction)")
+    elif args.residual_deadzone != 0:
+        raise ValueError(f"--residual-deadzone {args.residual_deadzone} needs --residual-base (a correction's)")
     return TrainSpec(
         algo=args.algo.lower(),
         env_id=args.env,
@@ -108,16 +115,18 @@ def build_spec(args: TrainArgs, command: str) -> Any:
     )
 
 
-def residual_spec(name: str, fraction: float | tuple[float, ...], spec_cls: Any, cost: float = 0.0) -> Any:
+def residual_spec(name: str, fraction: float | tuple[float, ...], spec_cls: Any, cost: float = 0.0,
+                  deadzone: float = 0.0) -> Any:
     """The residual base policy ``name`` (a listed policy or a dotted ``module.Class`` with ``from_env``)
-    as a ``spec_cls`` (:class:`baselines.rl.ResidualSpec`) with the correction bound ``fraction`` and ``cost``."""
+    as a ``spec_cls`` (:class:`baselines.rl.ResidualSpec`) with the correction bound ``fraction``, ``cost``
+    and ``deadzone``."""
     from fuzzybench.policies import CANDIDATES, available_policies
 
     avail = available_policies()
     if name in avail:
         klass = getattr(avail[name][0], "__self__", None)  # the factory is Class.from_env
         dotted = f"{klass.__module__}.{klass.__qualname__}" if klass is not None else ".".join(CANDIDATES[name][:2])
-        return spec_cls(base=avail[name][0], name=dotted, fraction=fraction, cost=cost)
+        return spec_cls(base=avail[name][0], name=dotted, fraction=fraction, cost=cost, deadzone=deadzone)
     module, _, attr = name.rpartition(".")
     try:
         klass = getattr(importlib.import_module(module), attr) if module else None
@@ -128,4 +137,4 @@ def residual_spec(name: str, fraction: float | tuple[float, ...], spec_cls: Any,
             f"unknown residual base policy {name!r}; available: {sorted(avail)} "
             "or a dotted 'module.Class' with from_env"
         )
-    return spec_cls(base=klass.from_env, name=name, fraction=fraction, cost=cost)
+    return spec_cls(base=klass.from_env, name=name, fraction=fraction, cost=cost, deadzone=deadzone)

@@ -18,6 +18,16 @@ for the loss without it, the loss reaching zero on one training seed of three at
 ``hyperparams/residual_ppo_batched.yml``). It changes the training reward only; the deployed
 :class:`ResidualPolicy` is the same ``π_base + δ``.
 
+A **dead zone** ``d ∈ [0, 1)`` (default 0: none) maps the learner's correction ``a`` to the applied one,
+
+    δ_i = sign(a_i) · max(|a_i| − d · bound_i, 0) / (1 − d),
+
+so every |a_i| ≤ d · bound_i applies exactly zero — the base itself, with no round-off of a near-zero
+correction — and the full bound is still reached (|a_i| = bound_i → |δ_i| = bound_i). A residual over an
+exact-model base (CTC) can then *be* its base where the model is right instead of a small correction from
+it. The cost prices the applied δ; training wrappers and the deployed :class:`ResidualPolicy` apply the same
+map (recorded in the metadata as ``residual.deadzone``).
+
 * :class:`ResidualAction` — the gymnasium wrapper used for training. Its action space is the
   correction ``Box(−f·u_half, +f·u_half)`` in physical units (put ``RescaleAction(−1, 1)``
   on top, as for any env here).
@@ -102,6 +112,22 @@ def _cost(cost: float) -> float:
     return float(cost)
 
 
+def _deadzone(deadzone: float) -> float:
+    if isinstance(deadzone, bool) or not isinstance(deadzone, (int, float, np.floating)) \
+            or not 0.0 <= float(deadzone) < 1.0:
+        raise ValueError(f"correction dead zone must be a number in [0, 1) (of the correction bound), got {deadzone!r}")
+    return float(deadzone)
+
+
+def gate(delta: NDArray[np.float64], bound: NDArray[np.float64], deadzone: float) -> NDArray[np.float64]:
+    """The applied correction [physical units] for the learner's ``delta`` (clipped to ±``bound``) under the
+    dead zone ``deadzone`` (module docstring); ``deadzone = 0`` returns ``delta`` itself."""
+    if deadzone == 0.0:
+        return delta
+    magnitude = np.maximum(np.abs(delta) - deadzone * bound, 0.0) / (1.0 - deadzone)
+    return np.sign(delta) * np.minimum(magnitude, bound)  # the bound exactly, not a rounding beyond it
+
+
 def _penalty(delta: NDArray[np.float64], bound: NDArray[np.float64], cost: float) -> NDArray[np.float64]:
     """``cost · mean_i((δ_i / bound_i)²)`` over the last axis (module docstring)."""
     return cost * np.mean((delta / bound) ** 2, axis=-1)
@@ -124,17 +150,18 @@ def correction_space(
 class ResidualAction(gym.Wrapper):
     """Apply ``base(obs) + δ``; δ ∈ ``Box(−f·u_half, f·u_half)`` in the env's physical unit (V or N·m).
 
-    ``info`` gains ``base_action`` and ``residual_action`` [physical units] and, with a ``cost`` > 0 (module
-    docstring), ``correction_cost`` (what was subtracted from the reward). The base policy is reset at every
-    ``reset`` and reads the raw (unnormalised) observation.
+    ``info`` gains ``base_action`` and ``residual_action`` (the applied correction, after the ``deadzone``)
+    [physical units] and, with a ``cost`` > 0 (module docstring), ``correction_cost`` (what was subtracted from
+    the reward). The base policy is reset at every ``reset`` and reads the raw (unnormalised) observation.
     """
 
     def __init__(
         self, env: gym.Env, base_policy: BaseLike, fraction: float | Sequence[float] = DEFAULT_FRACTION,
-        cost: float = 0.0,
+        cost: float = 0.0, deadzone: float = 0.0,
     ):
         super().__init__(env)
         self.cost = _cost(cost)
+        self.deadzone = _deadzone(deadzone)
         self.fraction, self.bound, self.action_space = correction_space(env.action_space, fraction, "ResidualAction")
         self.base = resolve_base(base_policy, env)
         self.base_name = base_policy if isinstance(base_policy, str) else policy_name(self.base)
@@ -148,6 +175,7 @@ class ResidualAction(gym.Wrapper):
 
     def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
         delta = np.clip(np.asarray(action, dtype=float).reshape(self.bound.shape), -self.bound, self.bound)
+        delta = gate(delta, self.bound, self.deadzone)
         u_base, _ = self.base.predict(self._obs, deterministic=True)
         u = (np.asarray(u_base, dtype=float).reshape(delta.shape) + delta).astype(np.float32)
         obs, reward, terminated, truncated, info = self.env.step(u)
@@ -176,8 +204,9 @@ class ResidualVectorAction(VectorWrapper):
     episode's first, so the base of that env is reset before it acts on it. ``reset(options={"reset_mask": m})``
     resets the bases of the envs in ``m`` only, any other reset all of them.
 
-    ``info`` gains ``base_action`` and ``residual_action`` ((N, n) [physical units], with all-true ``_`` masks)
-    and, with a ``cost`` > 0 (module docstring), ``correction_cost`` ((N,), subtracted from the rewards).
+    ``info`` gains ``base_action`` and ``residual_action`` ((N, n) [physical units], the applied correction, with
+    all-true ``_`` masks) and, with a ``cost`` > 0 (module docstring), ``correction_cost`` ((N,), subtracted from
+    the rewards).
 
     Args:
         env: the vector env (Box action space with finite bounds, ``SAME_STEP`` autoreset).
@@ -186,6 +215,7 @@ class ResidualVectorAction(VectorWrapper):
         fraction: the correction bound, a fraction in (0, 1] of the half actuator range (per joint or one).
         single_env: the single env the factory builds the bases on (required unless ``base_policy`` is a Policy).
         cost: the correction cost ``c`` (module docstring); 0 leaves the rewards as they are.
+        deadzone: the correction's dead zone ``d`` in [0, 1) of the bound (module docstring); 0: none.
     """
 
     def __init__(
@@ -195,9 +225,11 @@ class ResidualVectorAction(VectorWrapper):
         fraction: float | Sequence[float] = DEFAULT_FRACTION,
         single_env: gym.Env | None = None,
         cost: float = 0.0,
+        deadzone: float = 0.0,
     ) -> None:
         super().__init__(env)
         self.cost = _cost(cost)
+        self.deadzone = _deadzone(deadzone)
         mode = env.metadata.get("autoreset_mode")
         if mode != AutoresetMode.SAME_STEP:
             raise ValueError(
@@ -265,6 +297,7 @@ class ResidualVectorAction(VectorWrapper):
         if self._obs is None:
             raise RuntimeError("ResidualVectorAction: reset() must come before step()")
         delta = np.clip(np.asarray(actions, dtype=float).reshape(self.num_envs, self._n), -self.bound, self.bound)
+        delta = gate(delta, self.bound, self.deadzone)
         u_base = self.base_actions(self._obs)
         u = np.clip(u_base + delta, self.low, self.high).astype(np.float32)
         obs, reward, terminated, truncated, info = self.env.step(u)
@@ -284,12 +317,18 @@ class ResidualPolicy:
     """Base policy + trained SB3 correction, a deterministic Policy in physical units.
 
     ``predict`` returns clip(π_base(o) + δ(o), u_min, u_max) — the input the training wrapper
-    applied (the env clips the same sum). Build with :meth:`load` / :meth:`from_env`.
+    applied (the env clips the same sum), δ after the training's dead zone (``deadzone`` of ``bound``, module
+    docstring). Build with :meth:`load` / :meth:`from_env`.
     """
 
-    def __init__(self, base: Policy, correction: SB3Policy, action_low: Any, action_high: Any) -> None:
+    def __init__(self, base: Policy, correction: SB3Policy, action_low: Any, action_high: Any,
+                 bound: Any = None, deadzone: float = 0.0) -> None:
         self.base, self.correction = base, correction
         self.low, self.high = np.asarray(action_low, float), np.asarray(action_high, float)
+        self.deadzone = _deadzone(deadzone)
+        if self.deadzone and bound is None:
+            raise ValueError("ResidualPolicy: a dead zone needs the correction bound [physical units]")
+        self.bound = None if bound is None else np.asarray(bound, float)
 
     @classmethod
     def load(cls, path: str | Path, env: gym.Env, base: BaseLike | None = None) -> ResidualPolicy:
@@ -303,7 +342,8 @@ class ResidualPolicy:
                 f"{path}: trained as a residual on {meta['base']}, refusing base {policy_name(base_policy)}"
             )
         space = as_box(env.unwrapped.action_space)
-        return cls(base_policy, correction, space.low, space.high)
+        bound = correction_space(space, meta["fraction"], "ResidualPolicy")[1]
+        return cls(base_policy, correction, space.low, space.high, bound, float(meta.get("deadzone", 0.0)))
 
     @classmethod
     def from_env(
@@ -332,5 +372,8 @@ class ResidualPolicy:
     ) -> tuple[NDArray[np.float32], Any]:
         u_base, _ = self.base.predict(observation, deterministic=True)
         delta, _ = self.correction.predict(observation, deterministic=True)
-        u = np.asarray(u_base, float) + np.asarray(delta, float)
+        delta = np.asarray(delta, float)
+        if self.deadzone:
+            delta = gate(np.clip(delta, -self.bound, self.bound), self.bound, self.deadzone)  # type: ignore[arg-type]
+        u = np.asarray(u_base, float) + delta
         return np.clip(u, self.low, self.high).astype(np.float32), None

@@ -93,12 +93,14 @@ ACTION_WRAPPERS = (
 class ResidualSpec:
     """Residual RL: ``base`` (Policy factory ``env -> Policy`` or dotted name), its recorded
     ``name``, the correction bound ``fraction`` of the half actuator range (one, or one per joint) and the
-    correction ``cost`` (reward per step at the full bound, :mod:`baselines.rl.residual`; 0: none)."""
+    correction ``cost`` (reward per step at the full bound, :mod:`baselines.rl.residual`; 0: none) and its
+    ``deadzone`` (a fraction in [0, 1) of the bound that applies zero; 0: none)."""
 
     base: Any
     name: str
     fraction: float | tuple[float, ...] = 0.2
     cost: float = 0.0
+    deadzone: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -159,7 +161,8 @@ def wrapper_names(spec: TrainSpec) -> list[dict[str, Any]]:
             {
                 "name": RESIDUAL_WRAPPER,
                 "kwargs": {"base_policy": spec.residual.name, "fraction": spec.residual.fraction,
-                           **({"cost": spec.residual.cost} if spec.residual.cost else {})},
+                           **({"cost": spec.residual.cost} if spec.residual.cost else {}),
+                           **({"deadzone": spec.residual.deadzone} if spec.residual.deadzone else {})},
             }
         )
     chain += [{"name": n, "kwargs": jsonable(k)} for n, k in spec.config.wrappers]
@@ -174,7 +177,7 @@ def make_wrapper(spec: TrainSpec) -> Callable[[gym.Env], gym.Env] | None:
     residual = spec.residual
 
     def wrap(env: gym.Env) -> gym.Env:
-        env = ResidualAction(env, residual.base, residual.fraction, cost=residual.cost)
+        env = ResidualAction(env, residual.base, residual.fraction, cost=residual.cost, deadzone=residual.deadzone)
         return yaml_chain(env) if yaml_chain is not None else env
 
     return wrap
@@ -613,7 +616,8 @@ def _batched_vec_env(spec: TrainSpec, cfg: ZooConfig, monitor: Path) -> Any:
         single = gym.make(spec.env_id, **single_env_kwargs(spec.env_kwargs))  # what the bases' from_env reads
 
         def wrapper(venv: Any) -> Any:
-            return ResidualVectorAction(venv, residual.base, residual.fraction, single_env=single, cost=residual.cost)
+            return ResidualVectorAction(venv, residual.base, residual.fraction, single_env=single, cost=residual.cost,
+                                        deadzone=residual.deadzone)
 
     try:
         venv = make_sb3_vec_env(
@@ -708,6 +712,7 @@ def _metadata(
             "fraction": spec.residual.fraction,
             "bound": probe["physical_action_high"],
             **({"cost": spec.residual.cost} if spec.residual.cost else {}),
+            **({"deadzone": spec.residual.deadzone} if spec.residual.deadzone else {}),
         },
         "hyperparams": cfg.saved,
         "hyperparams_file": cfg.source,

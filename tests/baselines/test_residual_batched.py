@@ -14,7 +14,7 @@ from gymnasium.vector import AutoresetMode
 import fuzzy_envs  # noqa: F401 - registers the ids
 from baselines.rl import ResidualSpec, TrainSpec, read_metadata, train
 from baselines.rl.config import preprocess
-from baselines.rl.residual import ResidualPolicy, ResidualVectorAction
+from baselines.rl.residual import ResidualPolicy, ResidualVectorAction, gate
 from baselines.rl.training import probe_env
 from fuzzy_envs.evaluation import batched_rollout, evaluate
 from fuzzy_envs.vector import make_vector
@@ -27,13 +27,13 @@ BASES = [("LyapunovFuzzyPD", "Planar2Track-v0"), ("CTC", "DirectDrive2Track-v0")
 RESCALE = [{"gymnasium.wrappers.RescaleAction": {"min_action": -1.0, "max_action": 1.0}}]
 
 
-def residual_venv(env_id: str, base: Any, n: int, fraction: float = 0.2, cost: float = 0.0,
+def residual_venv(env_id: str, base: Any, n: int, fraction: float = 0.2, cost: float = 0.0, deadzone: float = 0.0,
                   **kwargs: Any) -> ResidualVectorAction:
     single = gym.make(env_id, **kwargs)
     try:
         vec = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point",
                            autoreset_mode=AutoresetMode.SAME_STEP, **kwargs)  # fmt: skip
-        return ResidualVectorAction(vec, base, fraction, single_env=single, cost=cost)
+        return ResidualVectorAction(vec, base, fraction, single_env=single, cost=cost, deadzone=deadzone)
     finally:
         single.close()
 
@@ -165,13 +165,17 @@ def test_residual_vector_refusals() -> None:
         single.close()
 
 
-@pytest.mark.parametrize(("name", "env_id", "cost"), [("AdaptiveFuzzyCTC", "DirectDrive2Track-v0", 0.0),
-                                                      ("LyapunovFuzzyPD", "Planar2Track-v0", 0.3)])  # fmt: skip
-def test_batched_residual_training_loads_on_pybullet(tmp_path: Path, name: str, env_id: str, cost: float) -> None:
+@pytest.mark.parametrize(("name", "env_id", "cost", "deadzone"), [
+    ("AdaptiveFuzzyCTC", "DirectDrive2Track-v0", 0.0, 0.0),
+    ("LyapunovFuzzyPD", "Planar2Track-v0", 0.3, 0.0),
+    ("CTC", "DirectDrive2Track-v0", 1.0, 0.3),
+])  # fmt: skip
+def test_batched_residual_training_loads_on_pybullet(tmp_path: Path, name: str, env_id: str, cost: float,
+                                                     deadzone: float) -> None:
     entry = {"n_timesteps": 4096, "n_envs": 16, "policy": "MlpPolicy", "policy_kwargs": "dict(net_arch=[16, 16])",
              "n_steps": 64, "batch_size": 256, "n_epochs": 1, "normalize": "dict(norm_obs=True, norm_reward=True)",
              "env_wrapper": RESCALE}  # fmt: skip
-    residual = residual_spec(name, 0.2, ResidualSpec, cost)
+    residual = residual_spec(name, 0.2, ResidualSpec, cost, deadzone)
     spec = TrainSpec(algo="ppo", env_id=env_id, out=tmp_path / "run", config=preprocess("ppo", env_id, entry),
                      env_kwargs=KW, progress_bar=False, tensorboard=False, save_freq=0, backend="batched",
                      residual=residual, curve_freq=2048, curve_seeds=2)  # fmt: skip
@@ -182,7 +186,8 @@ def test_batched_residual_training_loads_on_pybullet(tmp_path: Path, name: str, 
     pybullet = probe_env(TrainSpec(**{**spec.__dict__, "backend": "pybullet", "curve_freq": 0}))
     for key in ("physical_action_low", "physical_action_high", "model_action_space", "env_action_high"):
         assert meta[key] == pybullet[key], key
-    priced = {"cost": cost} if cost else {}  # a run without a correction cost records none
+    priced = {"cost": cost} if cost else {}  # a run without a correction cost (or dead zone) records none
+    priced |= {"deadzone": deadzone} if deadzone else {}
     assert meta["wrappers"][0] == {"name": "baselines.residual.ResidualAction",
                                    "kwargs": {"base_policy": residual.name, "fraction": 0.2, **priced}}  # fmt: skip
     assert meta["residual"] == {"base": residual.name, "fraction": 0.2, "bound": meta["physical_action_high"],
@@ -193,7 +198,7 @@ def test_batched_residual_training_loads_on_pybullet(tmp_path: Path, name: str, 
     env = gym.make(env_id, control_dt=0.01)
     try:
         policy = ResidualPolicy.load(out, env)
-        assert type(policy.base).__name__ == name
+        assert type(policy.base).__name__ == {"CTC": "ComputedTorque"}.get(name, name)
         twin = type(policy.base).from_env(env)  # a stateful base adapts in predict: a twin sees the same inputs
         obs, _ = env.reset(seed=1)
         policy.reset()
@@ -201,9 +206,11 @@ def test_batched_residual_training_loads_on_pybullet(tmp_path: Path, name: str, 
             u, _ = policy.predict(obs)
             u_base, _ = twin.predict(obs)
             delta, _ = policy.correction.predict(obs)
-            assert np.all(np.abs(delta) <= np.asarray(meta["physical_action_high"]) + 1e-5)
+            bound = np.asarray(meta["physical_action_high"])
+            assert np.all(np.abs(delta) <= bound + 1e-5)
+            applied = gate(np.clip(np.asarray(delta, float), -bound, bound), bound, deadzone)
             space = env.action_space
-            np.testing.assert_allclose(u, np.clip(u_base + delta, space.low, space.high), rtol=1e-6)
+            np.testing.assert_allclose(u, np.clip(u_base + applied, space.low, space.high), rtol=1e-6)
             obs, *_ = env.step(u)
     finally:
         env.close()
@@ -247,3 +254,35 @@ def test_the_last_curve_row_scores_the_saved_model(tmp_path: Path, stack: int, t
     saved = curve_metric(evaluate(lambda e: ResidualPolicy.load(folder, e), env_id, curve_seeds(kwargs, 2),
                                   backend="batched", **kwargs))  # fmt: skip
     assert float(rows[-1].split(",")[2]) == pytest.approx(saved, rel=1e-6)
+
+
+def test_the_dead_zone_applies_zero_inside_it_and_still_reaches_the_bound() -> None:
+    bound = np.array([30.0, 3.0])  # N*m, the direct_drive2 correction bound at 20 %
+    np.testing.assert_array_equal(gate(np.array([10.0, -2.0]), bound, 0.5), [0.0, -1.0])  # -(2 - 1.5) / 0.5
+    np.testing.assert_array_equal(gate(bound, bound, 0.5), bound)
+    np.testing.assert_array_equal(gate(-bound, bound, 0.3), -bound)
+    np.testing.assert_array_equal(gate(np.array([0.1, 0.01]), bound, 0.0), [0.1, 0.01])
+    base = residual_spec("CTC", 0.2, ResidualSpec).base
+    gated, free = (residual_venv("DirectDrive2Track-v0", base, 2, cost=1.0, deadzone=d, **KW) for d in (0.5, 0.0))
+    zero = residual_venv("DirectDrive2Track-v0", base, 2, **KW)
+    try:
+        o_g, o_z = gated.reset(seed=4)[0], zero.reset(seed=4)[0]
+        free.reset(seed=4)
+        rng = np.random.default_rng(0)
+        for _ in range(30):  # inside the dead zone: exactly the base, bit for bit, and no correction cost
+            a = rng.uniform(-0.5, 0.5, (2, 2)) * bound
+            o_g, r_g, *_, info = gated.step(a)
+            o_z, r_z, *_ = zero.step(np.zeros((2, 2)))
+            assert np.array_equal(o_g, o_z) and np.array_equal(r_g, r_z)
+            assert np.all(info["residual_action"] == 0.0) and np.all(info["correction_cost"] == 0.0)
+        a = np.array([[30.0, -2.0], [20.0, 3.0]])  # outside: the gated correction is applied and priced
+        info_g, info_f = gated.step(a)[4], free.step(gate(a, bound, 0.5))[4]
+        np.testing.assert_array_equal(info_g["residual_action"], [[30.0, -1.0], [10.0, 3.0]])
+        np.testing.assert_array_equal(info_g["residual_action"], info_f["residual_action"])
+        np.testing.assert_allclose(info_g["correction_cost"], info_f["correction_cost"])
+    finally:
+        for v in (gated, free, zero):
+            v.close()
+    for bad in (1.0, -0.1, True, float("nan")):
+        with pytest.raises(ValueError, match=r"dead zone must be a number in \[0, 1\)"):
+            residual_venv("DirectDrive2Track-v0", base, 1, deadzone=bad, **KW)  # type: ignore[arg-type]
