@@ -49,8 +49,8 @@ class SuiteEntry:
     residual base (a policy name of :mod:`fuzzybench.policies`), the held-out curve's period, where the
     shipped models are trained for less than the YAML's ``n_timesteps``, their budget (passed as
     ``--n-timesteps``; the YAML keeps the target budget), a residual's correction cost (``--residual-cost``,
-    :mod:`baselines.rl.residual`; 0: none) and the share of nominal training episodes (the batched env's
-    ``nominal_fraction``, added to :func:`training_kwargs`; 0: none)."""
+    :mod:`baselines.rl.residual`; 0: none) and dead zone (``--residual-deadzone``; 0: none), and the share of
+    nominal training episodes (the batched env's ``nominal_fraction``, added to :func:`training_kwargs`; 0: none)."""
 
     algo: str
     conf_file: str
@@ -58,6 +58,7 @@ class SuiteEntry:
     curve_freq: int = 1_000_000  #: held-out learning-curve period [env steps]
     n_timesteps: int | None = None  #: the shipped models' budget [env steps] where short of the YAML's
     residual_cost: float = 0.0  #: the residual correction's cost per step at the full bound
+    residual_deadzone: float = 0.0  #: the residual correction's dead zone, a fraction of its bound
     nominal_fraction: float = 0.0  #: probability that a training episode is nominal (fuzzy_envs.vector.tracking)
 
 
@@ -157,6 +158,8 @@ def train_argv(family: str, env_id: str, seed: int, out: Path | None = None) -> 
         argv += ["--residual-base", e.residual_base]
     if e.residual_cost:
         argv += ["--residual-cost", str(e.residual_cost)]
+    if e.residual_deadzone:
+        argv += ["--residual-deadzone", str(e.residual_deadzone)]
     if e.n_timesteps is not None:
         argv += ["--n-timesteps", str(e.n_timesteps)]
     return argv

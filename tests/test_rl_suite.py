@@ -65,6 +65,7 @@ def test_shipped_models_have_the_budget_and_hyperparameters_their_suite_command_
                 res = meta["residual"]
                 assert json.loads(json.dumps(spec.residual.fraction)) == res["fraction"], (family, env_id, seed)
                 assert float(res.get("cost", 0.0)) == spec.residual.cost, (family, env_id, seed)
+                assert float(res.get("deadzone", 0.0)) == spec.residual.deadzone, (family, env_id, seed)
             shipped += 1
     if shipped == 0:
         pytest.skip("no shipped suite models in this checkout")
@@ -88,6 +89,9 @@ def test_on_policy_tracking_runs_train_the_issue_budget_and_an_entry_budget_is_p
     monkeypatch.setitem(rl_suite.SUITE, key, dataclasses.replace(rl_suite.SUITE[key], nominal_fraction=0.25))
     spec = build_spec(train_args(rl_suite.train_argv(*key, 0, out=Path("x"))), "t")
     assert spec.env_kwargs["nominal_fraction"] == 0.25  # and its share of nominal episodes
+    monkeypatch.setitem(rl_suite.SUITE, key, dataclasses.replace(rl_suite.SUITE[key], residual_deadzone=0.2))
+    spec = build_spec(train_args(rl_suite.train_argv(*key, 0, out=Path("x"))), "t")
+    assert spec.residual is not None and spec.residual.deadzone == 0.2  # and its dead zone
 
 
 def test_training_kwargs_randomise_every_benchmark_factor() -> None:
