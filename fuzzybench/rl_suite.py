@@ -50,7 +50,8 @@ class SuiteEntry:
     shipped models are trained for less than the YAML's ``n_timesteps``, their budget (passed as
     ``--n-timesteps``; the YAML keeps the target budget), a residual's correction cost (``--residual-cost``,
     :mod:`baselines.rl.residual`; 0: none) and dead zone (``--residual-deadzone``; 0: none), and the share of
-    nominal training episodes (the batched env's ``nominal_fraction``, added to :func:`training_kwargs`; 0: none)."""
+    nominal training episodes (the batched env's ``nominal_fraction``, added to :func:`training_kwargs`; 0: none),
+    and overrides of the YAML entry (``--hyperparams key:value``; the file's entry is the shared settings)."""
 
     algo: str
     conf_file: str
@@ -60,6 +61,7 @@ class SuiteEntry:
     residual_cost: float = 0.0  #: the residual correction's cost per step at the full bound
     residual_deadzone: float = 0.0  #: the residual correction's dead zone, a fraction of its bound
     nominal_fraction: float = 0.0  #: probability that a training episode is nominal (fuzzy_envs.vector.tracking)
+    hyperparams: tuple[tuple[str, Any], ...] = ()  #: (key, value) overrides of the YAML entry
 
 
 def training_kwargs(env_id: str) -> dict[str, Any]:
@@ -160,6 +162,8 @@ def train_argv(family: str, env_id: str, seed: int, out: Path | None = None) -> 
         argv += ["--residual-cost", str(e.residual_cost)]
     if e.residual_deadzone:
         argv += ["--residual-deadzone", str(e.residual_deadzone)]
+    if e.hyperparams:
+        argv += ["--hyperparams", *(f"{k}:{literal(v)}" for k, v in e.hyperparams)]
     if e.n_timesteps is not None:
         argv += ["--n-timesteps", str(e.n_timesteps)]
     return argv

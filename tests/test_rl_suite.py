@@ -92,6 +92,9 @@ def test_on_policy_tracking_runs_train_the_issue_budget_and_an_entry_budget_is_p
     monkeypatch.setitem(rl_suite.SUITE, key, dataclasses.replace(rl_suite.SUITE[key], residual_deadzone=0.2))
     spec = build_spec(train_args(rl_suite.train_argv(*key, 0, out=Path("x"))), "t")
     assert spec.residual is not None and spec.residual.deadzone == 0.2  # and its dead zone
+    monkeypatch.setitem(rl_suite.SUITE, key, dataclasses.replace(rl_suite.SUITE[key], hyperparams=(("gamma", 0.9),)))
+    spec = build_spec(train_args(rl_suite.train_argv(*key, 0, out=Path("x"))), "t")
+    assert spec.config.saved["gamma"] == 0.9  # and its overrides of the YAML entry
 
 
 def test_training_kwargs_randomise_every_benchmark_factor() -> None:
