@@ -18,7 +18,11 @@ env: a random sum-of-sines reference (``trajectory="random"``), the payload from
 "unknown payload") [kg], link masses and inertias × U(0.8, 1.2), the benchmark's torque disturbance σ [N·m]
 and 1e-3 rad position noise per step, and the benchmark's random initial error ±E [rad] — every factor of the
 benchmark's conditions at once, at the RL control period of 10 ms (:data:`CONTROL_DT`; the papers' controllers
-run at 1–2.5 ms). The paper references are never trained on.
+run at 1–2.5 ms). The paper references are never trained on. One entry departs from it: the residual over CTC
+(``ResidualPPO+CTC``) trains with ``nominal_fraction=0.9`` — 90 % of its episodes nominal (payload 0, links
+unscaled, no disturbance or noise, on random references), 10 % with all of the above — since a correction over an
+exact-model base learned under the full randomisation costs accuracy where the model is right
+(``hyperparams/residual_ppo_batched.yml``).
 """
 
 from __future__ import annotations
@@ -94,7 +98,9 @@ SUITE: dict[tuple[str, str], SuiteEntry] = {
        for env in KINEMATIC_REACH},
     ("ResidualPPO+FuzzyPD", "Planar2Track-v0"): SuiteEntry(
         "ppo", "hyperparams/residual_ppo_batched.yml", "LyapunovFuzzyPD"),
-    ("ResidualPPO+CTC", "DirectDrive2Track-v0"): SuiteEntry("ppo", "hyperparams/residual_ppo_batched.yml", "CTC"),
+    ("ResidualPPO+CTC", "DirectDrive2Track-v0"): SuiteEntry(  # trial nf9c5 of residual_ppo_batched.yml
+        "ppo", "hyperparams/residual_ppo_batched.yml", "CTC", residual_cost=5.0, nominal_fraction=0.9,
+        hyperparams=(("error_integral", 0.5),)),
     ("ResidualPPO+AFC", "DirectDrive2Track-v0"): SuiteEntry(
         "ppo", "hyperparams/residual_ppo_afc_batched.yml", "AdaptiveFuzzyCTC", residual_cost=1.0),
     ("ResidualPPO+SOFC", "ScaraTrack-v0"): SuiteEntry(

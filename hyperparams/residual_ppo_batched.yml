@@ -87,7 +87,8 @@
 #   cost 20, seeds 0 / 1 / 2    -7.6 / -1.2 / +1.9 %    -7.6 / -1.7 / -0.3 %    -7.5 / -3.2 / +3.1 %
 #   cost 5,  seeds 0 / 1 / 2    -19.9 / -8.1 / +11.4 %  -19.7 / -7.0 / +9.7 %   -20.4 / -12.8 / +10.6 %
 #   cost 5, seed 0, 20 M        -19.0 / -9.6 / +12.4 %  (1920 s: the 3 M trade-off, unchanged)
-# The shipped entry is unchanged (20 M, no integral, no cost): no variant is no worse than CTC unloaded on every seed.
+# The shipped entry was then unchanged (20 M, no integral, no cost): no variant was no worse than CTC unloaded on
+# every seed (until the nominal mixture below).
 # Which randomisation costs the unloaded reference (ic5's settings, 3 M, seed 0; each its own table):
 #   python scripts/sweep.py ResidualPPO+CTC DirectDrive2Track-v0 --steps 3000000 --env-kwargs plant_perturbation:0.0 \
 #       --trial np5 error_integral:0.5 residual_cost:5.0     (sweep_plant_perturbation-0.0.csv)
@@ -125,6 +126,42 @@
 # than AFC in all six conditions (-0.4 % with the payload to -14 %), where the shipped 20 M s0 is worse in two;
 # its gains elsewhere are smaller than s0's. Adopted for the AFC entry (3 seeds x 20 M): residual_ppo_afc_batched.yml,
 # whose table scores the shipped models.
+# A mixture of nominal training episodes over CTC (the batched env's nominal_fraction f: with probability f an
+# episode has payload 0, unscaled links, no disturbance and no noise, on its random reference; the rest as before;
+# ic5's settings, 3 M, seed 0; each f its own table sweep_nominal_fraction-<f>.csv; residual_deadzone: the correction
+# dead zone of baselines.rl.residual):
+#   python scripts/sweep.py ResidualPPO+CTC DirectDrive2Track-v0 --steps 3000000 --env-kwargs nominal_fraction:0.9 \
+#       --trial nf9c5 error_integral:0.5 residual_cost:5.0        (and f 0.25 / 0.5 / 0.75, cost 10, dead zone 0.2 / 0.4)
+#   python scripts/score_conditions.py DirectDrive2Track-v0 CTC logs/sweep/residual_ppo_ctc/DirectDrive2Track-v0/nf9c5
+#   trial     f     cost  dead zone   held-out / paper at 0.5 kg / paper unloaded    score vs CTC: paper / nominal /
+#                                                                                    payload / plant / dist. / random
+#   CTC                               0.00450 / 0.00939 / 0.00206
+#   nf25c5    0.25  5                 0.00361 / 0.00863 / 0.00219                    +4.4 / +3.3 / -7.7 / +0.5 / +0.5 / +0.8 %
+#   nf5c5     0.5   5                 0.00360 / 0.00884 / 0.00215                    +2.6 / +2.0 / -5.4 / 0.0 / -0.7 / -0.4 %
+#   nf5c10    0.5   10                0.00400 / 0.00919 / 0.00209                    +0.4 / +0.3 / -2.3 / -0.5 / -0.7 / -0.4 %
+#   nf5c5z2   0.5   5     0.2         0.00416 / 0.00921 / 0.00207
+#   nf5c5z4   0.5   5     0.4         0.00446 / 0.00942 / 0.00206
+#   nf75c5    0.75  5                 0.00373 / 0.00895 / 0.00209                    +0.7 / +0.7 / -4.6 / -1.4 / -1.4 / -1.5 %
+#   nf75c10   0.75  10                0.00395 / 0.00908 / 0.00210                    +3.1 / +2.7 / -3.0 / +1.3 / +0.6 / -0.3 %
+#   nf9c5     0.9   5                 0.00372 / 0.00937 / 0.00201                    -3.4 / -2.5 / -0.4 / -3.2 / -2.4 / -1.6 %
+#   nf9c1     0.9   1                 0.00281 / 0.00785 / 0.00266                    +28.0 / +22.7 / -17.5 / +11.7 / +6.1 / -2.6 %
+# (score columns: the leaderboard's score of each quick condition at 10 ms, PD = 1, relative to CTC's
+# 0.0271 / 0.0300 / 0.0783 / 0.0366 / 0.0423 / 0.0265.) Nominal episodes shrink the unloaded loss (ic5 +11.4 % ->
+# +4.2 % at f 0.5 -> -2.7 % at f 0.9) and keep most of the held-out gain (-20 % -> -17 %); the dead zone gives up
+# the held-out gain faster than it closes the unloaded gap. nf9c5 is better than CTC in all six conditions (by
+# 0.4-3.4 %: small, and at the payload almost nothing where the shipped 20 M model without a mixture was -48 %):
+# adopted for the suite's CTC entry (fuzzybench/rl_suite.py). At f 0.9 a cost of 1 (nf9c1, for comparison) keeps
+# more of the gain at the payload and loses unloaded again (+29 %): the mixture works with the price, not alone.
+# The shipped models (3 training seeds x 20 M from scratch, 25-26 min each two at a time; python
+# scripts/train_suite.py ResidualPPO+CTC DirectDrive2Track-v0 --seed K), the sweep's columns by
+# sweep.score(folder, env, rl_suite.training_kwargs(env), 16) and the score columns by
+#   python scripts/score_conditions.py DirectDrive2Track-v0 CTC models/residual_ppo_ctc/DirectDrive2Track-v0/s0 \
+#       models/residual_ppo_ctc/DirectDrive2Track-v0/s1 models/residual_ppo_ctc/DirectDrive2Track-v0/s2
+#   s0        0.00382 / 0.00909 / 0.00193 (-15.1 / -3.2 / -6.4 %)        -7.6 / -5.4 / -3.4 / -4.7 / -2.2 / -1.8 %
+#   s1        0.00367 / 0.00884 / 0.00207 (-18.6 / -5.9 / +0.25 %)       -3.2 / -1.3 / -5.7 / -1.4 / -0.8 / -1.5 %
+#   s2        0.00385 / 0.00941 / 0.00204 (-14.4 / +0.18 / -1.1 %)       -3.3 / -1.8 / -0.4 / -2.4 / -2.3 / -1.5 %
+# Every seed is better than CTC in all six benchmark conditions (quick, 4 s episodes); on the full-length paper
+# reference s1 is level with CTC unloaded (+0.25 %) and s2 at 0.5 kg (+0.18 %), the others better.
 
 Planar2Track-v0: &residual_ppo_batched
   n_envs: 1024

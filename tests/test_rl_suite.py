@@ -31,15 +31,23 @@ def test_every_suite_entry_is_a_valid_training_command(family: str, env_id: str,
     assert not (tmp_path / "run").exists()
 
 
-def test_the_afc_residual_entry_is_the_ctc_one_plus_the_error_integral() -> None:
+def test_the_afc_residual_entry_is_the_ctc_one_plus_the_error_integral(monkeypatch: pytest.MonkeyPatch) -> None:
     # residual_ppo_afc_batched.yml is a copy of residual_ppo_batched.yml's entry with error_integral added (its
-    # header says so): a change to the shared settings must reach both files
+    # header says so): a change to the shared settings must reach both files. The suite's CTC entry adds the same
+    # error integral by a hyperparameter override, so the two trained configurations are equal, and without the
+    # override the CTC one is the AFC one less the integral
     def cfg(family: str) -> dict:
         spec = build_spec(train_args(rl_suite.train_argv(family, "DirectDrive2Track-v0", 0, out=Path("x"))), "t")
         return json.loads(json.dumps(spec.config.saved, default=str))
     afc, ctc = cfg("ResidualPPO+AFC"), cfg("ResidualPPO+CTC")
-    assert afc.pop("error_integral") == 0.5 and "error_integral" not in ctc
+    assert afc["error_integral"] == ctc["error_integral"] == 0.5
     assert afc == ctc
+    key = ("ResidualPPO+CTC", "DirectDrive2Track-v0")
+    monkeypatch.setitem(rl_suite.SUITE, key, dataclasses.replace(rl_suite.SUITE[key], hyperparams=()))
+    bare = cfg("ResidualPPO+CTC")
+    assert "error_integral" not in bare
+    afc.pop("error_integral")
+    assert afc == bare
 
 
 def test_shipped_models_have_the_budget_and_hyperparameters_their_suite_command_trains() -> None:

@@ -14,8 +14,9 @@ A **correction cost** ``c ≥ 0`` (default 0: the env's reward as it is) subtrac
 ``c · mean_i((δ_i / bound_i)²)`` from each step's reward: the learner pays for every correction, so a correction
 has to earn its price in tracking (over CTC, c = 0.2 did not keep the residual from correcting an absent payload;
 with the error integral in the observation, :mod:`baselines.rl.features`, c = 1 / 5 / 20 trade the gain at the payload
-for the loss without it, the loss reaching zero on one training seed of three at c = 20:
-``hyperparams/residual_ppo_batched.yml``). It changes the training reward only; the deployed
+for the loss without it, the loss reaching zero on one training seed of three at c = 20; with c = 5 and 90 % of the
+training episodes nominal, the batched env's ``nominal_fraction``, it is better than CTC in every benchmark
+condition: ``hyperparams/residual_ppo_batched.yml``). It changes the training reward only; the deployed
 :class:`ResidualPolicy` is the same ``π_base + δ``.
 
 A **dead zone** ``d ∈ [0, 1)`` (default 0: none) maps the learner's correction ``a`` to the applied one,
