@@ -3,8 +3,9 @@
 # ppo_batched.yml; the RescaleAction maps [-1, 1] onto the correction box. Trained with
 #   python scripts/train_suite.py ResidualPPO+FuzzyPD Planar2Track-v0 --seed 0     (see fuzzybench/rl_suite.py)
 # gSDE's initial std exp(-2) = 0.14 of the correction range keeps early exploration close to the base.
-# 20 M env steps per model (python scripts/train_suite.py FAMILY ENV --seed K); the shipped models were trained 3 M,
-# then continued to 20 M (train_suite.py --reopen; see models/README.md).
+# 20 M env steps per model (python scripts/train_suite.py FAMILY ENV --seed K); the shipped models over SOFC were
+# trained 3 M, then continued to 20 M (train_suite.py --reopen; see models/README.md), those over the fuzzy PD and
+# CTC 20 M from scratch (21 and 25-26 min each, two at a time).
 # Sweep of the correction bound over SOFC (the residual at 3 M was worse than SOFC on its paper step):
 #   python scripts/sweep.py ResidualPPO+SOFC ScaraTrack-v0 --steps 3000000 --trial f20 residual_fraction:0.2 \
 #       --trial f10 residual_fraction:0.1 --trial f05 residual_fraction:0.05
