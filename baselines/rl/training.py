@@ -377,10 +377,11 @@ def train(spec: TrainSpec) -> Path:
     elif spec.backend != "pybullet":
         raise ValueError(f"backend must be 'pybullet' or 'batched', got {spec.backend!r}")
     else:
-        batched_only = [k for k in ("nominal_fraction",) if k in spec.env_kwargs]
-        if batched_only or isinstance(spec.env_kwargs.get("payload_kg"), (tuple, list)):
-            raise ValueError(f"env kwargs {batched_only or ['payload_kg (a range)']} need backend 'batched' "
-                             f"(fuzzy_envs.vector); got backend 'pybullet' with {dict(spec.env_kwargs)}")
+        batched_only = [k for k, v in spec.env_kwargs.items()
+                        if k == "nominal_fraction" or (k == "payload_kg" and isinstance(v, (tuple, list)))]
+        if batched_only:  # a payload range or a nominal-episode share: extensions of fuzzy_envs.vector
+            raise ValueError(f"env kwargs {batched_only} need backend 'batched' (fuzzy_envs.vector); "
+                             f"got backend 'pybullet' with {dict(spec.env_kwargs)}")
     out = Path(spec.out)
     resume_from = latest_checkpoint(out) if spec.resume else None
     if resume_from is None:

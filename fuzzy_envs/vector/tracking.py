@@ -223,8 +223,8 @@ class TrackingVectorEnv(BatchedArmEnv):
     def _reseed(self, i: int, seed: int | None) -> None:
         self._streams.rewind(i)
         self._rngs[i], _ = seeding.np_random(seed)
-        self._payload_rngs[i] = _payload_rng(seed)
-        self._nominal_rngs[i] = _payload_rng(seed, child=1)
+        self._payload_rngs[i] = _child_rng(seed, 0)
+        self._nominal_rngs[i] = _child_rng(seed, 1)
 
     def _observations(self) -> NDArray[np.float32]:
         return np.ascontiguousarray(self._obs_t.T)
@@ -386,7 +386,7 @@ def _fraction(value: Any) -> float:
     return f
 
 
-def _payload_rng(seed: int | None, child: int = 0) -> np.random.Generator:
+def _child_rng(seed: int | None, child: int) -> np.random.Generator:
     """The per-env payload (``child=0``) or nominal-episode (``child=1``) generator: a child of the env's seed
-    sequence (independent of its ``np_random`` and of each other)."""
+    sequence (independent of its ``np_random`` and of each other; child k is the same for any spawn count > k)."""
     return np.random.Generator(np.random.PCG64(np.random.SeedSequence(seed).spawn(child + 1)[child]))
