@@ -295,6 +295,31 @@ class FuzzyVariable:
             hat[row, k + 1] = t * inv
         return hat @ self._table
 
+    def normalised_memberships_batch(self, values: Array) -> Array:
+        """:meth:`normalised_memberships_of` for a float64 array ``values`` of any shape, vectorised:
+        ``values.shape + (n_sets,)``, equal bit for bit to the scalar path's rows (the same operations in
+        the same order per value; a batched controller relies on it, ``tests/agents/test_sofc_batch.py``)."""
+        if not self._tabulated:
+            self._require_tabulated("normalised_memberships_batch")
+        x = np.asarray(values, dtype=np.float64)
+        if not np.all(np.isfinite(x)):
+            bad = x[~np.isfinite(x)][:3].tolist()
+            raise ValueError(f"{self.name}: normalised_memberships_batch needs finite values, got {bad}")
+        flat = x.reshape(-1)
+        xs, last = self._bp_x, len(self._bp_x_list) - 2
+        widths, sums, deltas = (np.asarray(a) for a in (self._bp_width, self._table_sum, self._sum_change))
+        below, above = flat <= xs[0], flat >= xs[-1]
+        k = np.clip(np.searchsorted(xs, flat, side="right") - 1, 0, last)  # bisect_right − 1 inside the range
+        k[below], k[above] = 0, last
+        t = (flat - xs[k]) / widths[k]
+        t[below], t[above] = 0.0, 1.0
+        inv = 1.0 / (sums[k] + t * deltas[k])
+        hat = np.zeros((flat.shape[0], len(xs)))
+        rows = np.arange(flat.shape[0])
+        hat[rows, k] = (1.0 - t) * inv
+        hat[rows, k + 1] = t * inv
+        return (hat @ self._table).reshape(*x.shape, self._table.shape[1])
+
     def _linear(self, x: Array) -> Array:
         """The piecewise-linear sets at ``x``: (1 − t)·μ(b_k) + t·μ(b_k+1) on the breakpoint interval
         k holding x (:func:`partition_segments`) — exact at every breakpoint, and for a triangular

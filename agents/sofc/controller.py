@@ -15,6 +15,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from agents.fuzzy import GridRuleBase, SugenoSystem
+from agents.sofc.batch import SelfOrganizingFuzzyBatch
 from agents.sofc.io import plot_rule_table, read_rule_table, write_rule_table
 from agents.sofc.learning import modify_rules, penalty, rescaled_gains
 from agents.sofc.tables import CORRECTION_FRACTION, LABELS, TABLE41, initial_rule_table
@@ -220,6 +221,11 @@ class SelfOrganizingFuzzy(Controller):
         self._gains_list = [*self.ge.tolist(), *self.gc.tolist()]
         self._peak_list = [0.0] * (2 * self.n_joints)
         self._since_scaling = 0
+
+    def batch(self, num_envs: int) -> SelfOrganizingFuzzyBatch:
+        """``num_envs`` copies of this controller as one :class:`agents.sofc.batch.SelfOrganizingFuzzyBatch`
+        (one plant per row of a ``(N, obs_dim)`` batch, row i's torques bit for bit this controller's on row i)."""
+        return SelfOrganizingFuzzyBatch(self, num_envs)
 
     # --- the control law ------------------------------------------------------------------------
     def _act(self, obs: NDArray[Any], v: list[float]) -> list[float]:

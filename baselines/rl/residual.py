@@ -35,7 +35,8 @@ map (recorded in the metadata as ``residual.deadzone``).
 * :class:`ResidualVectorAction` — the same for a gymnasium ``VectorEnv`` (the batched envs of
   :mod:`fuzzy_envs.vector`, training backend ``batched``): one base instance for the whole
   ``(N, obs_dim)`` batch if the base is stateless, else one instance per env, each reset when its
-  own env's episode ends.
+  own env's episode ends (or, for a stateful base with a ``batch(N)`` method such as the SOFC's, one
+  object holding the N per-env states as arrays).
 * :class:`ResidualPolicy` — base + a trained SB3 correction as one deterministic Policy in
   physical units, for :func:`fuzzy_envs.evaluation.evaluate`.
 
@@ -199,6 +200,9 @@ class ResidualVectorAction(VectorWrapper):
     ``stateful = False``: PD, CTC, LyapunovFuzzyPD) is one instance fed the ``(N, obs_dim)`` batch; any other
     base (AFC, SOFC, ...) is one instance per env, built by the factory on ``single_env`` — a single env of the
     same id and kwargs (``from_env`` reads its layout and bounds) — and reset when that env's episode ends.
+    A stateful base whose instance has ``batch(N)`` (``agents.SelfOrganizingFuzzy``) drives the N plants as one
+    batch object instead (``predict`` on ``(N, obs_dim)``, ``reset(envs)``): the same law row by row, without a
+    Python loop over the envs (:attr:`batch`; :attr:`bases` then holds the one instance it copied).
 
     The wrapped env must autoreset in the same step (``AutoresetMode.SAME_STEP``, what
     :class:`fuzzy_envs.vector.sb3.SB3VecEnv` needs): the observation returned at a done step is the next
@@ -251,9 +255,13 @@ class ResidualVectorAction(VectorWrapper):
                 "stateful = False), so one instance cannot drive N plants; pass a factory env -> Policy "
                 "(e.g. Cls.from_env) or a dotted class name"
             )
+        #: the N per-env states of a stateful base as one batch object (``None``: per-env instances or shared)
+        self.batch: Any = None
+        if not self.shared and n_envs > 1 and callable(getattr(first, "batch", None)):
+            self.batch = first.batch(n_envs)  # type: ignore[attr-defined]
         #: the base policies: one (stateless, shared by the batch) or one per env
         self.bases: list[Policy] = (
-            [first] if self.shared
+            [first] if self.shared or self.batch is not None
             else [first, *(resolve_base(base_policy, single_env) for _ in range(n_envs - 1))]  # type: ignore[arg-type]
         )  # fmt: skip
         self.low, self.high = space.low.astype(float), space.high.astype(float)
@@ -279,14 +287,16 @@ class ResidualVectorAction(VectorWrapper):
             return
         if self.shared:
             self.bases[0].reset()  # stateless: a no-op, kept for a shared base of a single env
+        elif self.batch is not None:
+            self.batch.reset(envs)
         else:
             for i in envs.tolist():
                 self.bases[i].reset()
 
     def base_actions(self, obs: NDArray[Any]) -> NDArray[np.float64]:
         """The bases' actions (N, n) [physical units] for the raw batched observation ``obs`` (N, obs_dim)."""
-        if self.shared:
-            u, _ = self.bases[0].predict(obs, deterministic=True)
+        if self.shared or self.batch is not None:
+            u, _ = (self.bases[0] if self.shared else self.batch).predict(obs, deterministic=True)
             return np.asarray(u, dtype=float).reshape(self.num_envs, self._n)
         out = np.empty((self.num_envs, self._n))
         for i, base in enumerate(self.bases):

@@ -47,7 +47,9 @@ def test_zero_correction_equals_the_base_batched_rollout(name: str, env_id: str)
     single = gym.make(env_id, **KW)
     try:
         stateless = getattr(base(single), "stateful", True) is False
-        assert venv.shared is stateless and len(venv.bases) == (1 if stateless else len(seeds))
+        batched = hasattr(base(single), "batch")  # the SOFC: one batch object holds the per-env states
+        assert venv.shared is stateless and (venv.batch is not None) is batched
+        assert len(venv.bases) == (1 if stateless or batched else len(seeds))
         policies = [base(single)] if stateless else [base(single) for _ in seeds]
         trajs = batched_rollout(policies, reference, seeds)
         venv.reset(seed=seeds)
