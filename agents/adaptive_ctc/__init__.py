@@ -62,10 +62,12 @@ On ``DirectDrive2Track-v0`` (paper plant, 10 s, seed 0) this gives L2[q̃] = 0.2
 
 **State.** The policy is stateful (its θ) and drives one plant: it takes one observation
 ``(obs_dim,)`` or ``(1, obs_dim)``, and a larger batch raises ``ValueError``. ``reset()`` restores
-the initial θ unless ``warm_start=True``.
+the initial θ unless ``warm_start=True``. ``batch(N)`` gives N independent copies as one object
+(:class:`~agents.adaptive_ctc.batch.AdaptiveFuzzyCTCBatch`, one plant per row of an ``(N, obs_dim)`` batch, each
+row bit for bit a per-plant instance), for residual RL on the batched envs.
 
 Modules: :mod:`~agents.adaptive_ctc.sets` (the NB..PB input partitions, argument checks),
-:mod:`~agents.adaptive_ctc.controller` (:class:`AdaptiveFuzzyCTC`).
+:mod:`~agents.adaptive_ctc.controller` (:class:`AdaptiveFuzzyCTC`), :mod:`~agents.adaptive_ctc.batch` (its batch).
 """
 
 from agents.adaptive_ctc.controller import G_NAMES, Q_CENTRES_DEG, QD_CENTRES_DEG_S, AdaptiveFuzzyCTC

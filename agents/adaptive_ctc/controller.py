@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from agents.adaptive_ctc.batch import AdaptiveFuzzyCTCBatch
 from agents.adaptive_ctc.sets import centres_5
 from agents.fuzzy import GridRuleBase, SugenoSystem, partition_segment, uniform_triangular
 from fuzzy_envs import validation as check
@@ -224,6 +225,11 @@ class AdaptiveFuzzyCTC(Controller):
         g = np.einsum("...i,kij,...j->...k", mu2, self.theta_g, nu2)
         mat = np.stack([g[..., 0], g[..., 1], g[..., 1], g[..., 2]], axis=-1).reshape((*g.shape[:-1], 2, 2))
         return f_hat, np.linalg.inv(mat) if self._inverse else mat
+
+    def batch(self, num_envs: int) -> AdaptiveFuzzyCTCBatch:
+        """``num_envs`` copies of this controller as one :class:`agents.adaptive_ctc.batch.AdaptiveFuzzyCTCBatch`
+        (one plant per row of a ``(N, obs_dim)`` batch, row i's torques bit for bit this controller's on row i)."""
+        return AdaptiveFuzzyCTCBatch(self, num_envs)
 
     # --- control --------------------------------------------------------------------------------
     def _act(self, obs: NDArray[Any], v: list[float]) -> list[float]:

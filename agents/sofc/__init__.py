@@ -52,7 +52,9 @@ Modules: :mod:`~agents.sofc.tables` (Table 4.1 grades — as an :class:`agents.f
 :class:`agents.fuzzy.Polyline` sets, evaluated by agents.fuzzy —, the initial rule table, the
 performance table), :mod:`~agents.sofc.learning` (penalty, rule modification, scaling-factor modification),
 :mod:`~agents.sofc.controller` (:class:`SelfOrganizingFuzzy`, :class:`FixedRuleFuzzy`),
-:mod:`~agents.sofc.io` (versioned save/load and plot of a learned rule table).
+:mod:`~agents.sofc.io` (versioned save/load and plot of a learned rule table), :mod:`~agents.sofc.batch`
+(``SelfOrganizingFuzzy.batch(N)``: N independent controllers as one object, one plant per row of an
+``(N, obs_dim)`` batch, each row bit for bit a per-plant instance — for residual RL on the batched envs).
 """
 
 from agents.sofc.controller import GAIN_PRESETS, FixedRuleFuzzy, SelfOrganizingFuzzy

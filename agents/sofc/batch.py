@@ -13,15 +13,12 @@ here; the 49-rule sums keep the per-plant matmul shape ``(1, 49) @ (49, 1)`` per
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from agents.sofc.tables import _PEAKS, _VALUES, TABLE41
-
-if TYPE_CHECKING:
-    from agents.sofc.controller import SelfOrganizingFuzzy
 
 Array = NDArray[np.float64]
 
@@ -55,7 +52,7 @@ class SelfOrganizingFuzzyBatch:
 
     stateful = True
 
-    def __init__(self, controller: SelfOrganizingFuzzy, num_envs: int) -> None:
+    def __init__(self, controller: Any, num_envs: int) -> None:
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
             raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
         c = controller

@@ -12,6 +12,7 @@ import pytest
 from gymnasium.vector import AutoresetMode
 
 import fuzzy_envs  # noqa: F401 - registers the ids
+from agents.adaptive_ctc import AdaptiveFuzzyCTC
 from baselines.rl import ResidualSpec, TrainSpec, read_metadata, train
 from baselines.rl.config import preprocess
 from baselines.rl.residual import ResidualPolicy, ResidualVectorAction, gate
@@ -105,13 +106,19 @@ def test_correction_bounds_and_clipping() -> None:
         venv.close()
 
 
+class PerPlantAFC(AdaptiveFuzzyCTC):
+    """The AFC without its batch: ResidualVectorAction falls back to one instance per env."""
+
+    batch = None  # type: ignore[assignment]
+
+
 def test_stateful_base_is_reset_at_its_own_episode_end() -> None:
     """Env 0 restarts (reset_mask) 10 steps after env 1 started, so env 1's episode ends first: at that step
     base 1 is reset (before it acts on the next episode's first observation), base 0 is not."""
-    base = residual_spec("AdaptiveFuzzyCTC", 0.2, ResidualSpec).base
+    base = PerPlantAFC.from_env
     venv = residual_venv("DirectDrive2Track-v0", base, 2, **KW)
     try:
-        assert not venv.shared and venv.bases[0] is not venv.bases[1]
+        assert not venv.shared and venv.batch is None and venv.bases[0] is not venv.bases[1]
         calls = [0, 0]
         for i, b in enumerate(venv.bases):
             original = b.reset
@@ -141,6 +148,35 @@ def test_stateful_base_is_reset_at_its_own_episode_end() -> None:
         for _ in range(10):
             *_, terminated, truncated, _ = venv.step(zero)
         assert list(terminated | truncated) == [True, False] and calls == [3, 2]
+    finally:
+        venv.close()
+
+
+def test_a_batched_stateful_base_resets_only_the_rows_whose_episode_ended() -> None:
+    """The same schedule with the AFC's batch (one object for both envs): row 1 restarts at its episode end."""
+    venv = residual_venv("DirectDrive2Track-v0", residual_spec("AdaptiveFuzzyCTC", 0.2, ResidualSpec).base, 2, **KW)
+    try:
+        assert venv.batch is not None and len(venv.bases) == 1
+        resets: list[list[int]] = []
+        original = venv.batch.reset
+
+        def recorded(envs: Any = None) -> None:
+            resets.append(np.asarray(envs).tolist())
+            original(envs)
+
+        venv.batch.reset = recorded
+        zero = np.zeros((2, 2), np.float32)
+        venv.reset(seed=[7, 8])
+        for _ in range(10):
+            venv.step(zero)
+        venv.reset(options={"reset_mask": np.array([True, False])})
+        steps = venv.unwrapped.max_episode_steps
+        for _ in range(steps - 10):
+            venv.step(zero)
+        assert resets == [[0, 1], [0], [1]]
+        fresh = AdaptiveFuzzyCTC.from_env(gym.make("DirectDrive2Track-v0", **KW))
+        np.testing.assert_array_equal(venv.batch.theta_f[1], fresh.theta_f)
+        assert venv.batch.n_updates[1] == 0 and venv.batch.n_updates[0] > 0
     finally:
         venv.close()
 
