@@ -35,7 +35,7 @@ map (recorded in the metadata as ``residual.deadzone``).
 * :class:`ResidualVectorAction` — the same for a gymnasium ``VectorEnv`` (the batched envs of
   :mod:`fuzzy_envs.vector`, training backend ``batched``): one base instance for the whole
   ``(N, obs_dim)`` batch if the base is stateless, else one instance per env, each reset when its
-  own env's episode ends (or, for a stateful base with a ``batch(N)`` method such as the SOFC's, one
+  own env's episode ends (or, for a stateful base with a ``batch(N)`` method (the SOFC's, the AFC's), one
   object holding the N per-env states as arrays).
 * :class:`ResidualPolicy` — base + a trained SB3 correction as one deterministic Policy in
   physical units, for :func:`fuzzy_envs.evaluation.evaluate`.
@@ -200,7 +200,8 @@ class ResidualVectorAction(VectorWrapper):
     ``stateful = False``: PD, CTC, LyapunovFuzzyPD) is one instance fed the ``(N, obs_dim)`` batch; any other
     base (AFC, SOFC, ...) is one instance per env, built by the factory on ``single_env`` — a single env of the
     same id and kwargs (``from_env`` reads its layout and bounds) — and reset when that env's episode ends.
-    A stateful base whose instance has ``batch(N)`` (``agents.SelfOrganizingFuzzy``) drives the N plants as one
+    A stateful base whose instance has ``batch(N)`` (``agents.SelfOrganizingFuzzy``,
+    ``agents.AdaptiveFuzzyCTC``) drives the N plants as one
     batch object instead (``predict`` on ``(N, obs_dim)``, ``reset(envs)``): the same law row by row, without a
     Python loop over the envs (:attr:`batch`; :attr:`bases` then holds the one instance it copied).
 
