@@ -3,9 +3,30 @@
 # ppo_batched.yml; the RescaleAction maps [-1, 1] onto the correction box. Trained with
 #   python scripts/train_suite.py ResidualPPO+FuzzyPD Planar2Track-v0 --seed 0     (see fuzzybench/rl_suite.py)
 # gSDE's initial std exp(-2) = 0.14 of the correction range keeps early exploration close to the base.
-# 20 M env steps per model (python scripts/train_suite.py FAMILY ENV --seed K); the shipped models over SOFC were
-# trained 3 M, then continued to 20 M (train_suite.py --reopen; see models/README.md), those over the fuzzy PD and
-# CTC 20 M from scratch (21 and 25-26 min each, two at a time).
+# 20 M env steps per model (python scripts/train_suite.py FAMILY ENV --seed K), every shipped model 20 M from scratch
+# by that command, two trainings at a time: over the fuzzy PD 21 min, over CTC 25-26 min, over SOFC 21-24 min
+# (1421 / 1423 / 1254 s, the SOFC driven as one batched object, SelfOrganizingFuzzy.batch; the earlier models over
+# SOFC, 3 M then continued to 20 M with --reopen and the SOFC called arm by arm, took 43-48 min).
+# The shipped models over SOFC, scored in every quick benchmark condition at 10 ms (PD = 1; 5 seeds per multi-seed
+# condition) by
+#   python scripts/score_conditions.py ScaraTrack-v0 SelfOrganizingFuzzy models/residual_ppo_sofc/ScaraTrack-v0/s0 \
+#       models/residual_ppo_sofc/ScaraTrack-v0/s1 models/residual_ppo_sofc/ScaraTrack-v0/s2
+#   condition (@10 ms)       SOFC     s0       s1       s2       (the earlier 3 M + continued s0, s1, s2)
+#   paper reference          0.2216   0.2687   0.1257   0.0922   0.3251   0.0739   0.0503
+#   nominal                  0.1696   0.2020   0.0943   0.0693   0.2419   0.0575   0.0391
+#   payload 4 kg (unknown)   0.0772   0.1059   0.0594   0.0258   0.1244   0.0606   0.0243
+#   plant +-20 %             0.2218   0.1875   0.0896   0.0647   0.2244   0.0553   0.0439
+#   disturbance + noise      0.1875   0.2390   0.1171   0.0920   0.2840   0.0737   0.0604
+#   random references        0.1662   0.1132   0.1325   0.0975   0.1226   0.1093   0.1010
+# Seeds 1 and 2 are better than SOFC in every condition (-20 to -67 %); seed 0 is worse than SOFC in the four
+# conditions on the paper step without a wrong plant (+19 to +37 %), better with the +-20 % plant (-15 %) and on the
+# random references (-32 %) -- as the earlier seed 0 was (+1 to +61 % in five). Full length on PyBullet (sweep.score:
+# held-out / paper step at 4 kg / paper step unloaded; SOFC 0.0354 / 0.00357 / 0.00552 rad): s0 0.0157 / 0.00511 /
+# 0.00495, s1 0.0156 / 0.00254 / 0.00224, s2 0.0160 / 0.00150 / 0.00211.
+# One trial against seed 0's loss, 20 M, training seed 0, the error integral and correction cost of the AFC entry:
+#   python scripts/sweep.py ResidualPPO+SOFC ScaraTrack-v0 --steps 20000000 --trial ia1 error_integral:0.5 residual_cost:1.0
+#   ia1   0.0239 / 0.00751 / 0.00831 (sweep.csv); quick conditions 0.390 / 0.297 / 0.133 / 0.291 / 0.332 / 0.0959
+# worse than this entry's s0 and than SOFC in five of six: not adopted (a trial with a cost of 5 was stopped).
 # Sweep of the correction bound over SOFC (the residual at 3 M was worse than SOFC on its paper step):
 #   python scripts/sweep.py ResidualPPO+SOFC ScaraTrack-v0 --steps 3000000 --trial f20 residual_fraction:0.2 \
 #       --trial f10 residual_fraction:0.1 --trial f05 residual_fraction:0.05
