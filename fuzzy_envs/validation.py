@@ -188,3 +188,23 @@ def finite_observation(observation: Any, who: str = "policy") -> NDArray[Any]:
             f"{' ...' if len(bad) > 5 else ''} (values {obs[tuple(bad[:5].T)].tolist()})"
         )
     return obs
+
+
+def batch_observation(observation: Any, num_envs: int, obs_dim: int, who: str = "policy") -> NDArray[np.float64]:
+    """A batched policy's input ``(num_envs, >= obs_dim)`` as float64, else ``ValueError`` naming the wrong
+    shape or the first non-finite entry (its row and column)."""
+    obs = np.asarray(observation)
+    if obs.ndim != 2 or obs.shape[0] != num_envs or obs.shape[1] < obs_dim:
+        raise ValueError(f"{who}: observation shape {obs.shape} must be ({num_envs}, >= {obs_dim})")
+    v = obs.astype(np.float64)
+    if not np.all(np.isfinite(v)):
+        row, col = np.argwhere(~np.isfinite(v))[0]
+        raise ValueError(f"{who}: observation[{row}, {col}] = {v[row, col]} is not finite")
+    return v
+
+
+def marked_rows(episode_start: Any) -> NDArray[np.intp]:
+    """The row indices an ``episode_start`` mask ``(N,)`` marks (``None``: none)."""
+    if episode_start is None:
+        return np.empty(0, dtype=np.intp)
+    return np.flatnonzero(np.asarray(episode_start, dtype=bool).reshape(-1))

@@ -19,6 +19,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from agents.fuzzy import partition_segments
+from fuzzy_envs import validation as check
 
 Array = NDArray[np.float64]
 
@@ -96,17 +97,10 @@ class AdaptiveFuzzyCTCBatch:
         """Torques ``(N, 2)`` [N·m] (the controller's action dtype, clipped to the bounds) for the batch
         ``(N, obs_dim)``; every row adapts its θ by one control period. ``episode_start`` ``(N,)`` resets the rows
         it marks first."""
-        obs = np.asarray(observation)
-        if obs.ndim != 2 or obs.shape[0] != self.num_envs or obs.shape[1] < self.obs_dim:
-            raise ValueError(f"{self._who}: observation shape {obs.shape} must be ({self.num_envs}, >= {self.obs_dim})")
-        v = obs.astype(np.float64)
-        if not np.all(np.isfinite(v)):
-            row, col = np.argwhere(~np.isfinite(v))[0]
-            raise ValueError(f"{self._who}: observation[{row}, {col}] = {v[row, col]} is not finite")
-        if episode_start is not None:
-            starts = np.flatnonzero(np.asarray(episode_start, dtype=bool).reshape(-1))
-            if starts.size:
-                self.reset(starts)
+        v = check.batch_observation(observation, self.num_envs, self.obs_dim, self._who)
+        starts = check.marked_rows(episode_start)
+        if starts.size:
+            self.reset(starts)
         with np.errstate(over="ignore", invalid="ignore"):  # an overflow is refused below, naming the row
             return self._act(v)
 

@@ -19,6 +19,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from agents.sofc.tables import _PEAKS, _VALUES, TABLE41
+from fuzzy_envs import validation as check
 
 Array = NDArray[np.float64]
 
@@ -123,19 +124,10 @@ class SelfOrganizingFuzzyBatch:
         """Torques ``(N, n)`` (the controller's action dtype, clipped to the actuator range) for the batch
         ``(N, obs_dim)``; every row learns from its own observation. ``episode_start`` ``(N,)`` ends the trials of
         the rows it marks first."""
-        obs = np.asarray(observation)
-        if obs.ndim != 2 or obs.shape[0] != self.num_envs or obs.shape[1] < self.obs_dim:
-            raise ValueError(
-                f"{self._who}: observation shape {obs.shape} must be ({self.num_envs}, >= {self.obs_dim})"
-            )
-        v = obs.astype(np.float64)
-        if not np.all(np.isfinite(v)):
-            row, col = np.argwhere(~np.isfinite(v))[0]
-            raise ValueError(f"{self._who}: observation[{row}, {col}] = {v[row, col]} is not finite")
-        if episode_start is not None:
-            starts = np.flatnonzero(np.asarray(episode_start, dtype=bool).reshape(-1))
-            if starts.size:
-                self.reset(starts)
+        v = check.batch_observation(observation, self.num_envs, self.obs_dim, self._who)
+        starts = check.marked_rows(episode_start)
+        if starts.size:
+            self.reset(starts)
         n, big = self.n_joints, self.num_envs
         x = (v[:, self._ref_idx] - v[:, self._meas_idx]) * self._gains()  # (N, 2n)
         if not np.all(np.isfinite(x)):
