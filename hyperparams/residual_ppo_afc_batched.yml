@@ -6,7 +6,9 @@
 # Why these two: the trial ia1 of residual_ppo_batched.yml (3 M, seed 0) was better than AFC in all six quick
 # benchmark conditions, where the earlier entry (no integral, no cost; 20 M) was worse than AFC with the unknown
 # payload and on the random references (its table there).
-# The shipped models: 3 training seeds x 20 M env steps from scratch, 1886-1907 s each (two trainings at a time),
+# The shipped models: 3 training seeds x 20 M env steps from scratch, 1886-1907 s each with AFC called arm by arm
+# (two trainings at a time); s0 retrained with AFC driven as one batched object (AdaptiveFuzzyCTC.batch) in 1460 s
+# to the same policy, optimiser and VecNormalize tensors (the zip's start time and episode-info buffer differ),
 # scored in every quick benchmark condition at 10 ms (the leaderboard's score, PD = 1; 5 seeds per multi-seed
 # condition) by
 #   python scripts/score_conditions.py DirectDrive2Track-v0 AdaptiveFuzzyCTC models/residual_ppo_afc/DirectDrive2Track-v0/s0 \
