@@ -5,8 +5,12 @@
 #   python scripts/train.py --algo ppo --env Planar2Track-v0 --conf-file hyperparams/ppo_batched.yml \
 #       --backend batched --seed 0 --env-kwargs control_dt:0.01 trajectory:random ...   (rl_suite.py)
 # 1024 arms stepped as arrays, rollouts of 16 steps (16 384 transitions), minibatches of 4096, 10 epochs,
-# 20 M env steps per model: the first 10 M trained at once, the second 10 M continued from the shipped
-# 10 M models (train_suite.py --reopen, then the same command; see models/README.md).
+# 20 M env steps per model. DirectDrive2Track-v0: 20 M from scratch by the one suite command (1255-1305 s each,
+# two at a time; held-out / paper RMS at the end 0.042, 0.040, 0.036 / 0.48, 0.45, 0.57 rad, where the earlier
+# 10 M + continued models ended at 0.020, 0.060, 0.040 / 0.45, 0.52, 0.70). Planar2Track-v0, ScaraTrack-v0: the
+# first 10 M trained at once, the second 10 M continued from the shipped 10 M models (train_suite.py --reopen, then
+# the same command; see models/README.md): the command with this file trains 20 M from scratch, a model of the
+# same budget, not the shipped bits (a resume reseeds).
 # Small sweep that chose gamma and the learning rate (Planar2Track-v0 with the
 # suite's domain randomisation, 3 M steps, held-out RMS error [rad] on 16 held-out seeds; PD: 0.052):
 #   A  gamma 0.98, lr 3e-4, 64x64, gSDE                         0.116   (1 M: 0.64)
