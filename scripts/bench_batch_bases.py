@@ -1,0 +1,74 @@
+"""Cost per control step of a stateful base over N plants: one ``batch(N)`` object against N per-plant instances.
+
+``python scripts/bench_batch_bases.py [--n-envs 1024] [--steps 200] [--repeats 3]`` prints ms per step of N
+plants (best of the repeats) for SOFC on ``ScaraTrack-v0`` and AFC on ``DirectDrive2Track-v0`` at the RL
+control period (10 ms), driven both ways on the same observations, and the ratio measured in the same run —
+the cost the residual vector wrapper (``baselines.rl.residual.ResidualVectorAction``) pays per batched step.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+import fuzzy_envs  # noqa: F401  (registers the envs)
+from agents import AdaptiveFuzzyCTC, SelfOrganizingFuzzy
+
+CASES = (("ScaraTrack-v0", SelfOrganizingFuzzy), ("DirectDrive2Track-v0", AdaptiveFuzzyCTC))
+
+
+def observations(env_id: str, cls: Any, n_envs: int, steps: int) -> np.ndarray:
+    """``(steps, n_envs, obs_dim)``: one closed-loop episode of ``cls`` on the PyBullet env (its paper reference,
+    so the base adapts and learns as in training), each plant's copy offset by small noise."""
+    env = gym.make(env_id, control_dt=0.01)
+    policy = cls.from_env(env)
+    obs, _ = env.reset(seed=0)
+    rows = []
+    for _ in range(steps):
+        rows.append(obs)
+        obs, _, term, trunc, _ = env.step(policy.predict(obs)[0])
+        if term or trunc:
+            obs, _ = env.reset()
+    env.close()
+    rng = np.random.default_rng(0)
+    seq = np.asarray(rows)[:, None, :]
+    return (seq + rng.normal(0.0, 1e-3, (steps, n_envs, seq.shape[-1]))).astype(seq.dtype)
+
+
+def best_ms(step: Any, batches: np.ndarray, repeats: int, reset: Any) -> float:
+    """Best-of-``repeats`` mean ms per call of ``step(batch)`` over ``batches``, ``reset()`` before each repeat."""
+    best = np.inf
+    for _ in range(repeats):
+        reset()
+        t0 = time.perf_counter()
+        for b in batches:
+            step(b)
+        best = min(best, (time.perf_counter() - t0) / len(batches))
+    return 1e3 * best
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--n-envs", type=int, default=1024)
+    ap.add_argument("--steps", type=int, default=200)
+    ap.add_argument("--repeats", type=int, default=3)
+    a = ap.parse_args()
+    print(f"{'env':22s} {'base':22s} {'batched ms':>11s} {'per plant ms':>13s} {'ratio':>7s}")
+    for env_id, cls in CASES:
+        env = gym.make(env_id, control_dt=0.01)
+        singles = [cls.from_env(env) for _ in range(a.n_envs)]
+        env.close()
+        batch = singles[0].batch(a.n_envs)
+        obs = observations(env_id, cls, a.n_envs, a.steps)
+        t_batch = best_ms(batch.predict, obs, a.repeats, batch.reset)
+        t_single = best_ms(lambda b, ps=singles: [p.predict(b[i]) for i, p in enumerate(ps)], obs, a.repeats,
+                           lambda ps=singles: [p.reset() for p in ps])
+        print(f"{env_id:22s} {cls.__name__:22s} {t_batch:11.2f} {t_single:13.2f} {t_single / t_batch:7.1f}")
+
+
+if __name__ == "__main__":
+    main()
