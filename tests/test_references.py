@@ -66,3 +66,42 @@ def test_the_wide_random_family_covers_the_direct_drive_paper_reference() -> Non
     assert np.all(wide[1:] >= paper[1:]) and np.all(narrow[2] < paper[2])
     assert wide[0, 1] >= 0.8 * paper[0, 1]  # q_2: 2.1 of the paper's 2.44 rad (a wider amplitude breaks 6 rad/s)
     assert np.all(wide[1] < 6.0)
+
+
+def test_the_step_family_holds_still_and_draws_every_kind() -> None:
+    """SCARA's ``random_steps``: over 60 draws every kind (sines only, steps only, both) appears; a steps-only
+    reference stands still between its jumps (q̇_d = q̈_d = 0, q_d constant) on targets within ± step_amp; the
+    arm rests at the start position, q_d(0) jumps from it; the same generator gives the same reference."""
+    choice = TRACKING_SETTINGS["scara"].trajectories["random_steps"]
+    f = choice.factory
+    assert choice.random and f(np.random.default_rng(4)) == f(np.random.default_rng(4))
+    kinds = set()
+    for seed in range(60):
+        ref = f(np.random.default_rng(seed))
+        has_steps = bool(np.any(ref.step_sizes))
+        has_sines = bool(np.any(ref.sines.amplitude))
+        kinds.add((has_sines, has_steps))
+        assert ref.step_times[0] == 0.0 and np.all(np.diff(ref.step_times) >= 0.2)
+        np.testing.assert_array_equal(ref.start_position, ref.sines.center)
+        assert np.all(np.abs(ref.start_position) <= 0.6)
+        if has_steps and not has_sines:
+            t = np.arange(0.0, choice.duration, 1e-3)
+            q, qd, qdd = ref(t)
+            assert not qd.any() and not qdd.any()
+            segment = np.searchsorted(np.asarray(ref.step_times), t, side="right")
+            for j in np.unique(segment):
+                block = q[segment == j]
+                assert np.all(block == block[0]) and np.all(np.abs(block[0]) <= 0.6 + 1e-12)
+            np.testing.assert_allclose(q[0] - ref.start_position, ref.step_sizes[0], rtol=0, atol=1e-15)
+    assert kinds == {(True, False), (False, True), (True, True)}
+
+
+def test_steps_and_sines_checks_its_shapes() -> None:
+    from fuzzy_envs.tasks.references import StepsAndSines, SumOfSines
+
+    sines = SumOfSines((0.0, 0.0), ((0.1, 0.1),), ((0.5, 0.5),), ((0.0, 0.0),))
+    with pytest.raises(ValueError, match=r"step_sizes must have shape .* \(2, 2\), got \(2, 3\)"):
+        StepsAndSines(sines, (0.0, 1.0), ((0.1, 0.2, 0.3), (0.1, 0.2, 0.3)))
+    ref = StepsAndSines(sines, (0.0, 1.0), ((0.5, -0.5), (0.25, 0.25)))
+    q = ref(np.array([0.0, 0.999, 1.0]))[0] - sines(np.array([0.0, 0.999, 1.0]))[0]
+    np.testing.assert_allclose(q, [[0.5, -0.5], [0.5, -0.5], [0.75, -0.25]], atol=1e-15)

@@ -123,6 +123,40 @@ def test_the_wide_random_family_draws_like_the_single_env() -> None:
     assert worst["q"] <= TOL_Q and worst["obs"] <= 1e-6 and worst["reward"] <= 1e-9, worst
 
 
+def test_the_step_family_draws_like_the_single_env() -> None:
+    """SCARA's ``random_steps`` (targets held after jumps, the arm started where it rests): the batched rows
+    follow the PyBullet env, look-ahead included, under randomised plants and initial errors."""
+    worst = run_side_by_side("ScaraTrack-v0", 2.0, n=3, trajectory="random_steps", reference_lookahead=3,
+                             plant_perturbation=0.2, random_initial_error=0.05)
+    assert worst["q"] <= TOL_Q and worst["obs"] <= 1e-6 and worst["reward"] <= 1e-9, worst
+
+
+def test_step_family_columns_are_the_single_references_floats() -> None:
+    """StepsAndSinesBatch gives env i's (q_d, q̇_d, q̈_d) and look-ahead bit for bit as its reference on the
+    control grid (every env at its own step, and one step shared by all)."""
+    from fuzzy_envs.tasks.joint_tracking import TRACKING_SETTINGS
+    from fuzzy_envs.vector.references import StepsAndSinesBatch
+
+    f = TRACKING_SETTINGS["scara"].trajectories["random_steps"].factory
+    dt, ahead, n_envs = 0.01, 2, 5
+    batch = StepsAndSinesBatch(n_envs, 2, 3, f.n_steps, dt, ahead)
+    refs = [f(np.random.default_rng(s)) for s in range(n_envs)]
+    for i, ref in enumerate(refs):
+        batch.set(i, ref)
+    grid = np.arange(260) * dt
+    tables = [np.concatenate(ref(grid), axis=1) for ref in refs]
+    k = np.array([0, 17, 64, 150, 199])
+    col, look = batch.columns(k)
+    for i in range(n_envs):
+        assert np.array_equal(col[:, i], tables[i][k[i]])
+        assert np.array_equal(look[:, i], tables[i][k[i] + 1 : k[i] + 1 + ahead, :2].ravel())
+    col, _ = batch.columns(64)
+    assert np.array_equal(col, np.stack([t[64] for t in tables], axis=1))
+    np.testing.assert_array_equal(batch.start(np.arange(n_envs)), np.stack([r.start_position for r in refs], axis=1))
+    with pytest.raises(TypeError, match="StepsAndSinesBatch needs StepsAndSines"):
+        batch.set(0, refs[0].sines)  # type: ignore[arg-type]
+
+
 def test_direct_drive_paper_plant_default() -> None:
     """The default DirectDrive2Track is the 'paper' plant: quantised encoders, differenced velocity, Stribeck."""
     worst = run_side_by_side("DirectDrive2Track-v0", 1.0, n=2, torque_disturbance=0.5)

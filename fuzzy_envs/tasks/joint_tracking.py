@@ -21,6 +21,7 @@ from fuzzy_envs.tasks.references import (
     Ramp,
     Sinusoid,
     Step,
+    StepsAndSines,
     SumOfSines,
 )
 
@@ -72,6 +73,40 @@ class RandomSumOfSines:
 
     def __call__(self, rng: np.random.Generator) -> JointReference:
         return SumOfSines.sample(rng, np.asarray(self.center), np.asarray(self.amp), self.fmax)
+
+
+@dataclass(frozen=True)
+class RandomStepsAndSines:
+    """A random family that also stands still: a :class:`StepsAndSines` whose kind is drawn uniformly from
+    sines only, steps only (the target held between jumps, as the paper step) or both.
+
+    The arm rests at ``center`` + U(±``step_amp``) [rad]; the targets jump at t = 0 and after holds of
+    U(``hold``) [s] to ``center`` + U(±``step_amp``) per joint (``n_steps`` jumps, some past the episode's
+    end); the sines are :class:`RandomSumOfSines`'s (``amp`` [rad], up to ``fmax`` [Hz]) around the start.
+    Every episode makes the same draws whatever its kind (the kind zeroes the sines or the steps).
+    """
+
+    center: tuple[float, ...]
+    amp: tuple[float, ...]
+    fmax: float
+    step_amp: tuple[float, ...]
+    hold: tuple[float, float] = (0.2, 2.0)
+    n_steps: int = 4
+
+    def __call__(self, rng: np.random.Generator) -> JointReference:
+        n, m = len(self.center), self.n_steps
+        c, a = np.asarray(self.center), np.asarray(self.step_amp)
+        start = c + a * rng.uniform(-1.0, 1.0, n)
+        targets = c + a * rng.uniform(-1.0, 1.0, (m, n))
+        times = np.concatenate([[0.0], np.cumsum(rng.uniform(*self.hold, m - 1))])
+        sines = SumOfSines.sample(rng, start, np.asarray(self.amp), self.fmax)
+        kind = int(rng.integers(3))  # 0: sines only, 1: steps only, 2: both
+        sizes = np.diff(np.vstack([start, targets]), axis=0) * (kind != 0)
+        if kind == 1:
+            zero = tuple(tuple(0.0 for _ in row) for row in sines.amplitude)
+            sines = SumOfSines(sines.center, zero, sines.frequency_hz, sines.phase)
+        as_t = lambda x: tuple(tuple(float(v) for v in row) for row in x)  # noqa: E731
+        return StepsAndSines(sines, tuple(float(t) for t in times), as_t(sizes))
 
 
 def _random(center: tuple[float, float], amp: tuple[float, float], fmax: float) -> ReferenceFactory:
@@ -134,6 +169,10 @@ TRACKING_SETTINGS: dict[str, TrackingSetting] = {
             "ramp": TrajectoryChoice(FixedReference(Ramp((0.5, 0.5))), 2.0),
             "sinusoid": TrajectoryChoice(FixedReference(Sinusoid((0.5, 0.5), (0.5, 0.5))), 2.0),
             "random": TrajectoryChoice(_random((0.0, 0.0), (0.8, 0.8), 1.0), 2.0, random=True),
+            # "random" never stands still; this family also holds targets after jumps (the paper step's case)
+            "random_steps": TrajectoryChoice(
+                RandomStepsAndSines((0.0, 0.0), (0.8, 0.8), 1.0, (0.6, 0.6)), 2.0, random=True
+            ),
         },
         default_trajectory="step",
         initial_error=(0.0, 0.0),

@@ -232,3 +232,44 @@ class SumOfSines:
         s, c = np.sin(arg), np.cos(arg)
         q = np.asarray(self.center) + np.sum(a * (s - np.sin(ph)), axis=1)
         return _out((q, np.sum(a * w * c, axis=1), np.sum(-a * w**2 * s, axis=1)), scalar)
+
+
+@dataclass(frozen=True)
+class StepsAndSines:
+    """Held steps over a smooth reference: q_d(t) = s(t) + Σ_j Δ_j·[t ≥ t_j], s a :class:`SumOfSines`.
+
+    q̇_d and q̈_d are s's (a step's impulse is not fed forward, as for :class:`Step`); between steps of a
+    reference whose sines have zero amplitude the target stands still. The arm starts where it rests before
+    a step at t_0 = 0: s(0) = q_c (:attr:`start_position`).
+
+    Args:
+        sines: the smooth part s.
+        step_times: t_j [s] (M,), non-decreasing.
+        step_sizes: Δ_j [rad] (M, n).
+    """
+
+    sines: SumOfSines
+    step_times: tuple[float, ...]
+    step_sizes: tuple[tuple[float, ...], ...]
+    n_dof: int = field(init=False)
+
+    def __post_init__(self) -> None:
+        n = self.sines.n_dof
+        if np.shape(self.step_sizes) != (len(self.step_times), n):
+            raise ValueError(
+                f"step_sizes must have shape (len(step_times), n) = ({len(self.step_times)}, {n}), "
+                f"got {np.shape(self.step_sizes)}"
+            )
+        object.__setattr__(self, "n_dof", n)
+
+    @property
+    def start_position(self) -> Array:
+        """Where the arm rests at t = 0 before a step [rad]: the sines' centre."""
+        return np.asarray(self.sines.center, float)
+
+    def __call__(self, t: float | Array) -> Triple:
+        tt, scalar = _t(t)
+        q, qd, qdd = self.sines(tt[:, 0])
+        for tj, dj in zip(self.step_times, self.step_sizes, strict=True):
+            q = q + np.asarray(dj) * (tt >= tj)
+        return _out((q, qd, qdd), scalar)

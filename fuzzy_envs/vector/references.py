@@ -1,5 +1,6 @@
 """Joint references of N envs evaluated as arrays: one shared table for a fixed reference, per-env
-parameters for the random sum-of-sines family (the single env's values, same operations).
+parameters for the random families — sums of sines, and steps over sums of sines (the single env's values, same
+operations).
 
 Both give, for every env i at its step k_i, the packed column (q_d, q̇_d, q̈_d) (3n, N) at t = k_i·Δt and the
 look-ahead positions q_d(t + j·Δt), j = 1..K, joint-major per j (n·K, N) — the single env's observation
@@ -12,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from fuzzy_envs.tasks.references import JointReference, SumOfSines
+from fuzzy_envs.tasks.references import JointReference, StepsAndSines, SumOfSines
 
 Array = NDArray[np.float64]
 
@@ -108,6 +109,7 @@ class SumOfSinesBatch:
         arg = w * t[:, None, None, :] + ph  # (K+1, terms, n, N)
         s = np.sin(arg)
         q = self._center[:, idx] + np.sum(amp * (s - sph), axis=1)  # (K+1, n, N)
+        q = self._add_steps(q, t, idx)
         m = q.shape[-1]
         col = np.empty((3 * n, m))
         col[:n] = q[0]
@@ -116,3 +118,50 @@ class SumOfSinesBatch:
         if not self.lookahead:
             return col, None
         return col, q[1:].reshape(-1, m)
+
+    def _add_steps(self, q: Array, t: Array, idx: NDArray[np.intp] | slice) -> Array:
+        """q (K+1, n, N) at times t (K+1, N): a sum of sines has no steps."""
+        return q
+
+    def start(self, idx: NDArray[np.intp]) -> Array | None:
+        """(n, k) where the envs ``idx`` start the arm, or ``None``: at q_d(0)."""
+        return None
+
+
+class StepsAndSinesBatch(SumOfSinesBatch):
+    """N :class:`~fuzzy_envs.tasks.references.StepsAndSines` references, one per env: the sines of
+    :class:`SumOfSinesBatch` plus Σ_j Δ_j·[t ≥ t_j], added step by step in the single env's order.
+
+    Args:
+        n_envs: N.
+        n_dof: joints n.
+        n_terms: sines per joint K.
+        n_steps: steps per reference M.
+        control_dt: the control period Δt [s].
+        lookahead: look-ahead steps.
+    """
+
+    def __init__(self, n_envs: int, n_dof: int, n_terms: int, n_steps: int, control_dt: float, lookahead: int) -> None:
+        super().__init__(n_envs, n_dof, n_terms, control_dt, lookahead)
+        self._t_step = np.zeros((n_steps, n_envs))
+        self._d_step = np.zeros((n_steps, n_dof, n_envs))
+        self.step_references: list[StepsAndSines | None] = [None] * n_envs
+
+    def set(self, i: int, ref: StepsAndSines) -> None:  # type: ignore[override]
+        """Env ``i``'s reference for this episode."""
+        if not isinstance(ref, StepsAndSines) or np.shape(ref.step_sizes) != self._d_step.shape[:2]:
+            raise TypeError(f"StepsAndSinesBatch needs StepsAndSines with steps of shape {self._d_step.shape[:2]}, "
+                            f"got {ref!r}")
+        super().set(i, ref.sines)
+        self.step_references[i] = ref
+        self._t_step[:, i] = ref.step_times
+        self._d_step[:, :, i] = ref.step_sizes
+
+    def _add_steps(self, q: Array, t: Array, idx: NDArray[np.intp] | slice) -> Array:
+        t_step, d_step = self._t_step[:, idx], self._d_step[:, :, idx]
+        for j in range(t_step.shape[0]):
+            q = q + d_step[j] * (t >= t_step[j])[:, None, :]
+        return q
+
+    def start(self, idx: NDArray[np.intp]) -> Array | None:
+        return self._center[:, idx]

@@ -75,11 +75,10 @@ from numpy.typing import NDArray
 
 from fuzzy_envs import registration
 from fuzzy_envs.envs.tracking import RobotTaskEnv
-from fuzzy_envs.tasks.joint_tracking import RandomSumOfSines
-from fuzzy_envs.tasks.references import SumOfSines
+from fuzzy_envs.tasks.joint_tracking import RandomStepsAndSines, RandomSumOfSines
 from fuzzy_envs.vector.base import BatchedArmEnv, env_mask, masked_info, scatter_info
 from fuzzy_envs.vector.dynamics import JointFriction, TwoLinkBatch, TwoLinkPlant
-from fuzzy_envs.vector.references import FixedReferenceTable, SumOfSinesBatch
+from fuzzy_envs.vector.references import FixedReferenceTable, StepsAndSinesBatch, SumOfSinesBatch
 from fuzzy_envs.vector.sensing import BatchJointSensor
 from fuzzy_envs.vector.streams import NormalStreams
 
@@ -157,11 +156,14 @@ class TrackingVectorEnv(BatchedArmEnv):
         # --- task ----------------------------------------------------------------------------------------------
         self.random_reference = bool(t.random_reference)
         factory = t.reference_factory
-        if self.random_reference:
-            assert isinstance(factory, RandomSumOfSines)
-            self._references: FixedReferenceTable | SumOfSinesBatch = SumOfSinesBatch(
-                n_envs, n, 3, self.control_dt, self.lookahead
-            )
+        self._references: FixedReferenceTable | SumOfSinesBatch
+        if isinstance(factory, RandomStepsAndSines):
+            self._references = StepsAndSinesBatch(n_envs, n, 3, factory.n_steps, self.control_dt, self.lookahead)
+        elif self.random_reference:
+            if not isinstance(factory, RandomSumOfSines):
+                raise TypeError(f"the batched env draws the random families RandomSumOfSines and RandomStepsAndSines,"
+                                f" not {type(factory).__name__}")
+            self._references = SumOfSinesBatch(n_envs, n, 3, self.control_dt, self.lookahead)
         else:
             self._references = FixedReferenceTable(t.reference, self.control_dt, self.max_episode_steps, self.lookahead)
         self._factory = factory
@@ -244,9 +246,8 @@ class TrackingVectorEnv(BatchedArmEnv):
             self._streams.rewind(i)
             rng = self._rng(i)
             if self.random_reference:
-                ref = self._factory(rng)
-                assert isinstance(self._references, SumOfSinesBatch) and isinstance(ref, SumOfSines)
-                self._references.set(i, ref)
+                assert isinstance(self._references, SumOfSinesBatch)
+                self._references.set(i, self._factory(rng))  # type: ignore[arg-type]
             self.link_scale[i] = rng.uniform(1 - p, 1 + p, n) if p > 0 else 1.0
             e = t.initial_error if err is None else err[i]
             if e_rand > 0:
@@ -269,6 +270,10 @@ class TrackingVectorEnv(BatchedArmEnv):
         cols, ahead = self._references.columns(0, idx)
         q_ref0 = cols[:n]
         start = q_ref0 if self._fixed_start is None else self._fixed_start.reshape(-1, 1)
+        if self.random_reference:
+            assert isinstance(self._references, SumOfSinesBatch)
+            rest = self._references.start(idx)
+            start = start if rest is None else rest
         q = start + q0.T  # (n, k)
         self._q[:, idx] = q
         self._qd[:, idx] = 0.0
