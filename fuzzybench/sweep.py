@@ -205,7 +205,7 @@ def run(family: str, env_id: str, trials: Sequence[Trial], steps: int, train: Ca
     if isinstance(n_seeds, bool) or not isinstance(n_seeds, int) or n_seeds <= 0:
         raise ValueError(f"n_seeds must be a positive integer, got {n_seeds!r}")
     argvs = [trial_argv(family, env_id, t, steps, seed, root, env_kwargs) for t in trials]  # checks all first
-    kwargs = {**rl_suite.training_kwargs(env_id), **(env_kwargs or {})}
+    kwargs = {**rl_suite.entry_env_kwargs(family, env_id), **(env_kwargs or {})}
     table_path = table_file(family, env_id, root, env_kwargs)
     base = rl_suite.entry(family, env_id).residual_base
     if base is not None:  # the base alone, in the trials' settings (scored again each run: it is cheap)

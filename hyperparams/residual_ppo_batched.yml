@@ -27,6 +27,23 @@
 #   python scripts/sweep.py ResidualPPO+SOFC ScaraTrack-v0 --steps 20000000 --trial ia1 error_integral:0.5 residual_cost:1.0
 #   ia1   0.0239 / 0.00751 / 0.00831 (sweep.csv); quick conditions 0.390 / 0.297 / 0.133 / 0.291 / 0.332 / 0.0959
 # worse than this entry's s0 and than SOFC in five of six: not adopted (a trial with a cost of 5 was stopped).
+# A second: a training family that also stands still (trajectory "random_steps", fuzzy_envs.tasks.joint_tracking:
+# sines only / held steps only / both, targets within +-0.6 rad, holds 0.2-2 s), 20 M, training seed 0:
+#   python scripts/sweep.py ResidualPPO+SOFC ScaraTrack-v0 --steps 20000000 --trial steps --env-kwargs trajectory:random_steps
+#   steps 0.0204 / 0.0214 / 0.0132 (by sweep.score on this entry's kwargs; its own table
+#         sweep_trajectory-random_steps.csv: held-out on random_steps 0.123, SOFC 0.144); quick conditions
+#         1.148 / 0.843 / 0.402 / 0.830 / 0.982 / 0.184
+# six times SOFC's error on the paper step (its held-out curve on the step 0.0036-0.022, never settling): at the
+# step's hold its correction sits on its bound (-30 / +12 N*m, the SOFC countering with +30 / -12) with an offset of
+# 18 / -27 mrad at 4 kg (seed 0 of this entry: 7 / 1 N*m, -4.1 / -5.0 mrad): not adopted.
+# A third: the correction's dead zone (baselines.rl.residual.gate) at 30 % of its bound (9 / 3.6 N*m): seed 0 of
+# the entry without it held 7.1 +- 9.0 N*m on joint 1 at the step's hold (python: ResidualPolicy's correction on
+# the paper step, the last 0.5 s), which the SOFC countered with an offset.
+#   python scripts/sweep.py ResidualPPO+SOFC ScaraTrack-v0 --steps 20000000 --trial dz3 residual_deadzone:0.3
+#   python scripts/score_conditions.py ScaraTrack-v0 SelfOrganizingFuzzy logs/sweep/residual_ppo_sofc/ScaraTrack-v0/dz3
+#   dz3   0.0166 / 0.00241 / 0.00186 (sweep.csv); quick conditions 0.0689 / 0.0543 / 0.0390 / 0.0596 / 0.0757 / 0.1133
+# better than SOFC in all six (-32 to -73 %) and than the entry's seed 0 without it in all six: adopted for the
+# suite's SOFC entry (residual_deadzone=0.3, fuzzybench/rl_suite.py), its three seeds retrained from scratch.
 # Sweep of the correction bound over SOFC (the residual at 3 M was worse than SOFC on its paper step):
 #   python scripts/sweep.py ResidualPPO+SOFC ScaraTrack-v0 --steps 3000000 --trial f20 residual_fraction:0.2 \
 #       --trial f10 residual_fraction:0.1 --trial f05 residual_fraction:0.05
