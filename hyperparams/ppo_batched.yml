@@ -7,10 +7,17 @@
 # 1024 arms stepped as arrays, rollouts of 16 steps (16 384 transitions), minibatches of 4096, 10 epochs,
 # 20 M env steps per model. DirectDrive2Track-v0: 20 M from scratch by the one suite command (1255-1305 s each,
 # two at a time; held-out / paper RMS at the end 0.042, 0.040, 0.036 / 0.48, 0.45, 0.57 rad, where the earlier
-# 10 M + continued models ended at 0.020, 0.060, 0.040 / 0.45, 0.52, 0.70). Planar2Track-v0, ScaraTrack-v0: the
-# first 10 M trained at once, the second 10 M continued from the shipped 10 M models (train_suite.py --reopen, then
-# the same command; see models/README.md): the command with this file trains 20 M from scratch, a model of the
-# same budget, not the shipped bits (a resume reseeds).
+# 10 M + continued models ended at 0.020, 0.060, 0.040 / 0.45, 0.52, 0.70). ScaraTrack-v0: 20 M from scratch by
+# the suite command too (1399 / 1415 / 1268 s; held-out / paper at 4 kg 0.038, 0.020, 0.032 / 0.059, 0.0073, 0.045
+# rad, the earlier 10 M + continued models 0.031, 0.025, 0.036 / 0.040, 0.024, 0.039); on PyBullet
+# (scripts/score_conditions.py ScaraTrack-v0 SelfOrganizingFuzzy <new> <earlier>, PD = 1, paper / nominal /
+# payload 4 kg / plant / dist / random): s0 3.59 / 2.70 / 1.57 / 2.72 / 3.10 / 0.44 (earlier 2.88 / 2.14 / 1.08 /
+# 1.87 / 2.28 / 0.36), s1 0.55 / 0.41 / 0.21 / 0.39 / 0.50 / 0.43 (1.86 / 1.36 / 0.72 / 1.30 / 1.54 / 0.51),
+# s2 4.02 / 2.96 / 1.44 / 2.82 / 3.45 / 0.43 (3.65 / 2.78 / 1.16 / 2.61 / 2.96 / 0.44): seed 1 now beats PD in every
+# condition, seeds 0 and 2 are worse than before. Planar2Track-v0: the first 10 M trained at once, the second 10 M
+# continued from the shipped 10 M models (train_suite.py --reopen, then the same command; see models/README.md):
+# the command with this file trains 20 M from scratch, a model of the same budget, not the shipped bits (a resume
+# reseeds).
 # Small sweep that chose gamma and the learning rate (Planar2Track-v0 with the
 # suite's domain randomisation, 3 M steps, held-out RMS error [rad] on 16 held-out seeds; PD: 0.052):
 #   A  gamma 0.98, lr 3e-4, 64x64, gSDE                         0.116   (1 M: 0.64)
