@@ -4,29 +4,33 @@
 #   python scripts/train_suite.py ResidualPPO+FuzzyPD Planar2Track-v0 --seed 0     (see fuzzybench/rl_suite.py)
 # gSDE's initial std exp(-2) = 0.14 of the correction range keeps early exploration close to the base.
 # 20 M env steps per model (python scripts/train_suite.py FAMILY ENV --seed K), every shipped model 20 M from scratch
-# by that command, two trainings at a time: over the fuzzy PD 21 min, over CTC 25-26 min, over SOFC 21-24 min
-# (1421 / 1423 / 1254 s, the SOFC driven as one batched object, SelfOrganizingFuzzy.batch; the earlier models over
+# by that command, two trainings at a time: over the fuzzy PD 21 min, over CTC 25-26 min, over SOFC 22-23 min
+# (1343 / 1372 / 1409 s, the SOFC driven as one batched object, SelfOrganizingFuzzy.batch; the earlier models over
 # SOFC, 3 M then continued to 20 M with --reopen and the SOFC called arm by arm, took 43-48 min).
-# The shipped models over SOFC, scored in every quick benchmark condition at 10 ms (PD = 1; 5 seeds per multi-seed
-# condition) by
+# The shipped models over SOFC (with the dead zone of trial dz3 below), scored in every quick benchmark condition
+# at 10 ms (PD = 1; 5 seeds per multi-seed condition) by
 #   python scripts/score_conditions.py ScaraTrack-v0 SelfOrganizingFuzzy models/residual_ppo_sofc/ScaraTrack-v0/s0 \
 #       models/residual_ppo_sofc/ScaraTrack-v0/s1 models/residual_ppo_sofc/ScaraTrack-v0/s2
-#   condition (@10 ms)       SOFC     s0       s1       s2       (the earlier 3 M + continued s0, s1, s2)
-#   paper reference          0.2216   0.2687   0.1257   0.0922   0.3251   0.0739   0.0503
-#   nominal                  0.1696   0.2020   0.0943   0.0693   0.2419   0.0575   0.0391
-#   payload 4 kg (unknown)   0.0772   0.1059   0.0594   0.0258   0.1244   0.0606   0.0243
-#   plant +-20 %             0.2218   0.1875   0.0896   0.0647   0.2244   0.0553   0.0439
-#   disturbance + noise      0.1875   0.2390   0.1171   0.0920   0.2840   0.0737   0.0604
-#   random references        0.1662   0.1132   0.1325   0.0975   0.1226   0.1093   0.1010
-# Seeds 1 and 2 are better than SOFC in every condition (-20 to -67 %); seed 0 is worse than SOFC in the four
-# conditions on the paper step without a wrong plant (+19 to +37 %), better with the +-20 % plant (-15 %) and on the
-# random references (-32 %) -- as the earlier seed 0 was (+1 to +61 % in five). Full length on PyBullet (sweep.score:
-# held-out / paper step at 4 kg / paper step unloaded; SOFC 0.0354 / 0.00357 / 0.00552 rad): s0 0.0157 / 0.00511 /
-# 0.00495, s1 0.0156 / 0.00254 / 0.00224, s2 0.0160 / 0.00150 / 0.00211.
-# One trial against seed 0's loss, 20 M, training seed 0, the error integral and correction cost of the AFC entry:
+#   condition (@10 ms)       SOFC     s0       s1       s2       (the models without the dead zone, s0, s1, s2)
+#   paper reference          0.2216   0.0689   0.0469   0.0652   0.2687   0.1257   0.0922
+#   nominal                  0.1696   0.0543   0.0376   0.0497   0.2020   0.0943   0.0693
+#   payload 4 kg (unknown)   0.0772   0.0390   0.0993   0.0266   0.1059   0.0594   0.0258
+#   plant +-20 %             0.2218   0.0596   0.0522   0.0824   0.1875   0.0896   0.0647
+#   disturbance + noise      0.1875   0.0757   0.0632   0.0728   0.2390   0.1171   0.0920
+#   random references        0.1662   0.1133   0.1236   0.0915   0.1132   0.1325   0.0975
+# Better than SOFC in 17 of the 18 (seed, condition) pairs (-26 to -79 %); seed 1 is worse with the unknown 4 kg
+# payload (+29 %). Without the dead zone 14 of 18 (seed 0 worse in the four on the paper step without a wrong plant,
+# +19 to +37 %; then a steady offset while the step held still, 4.6 / 3.9 mrad against SOFC's 0.57 / 1.65; with
+# the dead zone seed 0 holds 0.58 / 1.67 mrad, python scripts/evaluate.py --policy <s0> --env ScaraTrack-v0 --seeds 0
+# --kw control_dt=0.01, ss_error_j*). Full length on PyBullet (sweep.score: held-out / paper step at 4 kg / paper step
+# unloaded; SOFC 0.0354 / 0.00357 / 0.00552 rad): s0 0.0166 / 0.00241 / 0.00186, s1 0.0161 / 0.00574 / 0.00145,
+# s2 0.0153 / 0.00214 / 0.00197 (seed 1 +61 % at 4 kg); without the dead zone s0 0.0157 / 0.00511 / 0.00495,
+# s1 0.0156 / 0.00254 / 0.00224, s2 0.0160 / 0.00150 / 0.00211.
+# Trials against the seed 0 loss of the entry without the dead zone. One, 20 M, training seed 0, the error
+# integral and correction cost of the AFC entry:
 #   python scripts/sweep.py ResidualPPO+SOFC ScaraTrack-v0 --steps 20000000 --trial ia1 error_integral:0.5 residual_cost:1.0
 #   ia1   0.0239 / 0.00751 / 0.00831 (sweep.csv); quick conditions 0.390 / 0.297 / 0.133 / 0.291 / 0.332 / 0.0959
-# worse than this entry's s0 and than SOFC in five of six: not adopted (a trial with a cost of 5 was stopped).
+# worse than that s0 and than SOFC in five of six: not adopted (a trial with a cost of 5 was stopped).
 # A second: a training family that also stands still (trajectory "random_steps", fuzzy_envs.tasks.joint_tracking:
 # sines only / held steps only / both, targets within +-0.6 rad, holds 0.2-2 s), 20 M, training seed 0:
 #   python scripts/sweep.py ResidualPPO+SOFC ScaraTrack-v0 --steps 20000000 --trial steps --env-kwargs trajectory:random_steps
@@ -35,14 +39,14 @@
 #         1.148 / 0.843 / 0.402 / 0.830 / 0.982 / 0.184
 # six times SOFC's error on the paper step (its held-out curve on the step 0.0036-0.022, never settling): at the
 # step's hold its correction sits on its bound (-30 / +12 N*m, the SOFC countering with +30 / -12) with an offset of
-# 18 / -27 mrad at 4 kg (seed 0 of this entry: 7 / 1 N*m, -4.1 / -5.0 mrad): not adopted.
+# 18 / -27 mrad at 4 kg (that s0: 7 / 1 N*m, -4.1 / -5.0 mrad): not adopted.
 # A third: the correction's dead zone (baselines.rl.residual.gate) at 30 % of its bound (9 / 3.6 N*m): seed 0 of
 # the entry without it held 7.1 +- 9.0 N*m on joint 1 at the step's hold (python: ResidualPolicy's correction on
 # the paper step, the last 0.5 s), which the SOFC countered with an offset.
 #   python scripts/sweep.py ResidualPPO+SOFC ScaraTrack-v0 --steps 20000000 --trial dz3 residual_deadzone:0.3
 #   python scripts/score_conditions.py ScaraTrack-v0 SelfOrganizingFuzzy logs/sweep/residual_ppo_sofc/ScaraTrack-v0/dz3
 #   dz3   0.0166 / 0.00241 / 0.00186 (sweep.csv); quick conditions 0.0689 / 0.0543 / 0.0390 / 0.0596 / 0.0757 / 0.1133
-# better than SOFC in all six (-32 to -73 %) and than the entry's seed 0 without it in all six: adopted for the
+# better than SOFC in all six (-32 to -73 %) and than that s0 in all six: adopted for the
 # suite's SOFC entry (residual_deadzone=0.3, fuzzybench/rl_suite.py), its three seeds retrained from scratch.
 # Sweep of the correction bound over SOFC (the residual at 3 M was worse than SOFC on its paper step):
 #   python scripts/sweep.py ResidualPPO+SOFC ScaraTrack-v0 --steps 3000000 --trial f20 residual_fraction:0.2 \
