@@ -227,11 +227,18 @@ AUTORESET_KW = {"duration": 0.01, "trajectory": "random", "plant_perturbation": 
                 "random_initial_error": 0.05, "torque_disturbance": 0.1}  # fmt: skip
 
 
-def test_next_step_autoreset_replays_the_single_envs_episodes() -> None:
-    env_id, n = "Planar2Track-v0", 2
-    vec = _vec(env_id, n, **AUTORESET_KW)
+@pytest.mark.parametrize(
+    ("env_id", "extra"),
+    [("Planar2Track-v0", {}), ("Planar2Track-v0", {"reference_lookahead": 2}),
+     ("ScaraTrack-v0", {"trajectory": "random_steps", "reference_lookahead": 2})],
+    ids=["sines", "sines_lookahead", "steps_lookahead"],
+)
+def test_next_step_autoreset_replays_the_single_envs_episodes(env_id: str, extra: dict) -> None:
+    # every env resets on the same step: the reference columns are then asked for no env at all
+    n, kw = 2, {**AUTORESET_KW, **extra}
+    vec = _vec(env_id, n, **kw)
     assert vec.metadata["autoreset_mode"] is AutoresetMode.NEXT_STEP
-    expected = [_episodes(env_id, AUTORESET_KW, 3, 5 + i) for i in range(n)]
+    expected = [_episodes(env_id, kw, 3, 5 + i) for i in range(n)]
     obs, _ = vec.reset(seed=5)
     length = vec.max_episode_steps
     for e in range(3):

@@ -117,7 +117,7 @@ class SumOfSinesBatch:
         col[2 * n :] = np.sum(self._naw2[:, :, idx] * s[0], axis=0)
         if not self.lookahead:
             return col, None
-        return col, q[1:].reshape(-1, m)
+        return col, q[1:].reshape(self.lookahead * n, m)  # explicit rows: m = 0 when no env steps
 
     def _add_steps(self, q: Array, t: Array, idx: NDArray[np.intp] | slice) -> Array:
         """q (K+1, n, N) at times t (K+1, N): a sum of sines has no steps."""
