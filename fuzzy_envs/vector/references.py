@@ -40,6 +40,13 @@ class FixedReferenceTable:
         self._table = np.ascontiguousarray(table.T)  # (3n, rows)
         self._q = np.ascontiguousarray(qg.T)  # (n, rows)
         self._ahead = np.arange(1, lookahead + 1)
+        rest = getattr(reference, "start_position", None)  # a step: the arm rests where it was before it
+        self._start = self._q[:, :1] if rest is None else np.asarray(rest, float).reshape(-1, 1)
+
+    def start(self, idx: NDArray[np.intp]) -> Array:
+        """(n, 1) where every env starts the arm before its initial error: the reference's ``start_position``
+        if it has one, else q_d(0) (the single env's rule)."""
+        return self._start
 
     def columns(self, k: NDArray[np.intp] | int, idx: NDArray[np.intp] | slice = slice(None)) -> tuple[
         Array, Array | None
@@ -123,9 +130,10 @@ class SumOfSinesBatch:
         """q (K+1, n, N) at times t (K+1, N): a sum of sines has no steps."""
         return q
 
-    def start(self, idx: NDArray[np.intp]) -> Array | None:
-        """(n, k) where the envs ``idx`` start the arm, or ``None``: at q_d(0)."""
-        return None
+    def start(self, idx: NDArray[np.intp]) -> Array:
+        """(n, k) where the envs ``idx`` start the arm before their initial error: the centre q_c, which is
+        q_d(0) of a sum of sines and where a reference with steps rests before its jump at t = 0."""
+        return self._center[:, idx]
 
 
 class StepsAndSinesBatch(SumOfSinesBatch):
@@ -145,7 +153,6 @@ class StepsAndSinesBatch(SumOfSinesBatch):
         super().__init__(n_envs, n_dof, n_terms, control_dt, lookahead)
         self._t_step = np.zeros((n_steps, n_envs))
         self._d_step = np.zeros((n_steps, n_dof, n_envs))
-        self.step_references: list[StepsAndSines | None] = [None] * n_envs
 
     def set(self, i: int, ref: StepsAndSines) -> None:  # type: ignore[override]
         """Env ``i``'s reference for this episode."""
@@ -153,7 +160,6 @@ class StepsAndSinesBatch(SumOfSinesBatch):
             raise TypeError(f"StepsAndSinesBatch needs StepsAndSines with steps of shape {self._d_step.shape[:2]}, "
                             f"got {ref!r}")
         super().set(i, ref.sines)
-        self.step_references[i] = ref
         self._t_step[:, i] = ref.step_times
         self._d_step[:, :, i] = ref.step_sizes
 
@@ -163,5 +169,3 @@ class StepsAndSinesBatch(SumOfSinesBatch):
             q = q + d_step[j] * (t >= t_step[j])[:, None, :]
         return q
 
-    def start(self, idx: NDArray[np.intp]) -> Array | None:
-        return self._center[:, idx]

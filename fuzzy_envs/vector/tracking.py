@@ -167,8 +167,6 @@ class TrackingVectorEnv(BatchedArmEnv):
         else:
             self._references = FixedReferenceTable(t.reference, self.control_dt, self.max_episode_steps, self.lookahead)
         self._factory = factory
-        start = getattr(t.reference, "start_position", None)
-        self._fixed_start = None if self.random_reference or start is None else np.asarray(start, float)
         self._sensor = BatchJointSensor(t.sensor_config, n_envs, n, self.control_dt)
         self._n_disturb = n if bool(np.any(t.torque_disturbance)) else 0
         self._disturbance = np.asarray(t.torque_disturbance, float)
@@ -269,12 +267,7 @@ class TrackingVectorEnv(BatchedArmEnv):
             self._k_shared = None
         cols, ahead = self._references.columns(0, idx)
         q_ref0 = cols[:n]
-        start = q_ref0 if self._fixed_start is None else self._fixed_start.reshape(-1, 1)
-        if self.random_reference:
-            assert isinstance(self._references, SumOfSinesBatch)
-            rest = self._references.start(idx)
-            start = start if rest is None else rest
-        q = start + q0.T  # (n, k)
+        q = self._references.start(idx) + q0.T  # (n, k)
         self._q[:, idx] = q
         self._qd[:, idx] = 0.0
         k_reset = self._sensor.normals_per_reset
