@@ -55,8 +55,7 @@ class SuiteEntry:
     ``--n-timesteps``; the YAML keeps the target budget), a residual's correction cost (``--residual-cost``,
     :mod:`baselines.rl.residual`; 0: none) and dead zone (``--residual-deadzone``; 0: none), and the share of
     nominal training episodes (the batched env's ``nominal_fraction``, added to :func:`training_kwargs`; 0: none),
-    overrides of the YAML entry (``--hyperparams key:value``; the file's entry is the shared settings) and of
-    :func:`training_kwargs` (``env_kwargs``, e.g. another random reference family)."""
+    and overrides of the YAML entry (``--hyperparams key:value``; the file's entry is the shared settings)."""
 
     algo: str
     conf_file: str
@@ -67,7 +66,6 @@ class SuiteEntry:
     residual_deadzone: float = 0.0  #: the residual correction's dead zone, a fraction of its bound
     nominal_fraction: float = 0.0  #: probability that a training episode is nominal (fuzzy_envs.vector.tracking)
     hyperparams: tuple[tuple[str, Any], ...] = ()  #: (key, value) overrides of the YAML entry
-    env_kwargs: tuple[tuple[str, Any], ...] = ()  #: (key, value) overrides of :func:`training_kwargs`
 
 
 def training_kwargs(env_id: str) -> dict[str, Any]:
@@ -150,11 +148,9 @@ def literal_items(items: Sequence[str] | None, sep: str, what: str) -> dict[str,
 
 
 def entry_env_kwargs(family: str, env_id: str) -> dict[str, Any]:
-    """The env kwargs an entry trains with: :func:`training_kwargs` with the entry's ``env_kwargs`` overrides,
-    plus its ``nominal_fraction`` if set."""
+    """The env kwargs an entry trains with: :func:`training_kwargs`, plus its ``nominal_fraction`` if set."""
     e = entry(family, env_id)
-    return {**training_kwargs(env_id), **dict(e.env_kwargs),
-            **({"nominal_fraction": e.nominal_fraction} if e.nominal_fraction else {})}
+    return {**training_kwargs(env_id), **({"nominal_fraction": e.nominal_fraction} if e.nominal_fraction else {})}
 
 
 def train_argv(family: str, env_id: str, seed: int, out: Path | None = None) -> list[str]:

@@ -9,11 +9,11 @@ the cost the residual vector wrapper (``baselines.rl.residual.ResidualVectorActi
 from __future__ import annotations
 
 import argparse
-import time
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
+from bench_policies import time_predict  # scripts/ (this script's folder, first on sys.path)
 
 import fuzzy_envs  # noqa: F401  (registers the envs)
 from agents import AdaptiveFuzzyCTC, SelfOrganizingFuzzy
@@ -39,16 +39,18 @@ def observations(env_id: str, cls: Any, n_envs: int, steps: int) -> np.ndarray:
     return (seq + rng.normal(0.0, 1e-3, (steps, n_envs, seq.shape[-1]))).astype(seq.dtype)
 
 
-def best_ms(step: Any, batches: np.ndarray, repeats: int, reset: Any) -> float:
-    """Best-of-``repeats`` mean ms per call of ``step(batch)`` over ``batches``, ``reset()`` before each repeat."""
-    best = np.inf
-    for _ in range(repeats):
-        reset()
-        t0 = time.perf_counter()
-        for b in batches:
-            step(b)
-        best = min(best, (time.perf_counter() - t0) / len(batches))
-    return 1e3 * best
+class PerPlant:
+    """N per-plant instances driven as one batch: ``predict`` calls instance i on row i."""
+
+    def __init__(self, policies: list[Any]) -> None:
+        self.policies = policies
+
+    def predict(self, batch: np.ndarray) -> list[Any]:
+        return [p.predict(batch[i]) for i, p in enumerate(self.policies)]
+
+    def reset(self) -> None:
+        for p in self.policies:
+            p.reset()
 
 
 def main() -> None:
@@ -64,9 +66,8 @@ def main() -> None:
         env.close()
         batch = singles[0].batch(a.n_envs)
         obs = observations(env_id, cls, a.n_envs, a.steps)
-        t_batch = best_ms(batch.predict, obs, a.repeats, batch.reset)
-        t_single = best_ms(lambda b, ps=singles: [p.predict(b[i]) for i, p in enumerate(ps)], obs, a.repeats,
-                           lambda ps=singles: [p.reset() for p in ps])
+        t_batch = 1e-3 * time_predict(batch, list(obs), a.repeats)  # µs → ms per step of N plants
+        t_single = 1e-3 * time_predict(PerPlant(singles), list(obs), a.repeats)
         print(f"{env_id:22s} {cls.__name__:22s} {t_batch:11.2f} {t_single:13.2f} {t_single / t_batch:7.1f}")
 
 

@@ -23,9 +23,9 @@ def test_every_suite_entry_is_a_valid_training_command(family: str, env_id: str,
     argv = rl_suite.train_argv(family, env_id, 2, out=tmp_path / "run")
     spec = build_spec(train_args(argv), "test")  # validates YAML entry, env kwargs, residual base; writes nothing
     assert spec.backend == "batched" and spec.resume and spec.curve_freq > 0
-    entry = rl_suite.entry(family, env_id)
-    mixture = {"nominal_fraction": entry.nominal_fraction} if entry.nominal_fraction else {}
-    assert dict(spec.env_kwargs) == {**rl_suite.training_kwargs(env_id), **dict(entry.env_kwargs), **mixture}
+    share = rl_suite.entry(family, env_id).nominal_fraction
+    mixture = {"nominal_fraction": share} if share else {}
+    assert dict(spec.env_kwargs) == {**rl_suite.training_kwargs(env_id), **mixture}
     assert spec.seed == 2 and spec.config.n_timesteps >= 100_000
     assert (spec.residual is not None) == (RL_FAMILIES[family][1] is not None)
     assert not (tmp_path / "run").exists()
