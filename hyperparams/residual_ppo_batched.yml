@@ -39,10 +39,12 @@
 #         1.148 / 0.843 / 0.402 / 0.830 / 0.982 / 0.184
 # six times SOFC's error on the paper step (its held-out curve on the step 0.0036-0.022, never settling): at the
 # step's hold its correction sits on its bound (-30 / +12 N*m, the SOFC countering with +30 / -12) with an offset of
-# 18 / -27 mrad at 4 kg (that s0: 7 / 1 N*m, -4.1 / -5.0 mrad): not adopted.
+# 18 / -27 mrad at 4 kg (that s0: 7 / 1 N*m, -4.1 / -5.0 mrad): not adopted. (Hold figures, the last 0.5 s of the
+# paper step: python scripts/residual_hold.py <model folder> --payload 4.0; that s0 is git show
+# 617956f:models/residual_ppo_sofc/ScaraTrack-v0/s0/<file>.)
 # A third: the correction's dead zone (baselines.rl.residual.gate) at 30 % of its bound (9 / 3.6 N*m): seed 0 of
-# the entry without it held 7.1 +- 9.0 N*m on joint 1 at the step's hold (python: ResidualPolicy's correction on
-# the paper step, the last 0.5 s), which the SOFC countered with an offset.
+# the entry without it held 7.1 +- 9.0 N*m on joint 1 at the step's hold (scripts/residual_hold.py <that s0>
+# --payload 0.0), which the SOFC countered with an offset; the shipped s0 with the dead zone applies 0.00 there.
 #   python scripts/sweep.py ResidualPPO+SOFC ScaraTrack-v0 --steps 20000000 --trial dz3 residual_deadzone:0.3
 #   python scripts/score_conditions.py ScaraTrack-v0 SelfOrganizingFuzzy logs/sweep/residual_ppo_sofc/ScaraTrack-v0/dz3
 #   dz3   0.0166 / 0.00241 / 0.00186 (sweep.csv); quick conditions 0.0689 / 0.0543 / 0.0390 / 0.0596 / 0.0757 / 0.1133

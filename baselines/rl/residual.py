@@ -379,13 +379,18 @@ class ResidualPolicy:
         self.base.reset()
         self.correction.reset()
 
-    def predict(
-        self, observation: Any, state: Any = None, episode_start: Any = None, deterministic: bool = True
-    ) -> tuple[NDArray[np.float32], Any]:
+    def parts(self, observation: Any) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """The base's input and the applied correction (after the dead zone) [physical units] for one step —
+        what :meth:`predict` sums and clips (a stateful base advances by one step)."""
         u_base, _ = self.base.predict(observation, deterministic=True)
         delta, _ = self.correction.predict(observation, deterministic=True)
         delta = np.asarray(delta, float)
         if self.deadzone:
             delta = gate(np.clip(delta, -self.bound, self.bound), self.bound, self.deadzone)  # type: ignore[arg-type]
-        u = np.asarray(u_base, float) + delta
-        return np.clip(u, self.low, self.high).astype(np.float32), None
+        return np.asarray(u_base, float), delta
+
+    def predict(
+        self, observation: Any, state: Any = None, episode_start: Any = None, deterministic: bool = True
+    ) -> tuple[NDArray[np.float32], Any]:
+        u_base, delta = self.parts(observation)
+        return np.clip(u_base + delta, self.low, self.high).astype(np.float32), None

@@ -110,6 +110,9 @@ def test_residual_policy_matches_wrapper(residual_model: Path) -> None:
     assert np.all(np.abs(u - u_base) <= 1.0 + 1e-5)  # the correction stays inside its bound
     delta, _ = policy.correction.predict(obs)
     np.testing.assert_allclose(u, np.clip(u_base + delta, -10, 10), rtol=1e-6)
+    part_base, part_delta = policy.parts(obs)  # what predict sums (no dead zone here: the correction itself)
+    assert np.array_equal(part_base, np.asarray(u_base, float)) and np.array_equal(part_delta, np.asarray(delta, float))
+    assert np.array_equal(u, np.clip(part_base + part_delta, -10, 10).astype(np.float32))
     assert len(evaluate(policy, env, seeds=[0])) == 1
     # the metadata's base is used when none is given
     assert type(ResidualPolicy.load(residual_model, env).base).__name__ == "PD"
@@ -123,3 +126,20 @@ def test_residual_refusals(residual_model: Path) -> None:
         SB3Policy.load(residual_model, env)
     with pytest.raises(ValueError, match="needs path"):
         ResidualPolicy.from_env(env)
+
+
+def test_residual_hold_script_shows_the_dead_zone_at_rest(capsys: pytest.CaptureFixture[str]) -> None:
+    """scripts/residual_hold.py on the shipped residual over SOFC (seed 0, dead zone 30 %): while the paper step
+    holds still at 4 kg no correction reaches joint 1 (the README's claim); a non-residual folder is refused."""
+    import importlib.util
+
+    root = Path(__file__).resolve().parents[2]
+    spec = importlib.util.spec_from_file_location("residual_hold", root / "scripts" / "residual_hold.py")
+    assert spec is not None and spec.loader is not None
+    script = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(script)
+    assert script.main([str(root / "models/residual_ppo_sofc/ScaraTrack-v0/s0"), "--payload", "4.0"]) == 0
+    joint1 = next(line for line in capsys.readouterr().out.splitlines() if "joint 1" in line)
+    assert "correction    0.00 ±  0.00" in joint1, joint1
+    assert script.main([str(root / "models/ppo/ScaraTrack-v0/s0")]) == 2
+    assert "is not a residual model" in capsys.readouterr().err
