@@ -13,10 +13,10 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-from bench_policies import time_predict  # scripts/ (this script's folder, first on sys.path)
 
 import fuzzy_envs  # noqa: F401  (registers the envs)
 from agents import AdaptiveFuzzyCTC, SelfOrganizingFuzzy
+from fuzzybench.timing import time_predict
 
 CASES = (("ScaraTrack-v0", SelfOrganizingFuzzy), ("DirectDrive2Track-v0", AdaptiveFuzzyCTC))
 

@@ -9,25 +9,13 @@ AdaptiveFuzzyCTC ≤ 50 µs, SelfOrganizingFuzzy ≤ 30 µs, FIKM ≤ 30 µs (7-
 from __future__ import annotations
 
 import argparse
-import time
 
 import gymnasium as gym
 import numpy as np
 
 import fuzzy_envs
 from fuzzybench.policies import available_policies
-
-
-def time_predict(policy, observations: list[np.ndarray], repeats: int) -> float:
-    """Best-of-``repeats`` mean µs per ``predict`` call over ``observations``."""
-    best = np.inf
-    for _ in range(repeats):
-        policy.reset()
-        t0 = time.perf_counter()
-        for obs in observations:
-            policy.predict(obs)
-        best = min(best, (time.perf_counter() - t0) / len(observations))
-    return 1e6 * best
+from fuzzybench.timing import time_predict
 
 
 def main() -> None:
