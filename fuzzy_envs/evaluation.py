@@ -115,12 +115,28 @@ _SIGNALS = ("t", "q", "q_ref", "error", "action", "applied_input", "saturated")
 _EXTRA_SIGNALS = ("ee_pos", "ee_ref")
 
 
+def input_range(env: Any) -> Array | None:
+    """high − low of the env's (unwrapped, physical) Box action space per input, or ``None`` where it has
+    no finite Box range (what :func:`episode_metrics`' ``input_variation`` is relative to)."""
+    base = getattr(env, "unwrapped", env)
+    space = getattr(base, "single_action_space", None)  # a vector env's per-env space
+    if space is None:
+        space = getattr(base, "action_space", None)
+    if not isinstance(space, gym.spaces.Box):
+        return None
+    span = (np.asarray(space.high, float) - np.asarray(space.low, float)).reshape(-1)
+    return span if np.isfinite(span).all() and (span > 0).all() else None
+
+
 def episode_metrics(
-    traj: Trajectory, t0: float = 0.0, settle_tol: float = 0.01, motion_end: float | None = None
+    traj: Trajectory, t0: float = 0.0, settle_tol: float = 0.01, motion_end: float | None = None,
+    input_span: Array | None = None,
 ) -> dict[str, float]:
     """The metric set of one episode, flat ``{name_j<i>: value}`` (joints from 1); Cartesian episodes
     (with ``ee_pos``/``ee_ref``) get seed 000's e_max, e_avg, e_ss and time_to_tol [m, s] instead of
-    the joint-error metrics, with the reference stopping at ``motion_end`` [s]."""
+    the joint-error metrics, with the reference stopping at ``motion_end`` [s]. With ``input_span`` (the
+    actuator range per input, :func:`input_range`) also ``input_variation_j<i>``
+    (:func:`fuzzy_envs.metrics.input_variation`)."""
     row: dict[str, float] = {
         "steps": len(traj.t),
         "return": float(traj.rewards.sum()),
@@ -135,6 +151,8 @@ def episode_metrics(
         "peak_input": metrics.peak_input(traj.applied),
         "saturated_fraction": metrics.saturated_fraction(traj.saturated),
     }
+    if input_span is not None and traj.applied.ndim == 2 and traj.applied.shape[1] == np.size(input_span):
+        effort["input_variation"] = metrics.input_variation(traj.applied, input_span)
     if "ee_pos" in traj.extra:
         err = metrics.cartesian_error_norm(traj.extra["ee_pos"], traj.extra["ee_ref"])
         t_stop = float(t[-1]) - 0.4 if motion_end is None else motion_end
@@ -204,6 +222,7 @@ def evaluate(
         base = env.unwrapped
         t0 = float(getattr(base, "metric_t0", 0.0))
         motion_end = getattr(base, "motion_end_time", None)
+        span = input_range(env)
         rows = []
         for seed in seeds:
             traj = rollout(pol, env, int(seed))
@@ -214,7 +233,7 @@ def evaluate(
                 "env_id": env.spec.id if env.spec is not None else type(base).__name__,
                 "seed": int(seed),
             }
-            row.update(episode_metrics(traj, t0=t0, motion_end=motion_end))
+            row.update(episode_metrics(traj, t0=t0, motion_end=motion_end, input_span=span))
             rows.append(row)
     finally:
         if owned:
@@ -282,7 +301,7 @@ def _evaluate_batched(
                     "env_id": env_id,
                     "seed": int(seed),
                 }
-                row.update(episode_metrics(traj, t0=t0, motion_end=motion_end))
+                row.update(episode_metrics(traj, t0=t0, motion_end=motion_end, input_span=input_range(venv)))
                 rows.append(row)
     finally:
         if single is None:

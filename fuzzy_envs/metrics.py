@@ -116,6 +116,25 @@ def peak_input(u: Array) -> Array:
     return np.max(np.abs(np.asarray(u)), axis=0)
 
 
+def input_variation(u: Array, input_range: Array) -> Array:
+    """Mean |u_k − u_(k−1)| over the control periods per input, as a fraction of the input's range
+    ``input_range`` = high − low (the actuator's; unit-free, in [0, 1]): 0 for a constant input, 1 for a
+    full-range alternation every control period (bang-bang chatter); a smooth command that crosses its range
+    once in K periods scores about 1/K. A controller that is unstable in discrete time at its control period
+    and saturates shows up here when its tracking error does not (the swings average out). NaN for fewer
+    than two samples."""
+    u = np.asarray(u, float)
+    span = np.asarray(input_range, float).reshape(-1)
+    if u.ndim != 2 or span.shape != (u.shape[1],):
+        raise ValueError(f"input_variation needs u of shape (T, n) and one range per input, got {u.shape} and "
+                         f"{span.shape}")
+    if not (np.isfinite(span).all() and (span > 0).all()):
+        raise ValueError(f"input_range must be finite and > 0 per input (high - low), got {span.tolist()}")
+    if len(u) < 2:
+        return np.full(u.shape[1], np.nan)
+    return np.mean(np.abs(np.diff(u, axis=0)), axis=0) / span
+
+
 def saturated_fraction(saturated: Array) -> Array:
     """Fraction of control periods in which input i was clipped to its limit."""
     return np.mean(np.asarray(saturated, dtype=float), axis=0)

@@ -14,7 +14,9 @@ import scipy.stats
 import fuzzybench.benchmark.run
 from fuzzybench.benchmark import BenchmarkOptions, Task, run_benchmark
 from fuzzybench.benchmark.leaderboard import (
+    CHATTER,
     aggregate,
+    input_variation_summary,
     leaderboard,
     leaderboard_section,
     left_out,
@@ -183,6 +185,30 @@ def test_section_renders_and_writes_the_profile(tmp_path: Path) -> None:
     assert "| PPO (2 training seeds) |" in text
     assert "IQM [95 % CI]" in text and "![performance profile](plots/performance_profile.png)" in text
     assert (tmp_path / "plots" / "performance_profile.png").stat().st_size > 0
+
+
+def test_input_variation_columns_per_control_period(tmp_path: Path) -> None:
+    """Δu per family and control period: the worst joint's input variation averaged over finished episodes,
+    bold from CHATTER on; a failed episode does not count."""
+    def with_variation(rows: list[dict[str, Any]], j1: float, j2: float) -> list[dict[str, Any]]:
+        return [{**r, "input_variation_j1": j1, "input_variation_j2": j2} for r in rows]
+
+    table = _table(with_variation(_rows("PD", PD_RMS), 0.001, 0.002),
+                   with_variation(_rows("PD", PD_RMS, condition="nominal @10 ms"), 0.9, 0.4),
+                   with_variation(_rows("PPO@s0", 0.7 * PD_RMS, condition="nominal @10 ms"), 0.01, 0.03),
+                   with_variation(_rows("PPO@s1", 0.8 * PD_RMS, condition="nominal @10 ms",
+                                        failed=[True, False, False, False, False]), 0.05, 0.07))
+    summary = input_variation_summary(table).set_index(["family", "period"])
+    assert summary.loc[("PD", "native"), "input_variation"] == pytest.approx(0.002)
+    assert summary.loc[("PD", "@10 ms"), "input_variation"] == pytest.approx(0.9)
+    assert summary.loc[("PPO", "@10 ms"), "input_variation"] == pytest.approx((5 * 0.03 + 4 * 0.07) / 9)
+    assert summary.loc[("PPO", "@10 ms"), "episodes"] == 9  # the failed episode left out
+    assert ("PPO", "native") not in summary.index
+    text = "\n".join(leaderboard_section(table, tmp_path))
+    assert "| family | nominal | nominal @10 ms | Δu native | Δu @10 ms |" in text
+    pd_row = next(line for line in text.splitlines() if line.startswith("| PD "))
+    assert pd_row.rstrip(" |").endswith("| 0.002 | **0.9**") and 0.9 >= CHATTER
+    assert input_variation_summary(_table(_rows("PD", PD_RMS))).empty  # no column: no Δu
 
 
 def test_run_benchmark_writes_the_leaderboard_before_the_env_sections(tmp_path: Path,

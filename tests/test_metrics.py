@@ -47,6 +47,21 @@ def test_settling_overshoot_effort_saturation() -> None:
     np.testing.assert_allclose(metrics.saturated_fraction(sat), [np.mean(t > 4), 0.0])
 
 
+def test_input_variation_of_known_signals() -> None:
+    span = np.array([300.0, 120.0])  # ±150 / ±60 N·m
+    flat = np.column_stack([np.full(50, 20.0), np.full(50, -5.0)])
+    np.testing.assert_array_equal(metrics.input_variation(flat, span), [0.0, 0.0])
+    bang = np.column_stack([np.where(np.arange(51) % 2, 150.0, -150.0), np.where(np.arange(51) % 2, -60.0, 60.0)])
+    np.testing.assert_allclose(metrics.input_variation(bang, span), [1.0, 1.0])  # a full swing every period
+    ramp = np.column_stack([np.linspace(-150.0, 150.0, 11), np.linspace(60.0, -60.0, 11)])
+    np.testing.assert_allclose(metrics.input_variation(ramp, span), [0.1, 0.1])  # across the range in 10 periods
+    assert np.isnan(metrics.input_variation(flat[:1], span)).all()
+    with pytest.raises(ValueError, match="one range per input"):
+        metrics.input_variation(flat, span[:1])
+    with pytest.raises(ValueError, match=r"input_range must be finite and > 0.*-1\.0"):
+        metrics.input_variation(flat, np.array([300.0, -1.0]))
+
+
 def test_steady_state_error_uses_the_last_window() -> None:
     t = np.arange(0, 2.0 + 1e-9, 1e-3)
     e = np.column_stack([np.where(t > 1.8, 0.001, 1.0), -np.ones_like(t)])

@@ -50,7 +50,8 @@ from fuzzybench.benchmark.stats import bootstrap_ci
 from fuzzybench.policies import KINEMATIC, PAPER_CONTROLLERS
 from fuzzybench.repro.common import markdown_table
 
-__all__ = ["PAPER_CONTROLLERS", "REFERENCES", "aggregate", "leaderboard", "leaderboard_section", "left_out",
+__all__ = ["CHATTER", "PAPER_CONTROLLERS", "REFERENCES", "aggregate", "input_variation_summary", "leaderboard",
+           "leaderboard_section", "left_out",
            "normalized_scores", "performance_profile", "plot_performance_profile", "policy_family", "rl_verdicts",
            "stratified_bootstrap_indices", "training_seed"]
 
@@ -369,6 +370,34 @@ def plot_performance_profile(scores: pd.DataFrame, path: Path, band: bool = True
     return save_figure(fig, path)
 
 
+_VARIATION = re.compile(r"^input_variation_j\d+$")
+_PERIOD = re.compile(r"@(\S+ ms)$")
+#: a family whose worst joint's mean input variation reaches this is marked as chattering in the leaderboard
+CHATTER = 0.1
+
+
+def input_variation_summary(table: pd.DataFrame) -> pd.DataFrame:
+    """Per env, family and control period (``"@10 ms"`` for a condition named ``"… @10 ms"``, else
+    ``"native"``: the env's own period): ``input_variation``, the mean over the family's finished episodes of
+    the worst joint's ``input_variation_j<k>`` (:func:`fuzzy_envs.metrics.input_variation`: mean
+    |u_k − u_(k−1)| over the actuator range; ≈ 1 = a full-range swing every control period), and ``episodes``.
+    Empty where the table has no such column."""
+    columns = [c for c in table.columns if _VARIATION.match(c)]
+    out = ["env_id", "family", "period", "input_variation", "episodes"]
+    if not columns:
+        return pd.DataFrame(columns=out)
+    worst = table[columns].to_numpy(float)
+    finished = np.isfinite(worst).any(axis=1) & ~_failed(table)
+    frame = pd.DataFrame({
+        "env_id": table["env_id"].to_numpy(), "family": [policy_family(str(p)) for p in table["policy"]],
+        "period": [f"@{m[1]}" if (m := _PERIOD.search(str(c))) else "native" for c in table["condition"]],
+        "input_variation": np.where(finished, np.nanmax(np.where(np.isfinite(worst), worst, -np.inf), axis=1),
+                                    np.nan),
+    })[finished]
+    grouped = frame.groupby(["env_id", "family", "period"], sort=False)["input_variation"]
+    return grouped.agg(input_variation="mean", episodes="size").reset_index()[out]
+
+
 def _cell(r: pd.Series) -> str:
     """``mean [CI] (#rank)`` of a leaderboard row, failures noted, no CI for a one-episode cell."""
     note = f"#{r['rank']}" + (f", {r['failed']}/{r['runs']} failed" if r["failed"] else "")
@@ -403,14 +432,28 @@ def leaderboard_section(table: pd.DataFrame, out: Path, rl_families: Collection[
     if skipped:
         lines += ["Left out (no reference to normalise to): "
                   + "; ".join(f"{env} / {cond} ({why})" for env, cond, why in skipped) + ".", ""]
+    variation = input_variation_summary(table)
+    if not variation.empty:
+        lines += [f"`Δu <period>`: the family's input variation at that control period — the mean over its episodes "
+                  "of the worst joint's mean |u_k − u_(k−1)| over the actuator range (0 = a constant input, 1 = a "
+                  "full-range swing every control period); **bold** from "
+                  f"{CHATTER:g} on: the input chatters, which the RMS error does not show (a controller unstable "
+                  "in discrete time at that period can saturate back and forth around the reference).", ""]
     for env_id, sub in board.groupby("env_id", sort=False):
         conds = list(dict.fromkeys(sub["condition"]))
         order = sub.groupby("family", sort=False)["rank"].mean().sort_values(kind="stable").index
+        env_var = variation[variation["env_id"] == env_id]
+        periods = list(dict.fromkeys(env_var["period"]))
         rows = []
         for fam in order:
             fam_rows = sub[sub["family"] == fam].set_index("condition")
             row: dict[str, Any] = {"family": _label(fam, fam_rows["training_seeds"].iloc[0])}
             row.update({c: _cell(fam_rows.loc[c]) if c in fam_rows.index else "" for c in conds})
+            fam_var = env_var[env_var["family"] == fam].set_index("period")["input_variation"]
+            for period in periods:
+                value = fam_var.get(period, np.nan)
+                row[f"Δu {period}"] = "" if not np.isfinite(value) else (
+                    f"**{value:.2g}**" if value >= CHATTER else f"{value:.2g}")
             rows.append(row)
         lines += [f"### {env_id} (normalised to {sub['reference'].iloc[0]})", "", markdown_table(rows), ""]
     rl_set = set(rl_families) | set(board.loc[board["training_seeds"].notna(), "family"])

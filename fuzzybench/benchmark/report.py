@@ -25,7 +25,7 @@ __all__ = ["CARTESIAN_METRICS", "TRACKING_METRICS", "env_section", "format_ci", 
 
 TRACKING_METRICS = ["rms_j1", "rms_j2", "rms_j3", "rms_j4", "max_error_j1", "max_error_j2", "l2_deg",
                     "peak_input_j1", "peak_input_j2", "saturated_fraction_j1", "saturated_fraction_j2",
-                    "compute_mean_us"]
+                    "input_variation_j1", "input_variation_j2", "compute_mean_us"]
 CARTESIAN_METRICS = ["e_max", "e_avg", "e_ss", "time_to_tol", "compute_mean_us"]
 
 

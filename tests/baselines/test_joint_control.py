@@ -46,6 +46,18 @@ def test_pd_with_paper002_gains_is_stable_on_planar2() -> None:
     assert row["settling_time_j1"] < 10.0
 
 
+def test_scara_pd_chatters_at_ten_times_its_control_period() -> None:
+    """The SCARA's PD preset (tuned at the paper's 1 ms) is unstable in discrete time at 10 ms: its input swings
+    across the actuator range every period (input_variation near 1, saturated most of the time), while CTC's at
+    10 ms and the PD's at 1 ms stay smooth; the benchmark's leaderboard marks this (Δu columns)."""
+    coarse = evaluate(PD.from_env, "ScaraTrack-v0", seeds=[0], control_dt=0.01).iloc[0]
+    fine = evaluate(PD.from_env, "ScaraTrack-v0", seeds=[0]).iloc[0]
+    ctc = evaluate(ComputedTorque.from_env, "ScaraTrack-v0", seeds=[0], control_dt=0.01).iloc[0]
+    for j in (1, 2):
+        assert coarse[f"input_variation_j{j}"] > 0.5 and coarse[f"saturated_fraction_j{j}"] > 0.5
+        assert fine[f"input_variation_j{j}"] < 0.01 and ctc[f"input_variation_j{j}"] < 0.05
+
+
 def test_pd_gravity_beats_pd_on_vertical_arm() -> None:
     pd = evaluate(PD.from_env, "DirectDrive2Track-v0", seeds=[0], realism="ideal").iloc[0]
     pdg = evaluate(PDGravity.from_env, "DirectDrive2Track-v0", seeds=[0], realism="ideal").iloc[0]
