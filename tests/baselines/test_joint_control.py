@@ -58,6 +58,32 @@ def test_scara_pd_chatters_at_ten_times_its_control_period() -> None:
         assert fine[f"input_variation_j{j}"] < 0.01 and ctc[f"input_variation_j{j}"] < 0.05
 
 
+def test_scara_pd_preset_is_unstable_in_discrete_time_at_10_ms_on_the_stretched_arm() -> None:
+    """Why: the PD loop on the nominal inertia at q = 0 (arm stretched), held over each period (zero-order hold
+    of q̈ = M⁻¹u, exact for a constant M), has its spectral radius below 1 at 1 ms and above 1 at 10 ms; at
+    q₂ = 90° it is stable at both (the chatter depends on the configuration). ``pytest -s`` prints the radii."""
+    import gymnasium as gym
+
+    from baselines.joint_control import PD_PRESETS
+
+    env = gym.make("ScaraTrack-v0")
+    model = env.unwrapped.nominal_model()
+    env.close()
+    gains = np.hstack([np.diag(PD_PRESETS["scara"][0]), np.diag(PD_PRESETS["scara"][1])])
+
+    def radius(q: np.ndarray, period: float) -> float:
+        m_inv = np.linalg.inv(model.mass_matrix(q))
+        a = np.block([[np.eye(2), period * np.eye(2)], [np.zeros((2, 2)), np.eye(2)]])
+        b = np.vstack([0.5 * period**2 * m_inv, period * m_inv])
+        return float(np.abs(np.linalg.eigvals(a - b @ gains)).max())
+
+    stretched, bent = np.zeros(2), np.array([0.0, np.pi / 2])
+    radii = {(name, dt): radius(q, dt) for name, q in (("q=0", stretched), ("q2=90deg", bent)) for dt in (1e-3, 1e-2)}
+    print("\nSCARA PD preset, discrete-time spectral radius:", {k: round(v, 3) for k, v in radii.items()})
+    assert radii[("q=0", 1e-3)] < 1.0 < radii[("q=0", 1e-2)]
+    assert radii[("q2=90deg", 1e-3)] < 1.0 and radii[("q2=90deg", 1e-2)] < 1.0
+
+
 def test_pd_gravity_beats_pd_on_vertical_arm() -> None:
     pd = evaluate(PD.from_env, "DirectDrive2Track-v0", seeds=[0], realism="ideal").iloc[0]
     pdg = evaluate(PDGravity.from_env, "DirectDrive2Track-v0", seeds=[0], realism="ideal").iloc[0]
