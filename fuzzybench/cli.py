@@ -153,7 +153,7 @@ def _evaluate(args: argparse.Namespace, call: Invocation) -> int:
             raise
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    shown = ("rms_", "max_error", "l2_deg", "e_avg", "e_ss", "peak_input", "compute_mean")
+    shown = ("rms_", "max_error", "l2_deg", "e_avg", "e_ss", "peak_input", "input_variation", "compute_mean")
     cols = [c for c in table.columns if c.startswith(shown)]
     print(table[["policy", "seed", *cols]].to_string(index=False))
     print(f"wrote {args.out / 'results.csv'}")
