@@ -32,7 +32,9 @@ FIELDS = ("q", "qd", "q_ref", "qd_ref", "qdd_ref")
 
 #: PD presets per robot: seed 002's gains (Kp [V/rad], Kd [V·s/rad]) for planar2; for the
 #: torque-driven arms, gains [N·m/rad, N·m·s/rad] giving ω_n = √(K_p/M_ii) ≈ 13–20 rad/s on
-#: direct_drive2 and 25–45 rad/s on scara over the workspace (no paper gives PD gains for them).
+#: direct_drive2 and 25–45 rad/s on scara over the workspace (no paper gives PD gains for them),
+#: for the env's default control period; :meth:`PD.from_env` scales them for a coarser one
+#: (:func:`period_gain_scale`).
 PD_PRESETS: dict[str, tuple[tuple[float, ...], tuple[float, ...]]] = {
     "planar2": ((40.0, 30.0), (0.01, 0.005)),
     "direct_drive2": ((400.0, 40.0), (40.0, 4.0)),
@@ -45,6 +47,54 @@ CTC_PRESETS: dict[str, tuple[tuple[float, ...], tuple[float, ...]]] = {
     "direct_drive2": ((1500.0, 1500.0), (77.5, 77.5)),
     "scara": ((1600.0, 1600.0), (80.0, 80.0)),
 }
+
+
+#: Inertia factor the period check assumes: the lightest arm of the benchmark's ``plant ±20 %`` condition
+PERIOD_CHECK_INERTIA = 0.8
+
+
+def zoh_pd_radius(model: DynamicsModel, kp: Array, kd: Array, period: float, q: Array,
+                  inertia_factor: float = 1.0) -> Array:
+    """Spectral radius of the sampled PD loop at each configuration ``q`` (…, n) [rad].
+
+    The plant is q̈ = M(q)⁻¹ u with M the model's mass matrix × ``inertia_factor``, frozen at q (gravity,
+    Coriolis and friction left out), u = K_p e + K_d ė held over each ``period`` [s] (zero-order hold, exact
+    for a constant M); the loop is stable at q when the radius is below 1. Gains per joint: ``kp``
+    [N·m/rad], ``kd`` [N·m·s/rad]."""
+    m_inv = np.linalg.inv(inertia_factor * model.mass_matrix(np.asarray(q, float)))
+    n = m_inv.shape[-1]
+    eye, zero = np.eye(n), np.zeros((n, n))
+    a = np.block([[eye, period * eye], [zero, eye]])
+    b = np.concatenate([0.5 * period**2 * m_inv, period * m_inv], axis=-2)
+    gains = np.hstack([np.diag(np.asarray(kp, float)), np.diag(np.asarray(kd, float))])
+    return np.abs(np.linalg.eigvals(a - b @ gains)).max(axis=-1)
+
+
+def _configuration_grid(env: Any) -> Array:
+    """Configurations (m, n) [rad] the period check covers: joint 1 at 0 (it does not enter M of a serial arm
+    with a vertical first axis or of a planar arm), the other joints over their range (clipped to ±π) — 73
+    points for two joints, 9 per joint beyond."""
+    joints = env.unwrapped.base_spec.joints
+    axes = [np.zeros(1)] + [np.linspace(max(j.lower, -np.pi), min(j.upper, np.pi), 73 if len(joints) == 2 else 9)
+                            for j in joints[1:]]
+    return np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, len(joints))
+
+
+def period_gain_scale(model: DynamicsModel, kp: Array, kd: Array, period: float, q: Array,
+                      inertia_factor: float = PERIOD_CHECK_INERTIA) -> float:
+    """The largest s in (0, 1] at which the PD gains (K_p s², K_d s: ω_n × s at the same damping ratio) keep
+    the sampled loop (:func:`zoh_pd_radius`, inertia × ``inertia_factor``) stable at every configuration of
+    ``q`` at the control ``period`` [s]; 1 when the gains as given are (bisection to 1e-6 otherwise)."""
+    def stable(s: float) -> bool:
+        return bool((zoh_pd_radius(model, kp * s * s, kd * s, period, q, inertia_factor) < 1.0).all())
+
+    if stable(1.0):
+        return 1.0
+    low, high = 0.0, 1.0
+    while high - low > 1e-6:
+        mid = 0.5 * (low + high)
+        low, high = (mid, high) if stable(mid) else (low, mid)
+    return low
 
 
 #: A map (q (…, n_joints) [rad], τ (…, n_joints) [N·m]) → actuator inputs (…, n_actions)
@@ -116,7 +166,12 @@ class PD(_JointController):
     """u = K_p e + K_d ė with e = q_d − q, ė = q̇_d − q̇ (independent joints), clipped to the bounds.
 
     ``PD.from_env(env)`` uses seed 002's gains on ``Planar2Track-v0`` (K_p = 40, 30 V/rad,
-    K_d = 0.01, 0.005 V·s/rad) and the :data:`PD_PRESETS` on the other robots.
+    K_d = 0.01, 0.005 V·s/rad) and the :data:`PD_PRESETS` on the other robots. On the torque-driven arms
+    the presets are for the env's default control period: at a coarser ``control_dt`` where the sampled
+    loop would be unstable somewhere in the workspace (:func:`zoh_pd_radius` on the nominal inertia ×
+    :data:`PERIOD_CHECK_INERTIA`), ``from_env`` lowers ω_n by the factor :func:`period_gain_scale` gives
+    (K_p s², K_d s) — on the SCARA at 10 ms s = 0.34, where the preset itself swings between its bounds
+    every period. ``from_env(env, scale_to_period=False)`` keeps the preset.
     """
 
     def __init__(
@@ -142,9 +197,18 @@ class PD(_JointController):
         return {"kp": kp, "kd": kd, **_spaces(env)}
 
     @classmethod
-    def from_env(cls, env: Any, **overrides: Any) -> PD:
-        """The robot's PD preset (:data:`PD_PRESETS`); keyword overrides replace any argument."""
-        return cls(**{**cls._preset_kwargs(env), **overrides})
+    def from_env(cls, env: Any, *, scale_to_period: bool = True, **overrides: Any) -> PD:
+        """The robot's PD preset (:data:`PD_PRESETS`), on a torque-driven arm scaled to the env's control
+        period unless ``scale_to_period`` is False (see the class docstring); keyword overrides replace any
+        argument (given gains are used as they are)."""
+        kwargs = cls._preset_kwargs(env)
+        base = env.unwrapped
+        if (scale_to_period and _robot(env) in PD_PRESETS and base.action_unit == "N·m"
+                and not {"kp", "kd"} & overrides.keys()):
+            kp, kd = np.asarray(kwargs["kp"], float), np.asarray(kwargs["kd"], float)
+            s = period_gain_scale(base.nominal_model(), kp, kd, base.control_dt, _configuration_grid(env))
+            kwargs = {**kwargs, "kp": kp * s * s, "kd": kd * s}
+        return cls(**{**kwargs, **overrides})
 
     def _law(self, q: Array, qd: Array, q_ref: Array, qd_ref: Array, qdd_ref: Array) -> Array:
         return self.kp * (q_ref - q) + self.kd * (qd_ref - qd)

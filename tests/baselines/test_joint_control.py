@@ -46,16 +46,65 @@ def test_pd_with_paper002_gains_is_stable_on_planar2() -> None:
     assert row["settling_time_j1"] < 10.0
 
 
-def test_scara_pd_chatters_at_ten_times_its_control_period() -> None:
+def test_scara_pd_preset_chatters_at_ten_times_its_control_period() -> None:
     """The SCARA's PD preset (tuned at the paper's 1 ms) is unstable in discrete time at 10 ms: its input swings
     across the actuator range every period (input_variation near 1, saturated most of the time), while CTC's at
     10 ms and the PD's at 1 ms stay smooth; the benchmark's leaderboard marks this (Δu columns)."""
-    coarse = evaluate(PD.from_env, "ScaraTrack-v0", seeds=[0], control_dt=0.01).iloc[0]
+    def preset(env: object) -> PD:  # a factory env -> PD with the 1 ms gains kept
+        return PD.from_env(env, scale_to_period=False)
+
+    coarse = evaluate(preset, "ScaraTrack-v0", seeds=[0], control_dt=0.01).iloc[0]
     fine = evaluate(PD.from_env, "ScaraTrack-v0", seeds=[0]).iloc[0]
     ctc = evaluate(ComputedTorque.from_env, "ScaraTrack-v0", seeds=[0], control_dt=0.01).iloc[0]
     for j in (1, 2):
         assert coarse[f"input_variation_j{j}"] > 0.5 and coarse[f"saturated_fraction_j{j}"] > 0.5
         assert fine[f"input_variation_j{j}"] < 0.01 and ctc[f"input_variation_j{j}"] < 0.05
+
+
+def test_pd_from_env_scales_its_gains_to_a_coarse_control_period() -> None:
+    """At every robot's default period (and on the direct-drive arm at 10 ms) ``from_env`` gives the presets;
+    on the SCARA at 10 ms it lowers ω_n to the largest factor at which the sampled loop on the −20 % inertia
+    stays stable (a 1 % larger factor is not), and that PD is smooth at 10 ms and tracks joint 2 of the paper
+    step better than the chattering preset (measured 0.027 vs 0.158 rad)."""
+    import gymnasium as gym
+
+    from baselines.joint_control import (
+        PD_PRESETS,
+        PERIOD_CHECK_INERTIA,
+        _configuration_grid,
+        period_gain_scale,
+        zoh_pd_radius,
+    )
+
+    defaults = (("ScaraTrack-v0", "scara", None), ("DirectDrive2Track-v0", "direct_drive2", None),
+                ("DirectDrive2Track-v0", "direct_drive2", 0.01), ("Planar2Track-v0", "planar2", 0.01))
+    for env_id, robot, period in defaults:
+        env = gym.make(env_id, **({} if period is None else {"control_dt": period}))
+        for cls in (PD, PDGravity):
+            pol = cls.from_env(env)
+            np.testing.assert_array_equal(pol.kp, PD_PRESETS[robot][0])
+            np.testing.assert_array_equal(pol.kd, PD_PRESETS[robot][1])
+        env.close()
+    env = gym.make("ScaraTrack-v0", control_dt=0.01)
+    kp, kd = (np.asarray(g, float) for g in PD_PRESETS["scara"])
+    model, grid = env.unwrapped.nominal_model(), _configuration_grid(env)
+    s = period_gain_scale(model, kp, kd, 0.01, grid)
+    assert 0.2 < s < 0.5
+    for cls in (PD, PDGravity):
+        pol = cls.from_env(env)
+        np.testing.assert_allclose(pol.kp, kp * s * s, rtol=1e-12)
+        np.testing.assert_allclose(pol.kd, kd * s, rtol=1e-12)
+    radius = zoh_pd_radius(model, kp * s * s, kd * s, 0.01, grid, PERIOD_CHECK_INERTIA)
+    assert radius.max() < 1.0 < zoh_pd_radius(model, kp * (1.01 * s) ** 2, kd * 1.01 * s, 0.01, grid,
+                                              PERIOD_CHECK_INERTIA).max()
+    np.testing.assert_array_equal(PD.from_env(env, kp=kp, kd=kd).kd, kd)  # given gains are used as they are
+    np.testing.assert_array_equal(PD.from_env(env, scale_to_period=False).kp, kp)
+    scaled = evaluate(PD.from_env(env), env, seeds=[0]).iloc[0]
+    preset = evaluate(PD.from_env(env, scale_to_period=False), env, seeds=[0]).iloc[0]
+    env.close()
+    assert scaled["input_variation_j1"] < 0.01 and scaled["input_variation_j2"] < 0.01
+    assert scaled["saturated_fraction_j1"] == 0 and scaled["saturated_fraction_j2"] == 0
+    assert scaled["rms_j2"] < 0.5 * preset["rms_j2"]
 
 
 def test_scara_pd_preset_is_unstable_in_discrete_time_at_10_ms_on_the_stretched_arm() -> None:
