@@ -10,7 +10,8 @@
 # 10 M + continued models ended at 0.020, 0.060, 0.040 / 0.45, 0.52, 0.70). ScaraTrack-v0: 20 M from scratch by
 # the suite command too (1399 / 1415 / 1268 s; held-out / paper at 4 kg 0.038, 0.020, 0.032 / 0.059, 0.0073, 0.045
 # rad, the earlier 10 M + continued models 0.031, 0.025, 0.036 / 0.040, 0.024, 0.039); on PyBullet
-# (scripts/score_conditions.py ScaraTrack-v0 SelfOrganizingFuzzy <new> <earlier>, PD = 1, paper / nominal /
+# (scripts/score_conditions.py ScaraTrack-v0 SelfOrganizingFuzzy <new> <earlier>, PD = 1 [the 1 ms preset at
+# 10 ms, before commit b86ed00 lowered PD's gains there], paper / nominal /
 # payload 4 kg / plant / dist / random): s0 3.59 / 2.70 / 1.57 / 2.72 / 3.10 / 0.44 (earlier 2.88 / 2.14 / 1.08 /
 # 1.87 / 2.28 / 0.36), s1 0.55 / 0.41 / 0.21 / 0.39 / 0.50 / 0.43 (1.86 / 1.36 / 0.72 / 1.30 / 1.54 / 0.51),
 # s2 4.02 / 2.96 / 1.44 / 2.82 / 3.45 / 0.43 (3.65 / 2.78 / 1.16 / 2.61 / 2.96 / 0.44): seed 1 now beats PD in every

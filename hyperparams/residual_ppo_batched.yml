@@ -8,7 +8,9 @@
 # (1343 / 1372 / 1409 s, the SOFC driven as one batched object, SelfOrganizingFuzzy.batch; the earlier models over
 # SOFC, 3 M then continued to 20 M with --reopen and the SOFC called arm by arm, took 43-48 min).
 # The shipped models over SOFC (with the dead zone of trial dz3 below), scored in every quick benchmark condition
-# at 10 ms (PD = 1; 5 seeds per multi-seed condition) by
+# at 10 ms (PD = 1; 5 seeds per multi-seed condition; measured before commit b86ed00, when PD at 10 ms was the
+# SCARA's 1 ms preset, chattering there: today's PD.from_env lowers its gains to 10 ms, so rerunning gives
+# other values, the same ratios to SOFC to within the per-joint weighting) by
 #   python scripts/score_conditions.py ScaraTrack-v0 SelfOrganizingFuzzy models/residual_ppo_sofc/ScaraTrack-v0/s0 \
 #       models/residual_ppo_sofc/ScaraTrack-v0/s1 models/residual_ppo_sofc/ScaraTrack-v0/s2
 #   condition (@10 ms)       SOFC     s0       s1       s2       (the models without the dead zone, s0, s1, s2)
