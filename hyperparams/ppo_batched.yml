@@ -15,10 +15,13 @@
 # payload 4 kg / plant / dist / random): s0 3.59 / 2.70 / 1.57 / 2.72 / 3.10 / 0.44 (earlier 2.88 / 2.14 / 1.08 /
 # 1.87 / 2.28 / 0.36), s1 0.55 / 0.41 / 0.21 / 0.39 / 0.50 / 0.43 (1.86 / 1.36 / 0.72 / 1.30 / 1.54 / 0.51),
 # s2 4.02 / 2.96 / 1.44 / 2.82 / 3.45 / 0.43 (3.65 / 2.78 / 1.16 / 2.61 / 2.96 / 0.44): seed 1 now beats PD in every
-# condition, seeds 0 and 2 are worse than before. Planar2Track-v0: the first 10 M trained at once, the second 10 M
-# continued from the shipped 10 M models (train_suite.py --reopen, then the same command; see models/README.md):
-# the command with this file trains 20 M from scratch, a model of the same budget, not the shipped bits (a resume
-# reseeds).
+# condition, seeds 0 and 2 are worse than before. Planar2Track-v0: seeds 0 and 1 20 M from scratch by the suite
+# command (2985 / 2853 s two at a time, 6.7-7.5 k steps/s that day; held-out / paper 0.0135, 0.0153 / 0.0255, 0.0131
+# rad, where the earlier 10 M + continued models ended at 0.0134, 0.0151 / 0.0171, 0.0099; on PyBullet, quick
+# conditions @10 ms, PD = 1, paper / nominal / payload / plant / dist / random: s0 0.47 / 0.54 / 0.53 / 0.57 / 0.58 /
+# 0.40, was 0.54 / 0.52 / 0.40 / 0.52 / 0.52 / 0.41; s1 0.43 / 0.41 / 0.46 / 0.36 / 0.37 / 0.42, was 0.52 / 0.64 /
+# 0.21 / 0.58 / 0.59 / 0.35); seed 2 is still the 10 M model continued to 20 M (train_suite.py --reopen, then the
+# same command; see models/README.md), a model of the same budget as this file's command trains, not its bits.
 # Small sweep that chose gamma and the learning rate (Planar2Track-v0 with the
 # suite's domain randomisation, 3 M steps, held-out RMS error [rad] on 16 held-out seeds; PD: 0.052):
 #   A  gamma 0.98, lr 3e-4, 64x64, gSDE                         0.116   (1 M: 0.64)
