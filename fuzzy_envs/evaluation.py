@@ -293,6 +293,7 @@ def _evaluate_batched(
                 venv.close()
             t0 = float(getattr(venv, "metric_t0", 0.0))
             motion_end = getattr(venv, "motion_end_time", None)
+            span = input_range(venv)
             for seed, traj in zip(chunk, trajs, strict=True):
                 if trajectories is not None:
                     trajectories.append(traj)
@@ -301,7 +302,7 @@ def _evaluate_batched(
                     "env_id": env_id,
                     "seed": int(seed),
                 }
-                row.update(episode_metrics(traj, t0=t0, motion_end=motion_end, input_span=input_range(venv)))
+                row.update(episode_metrics(traj, t0=t0, motion_end=motion_end, input_span=span))
                 rows.append(row)
     finally:
         if single is None:

@@ -386,13 +386,13 @@ def input_variation_summary(table: pd.DataFrame) -> pd.DataFrame:
     out = ["env_id", "family", "period", "input_variation", "episodes"]
     if not columns:
         return pd.DataFrame(columns=out)
-    worst = table[columns].to_numpy(float)
-    finished = np.isfinite(worst).any(axis=1) & ~_failed(table)
+    values = table[columns].to_numpy(float)
+    worst = np.where(np.isfinite(values), values, -np.inf).max(axis=1)  # -inf: no joint has a value
+    finished = np.isfinite(worst) & ~_failed(table)
     frame = pd.DataFrame({
         "env_id": table["env_id"].to_numpy(), "family": [policy_family(str(p)) for p in table["policy"]],
         "period": [f"@{m[1]}" if (m := _PERIOD.search(str(c))) else "native" for c in table["condition"]],
-        "input_variation": np.where(finished, np.nanmax(np.where(np.isfinite(worst), worst, -np.inf), axis=1),
-                                    np.nan),
+        "input_variation": worst,
     })[finished]
     grouped = frame.groupby(["env_id", "family", "period"], sort=False)["input_variation"]
     return grouped.agg(input_variation="mean", episodes="size").reset_index()[out]

@@ -89,6 +89,7 @@ def test_pd_from_env_scales_its_gains_to_a_coarse_control_period() -> None:
     kp, kd = (np.asarray(g, float) for g in PD_PRESETS["scara"])
     model, grid = env.unwrapped.nominal_model(), _configuration_grid(env)
     s = period_gain_scale(model, kp, kd, 0.01, grid)
+    print(f"\nSCARA PD at 10 ms: gain scale s = {s:.3f}")
     assert 0.2 < s < 0.5
     for cls in (PD, PDGravity):
         pol = cls.from_env(env)
@@ -102,6 +103,8 @@ def test_pd_from_env_scales_its_gains_to_a_coarse_control_period() -> None:
     scaled = evaluate(PD.from_env(env), env, seeds=[0]).iloc[0]
     preset = evaluate(PD.from_env(env, scale_to_period=False), env, seeds=[0]).iloc[0]
     env.close()
+    print(f"paper step rms j1 / j2 [rad]: scaled {scaled['rms_j1']:.4f} / {scaled['rms_j2']:.4f}, "
+          f"preset {preset['rms_j1']:.4f} / {preset['rms_j2']:.4f}")
     assert scaled["input_variation_j1"] < 0.01 and scaled["input_variation_j2"] < 0.01
     assert scaled["saturated_fraction_j1"] == 0 and scaled["saturated_fraction_j2"] == 0
     assert scaled["rms_j2"] < 0.5 * preset["rms_j2"]
@@ -110,27 +113,30 @@ def test_pd_from_env_scales_its_gains_to_a_coarse_control_period() -> None:
 def test_scara_pd_preset_is_unstable_in_discrete_time_at_10_ms_on_the_stretched_arm() -> None:
     """Why: the PD loop on the nominal inertia at q = 0 (arm stretched), held over each period (zero-order hold
     of q̈ = M⁻¹u, exact for a constant M), has its spectral radius below 1 at 1 ms and above 1 at 10 ms; at
-    q₂ = 90° it is stable at both (the chatter depends on the configuration). ``pytest -s`` prints the radii."""
+    q₂ = 90° it is stable at both (the chatter depends on the configuration). ``zoh_pd_radius`` equals the
+    radius of scipy's exact zero-order-hold discretisation. ``pytest -s`` prints the radii."""
     import gymnasium as gym
+    from scipy.signal import cont2discrete
 
-    from baselines.joint_control import PD_PRESETS
+    from baselines.joint_control import PD_PRESETS, zoh_pd_radius
 
     env = gym.make("ScaraTrack-v0")
     model = env.unwrapped.nominal_model()
     env.close()
-    gains = np.hstack([np.diag(PD_PRESETS["scara"][0]), np.diag(PD_PRESETS["scara"][1])])
-
-    def radius(q: np.ndarray, period: float) -> float:
-        m_inv = np.linalg.inv(model.mass_matrix(q))
-        a = np.block([[np.eye(2), period * np.eye(2)], [np.zeros((2, 2)), np.eye(2)]])
-        b = np.vstack([0.5 * period**2 * m_inv, period * m_inv])
-        return float(np.abs(np.linalg.eigvals(a - b @ gains)).max())
-
+    kp, kd = (np.asarray(g, float) for g in PD_PRESETS["scara"])
     stretched, bent = np.zeros(2), np.array([0.0, np.pi / 2])
-    radii = {(name, dt): radius(q, dt) for name, q in (("q=0", stretched), ("q2=90deg", bent)) for dt in (1e-3, 1e-2)}
+    radii = {(name, dt): float(zoh_pd_radius(model, kp, kd, dt, q))
+             for name, q in (("q=0", stretched), ("q2=90deg", bent)) for dt in (1e-3, 1e-2)}
     print("\nSCARA PD preset, discrete-time spectral radius:", {k: round(v, 3) for k, v in radii.items()})
     assert radii[("q=0", 1e-3)] < 1.0 < radii[("q=0", 1e-2)]
     assert radii[("q2=90deg", 1e-3)] < 1.0 and radii[("q2=90deg", 1e-2)] < 1.0
+    gains = np.hstack([np.diag(kp), np.diag(kd)])
+    for q in (stretched, bent):
+        a_c = np.block([[np.zeros((2, 2)), np.eye(2)], [np.zeros((2, 2)), np.zeros((2, 2))]])
+        b_c = np.vstack([np.zeros((2, 2)), np.linalg.inv(model.mass_matrix(q))])
+        a_d, b_d, *_ = cont2discrete((a_c, b_c, np.eye(4), np.zeros((4, 2))), 1e-2, method="zoh")
+        expected = np.abs(np.linalg.eigvals(a_d - b_d @ gains)).max()
+        np.testing.assert_allclose(zoh_pd_radius(model, kp, kd, 1e-2, q), expected, rtol=1e-9)
 
 
 def test_pd_gravity_beats_pd_on_vertical_arm() -> None:
