@@ -7,7 +7,8 @@
    periods: env steps/s and physics steps/s (env steps × physics steps per control step) of
    ``gym.make_vec(id, num_envs=N, vectorization_mode="vector_entry_point")`` for every N (zero input, default
    episodes, autoresets included), beside the PyBullet env ``gym.make(id)`` (one env, the same periods), and the
-   ratio of physics steps/s. Interleaved repeats, best of each (the machine is shared).
+   ratio of physics steps/s. Interleaved repeats, best of each (the machine is shared). On the 4R / 7-DOF arms
+   also the numpy servo (``compiled_servo=False``) beside the compiled one, as a ratio from the same repeats.
 2. **PPO.** stable-baselines3 PPO (64×64 networks, VecNormalize, actions rescaled to [−1, 1], ``control_dt`` 10 ms
    as in ``hyperparams/ppo.yml``) on Planar2Track-v0: the vector env with N = 1024 and rollouts sized for many
    envs (n_steps 16, batch 4096; 10 epochs as in ppo.yml, and 5), the PyBullet env with the same settings on 64
@@ -32,6 +33,7 @@ import fuzzy_envs  # noqa: F401 - registers the ids
 
 TRACKING = ("Planar2Track-v0", "DirectDrive2Track-v0", "ScaraTrack-v0")
 KINEMATIC = ("Planar2Reach-v0", "Planar4Reach-v0", "Arm7Reach-v0")  # PathTrack: the same arms and servo
+COMPILED = ("Planar4Reach-v0", "Arm7Reach-v0", "Planar4PathTrack-v0", "Arm7PathTrack-v0")
 
 
 def _rate(step: Callable[[], Any], seconds: float) -> float:
@@ -46,10 +48,10 @@ def _rate(step: Callable[[], Any], seconds: float) -> float:
     return calls / elapsed
 
 
-def vector_rate(env_id: str, n_envs: int, seconds: float) -> tuple[float, int]:
+def vector_rate(env_id: str, n_envs: int, seconds: float, **kwargs: Any) -> tuple[float, int]:
     """(vector steps/s, physics steps per control step) of the batched env with ``n_envs`` arms (zero input, the
-    default episodes; autoresets included)."""
-    env = gym.make_vec(env_id, num_envs=n_envs, vectorization_mode="vector_entry_point")
+    default episodes; autoresets included); ``kwargs`` go to ``gym.make_vec``."""
+    env = gym.make_vec(env_id, num_envs=n_envs, vectorization_mode="vector_entry_point", **kwargs)
     env.reset(seed=0)
     actions = np.zeros((n_envs, env.single_action_space.shape[0]))
     rate = _rate(lambda: env.step(actions), seconds)
@@ -78,20 +80,36 @@ def throughput(ids: list[str], sizes: list[int], seconds: float, repeats: int) -
     print("## Env throughput (default periods; physics steps/s = env steps/s × physics steps per control step)\n")
     print(f"| {'env':22s} | {'N':>5s} | {'env steps/s':>12s} | {'physics steps/s':>15s} | {'× PyBullet env':>14s} |")
     print(f"|{'-' * 24}|{'-' * 7}|{'-' * 14}|{'-' * 17}|{'-' * 16}|")
+    numpy_rows = []
     for env_id in ids:
+        # the 4R / 7-DOF arms' servo runs compiled; its numpy version is measured beside it in the same repeats
+        both = env_id in COMPILED
         vec_best = dict.fromkeys(sizes, 0.0)
+        np_best = dict.fromkeys(sizes, 0.0)
         pb_best, substeps = 0.0, 1
         for _ in range(repeats):  # interleaved: each repeat sees the same load on both sides
             pb_best = max(pb_best, pybullet_rate(env_id, seconds))
             for n in sizes:
                 rate, substeps = vector_rate(env_id, n, seconds)
                 vec_best[n] = max(vec_best[n], rate * n)
+                if both:
+                    rate, _ = vector_rate(env_id, n, seconds, compiled_servo=False)
+                    np_best[n] = max(np_best[n], rate * n)
         pb_phys = pb_best * substeps
         print(f"| {env_id:22s} | {'PyB':>5s} | {pb_best:12,.0f} | {pb_phys:15,.0f} | {1.0:14.2f} |")
         for n in sizes:
             phys = vec_best[n] * substeps
             print(f"| {'':22s} | {n:5d} | {vec_best[n]:12,.0f} | {phys:15,.0f} | {phys / pb_phys:14.1f} |")
+        if both:
+            numpy_rows += [(env_id, n, vec_best[n], np_best[n]) for n in sizes]
     print()
+    if numpy_rows:
+        print("## Compiled servo (numba) against the numpy servo of the same env (env steps/s, same repeats)\n")
+        print(f"| {'env':22s} | {'N':>5s} | {'compiled':>10s} | {'numpy':>10s} | {'ratio':>6s} |")
+        print(f"|{'-' * 24}|{'-' * 7}|{'-' * 12}|{'-' * 12}|{'-' * 8}|")
+        for env_id, n, fast, slow in numpy_rows:
+            print(f"| {env_id:22s} | {n:5d} | {fast:10,.0f} | {slow:10,.0f} | {fast / slow:6.1f} |")
+        print()
 
 
 # --- PPO -----------------------------------------------------------------------------------------------------------

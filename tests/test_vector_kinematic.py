@@ -6,6 +6,10 @@ precision, see fuzzy_envs.vector.kinematic); observations to float32 rounding of
 
 from __future__ import annotations
 
+import hashlib
+import subprocess
+import sys
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -14,6 +18,7 @@ import fuzzy_envs  # noqa: F401
 from fuzzy_envs.robots.dynamics import RigidBodyModel
 from fuzzy_envs.vector import KinematicVectorEnv
 from fuzzy_envs.vector.chain import SerialChainBatch, TwoLinkChain, batched_chain
+from fuzzy_envs.vector.servo_jit import CompiledServo
 
 KINEMATIC = ["Planar2Reach-v0", "Planar4Reach-v0", "Arm7Reach-v0",
              "Planar2PathTrack-v0", "Planar4PathTrack-v0", "Arm7PathTrack-v0"]  # fmt: skip
@@ -137,7 +142,10 @@ def test_batched_chain_equals_rnea_and_pybullet(env_id: str) -> None:
     rng = np.random.default_rng(1)
     q, qd = rng.uniform(-2.0, 2.0, (6, n)), rng.uniform(-3.0, 3.0, (6, n))
     rnea = RigidBodyModel(spec, include_friction=False)
-    for model in (chain, general):
+    models: list = [chain, general]
+    if n > 2:  # the compiled per-arm formulas (the 4R / 7-DOF servo)
+        models.append(CompiledServo(general, 1.0, 1.0, np.ones(n), -np.ones(n), np.ones(n)))
+    for model in models:
         mass, bias = model.dynamics(q, qd)
         assert np.allclose(mass, rnea.mass_matrix(q), rtol=1e-12, atol=1e-12)
         assert np.allclose(bias, rnea.rnea(q, qd, np.zeros_like(q)), rtol=1e-12, atol=1e-12)
@@ -145,3 +153,47 @@ def test_batched_chain_equals_rnea_and_pybullet(env_id: str) -> None:
         assert np.allclose(general.mass_matrix(q[k : k + 1])[0], u.sim.mass_matrix(q[k]), rtol=1e-12, atol=1e-12)
         assert np.allclose(general.bias(q[k : k + 1], qd[k : k + 1])[0],
                            u.sim.inverse_dynamics(q[k], qd[k], np.zeros(n)), rtol=1e-12, atol=1e-12)  # fmt: skip
+
+
+def _servo_rollout(env_id: str, compiled: bool, steps: int, scale: float, n: int = 4) -> tuple[np.ndarray, ...]:
+    """Joint angles, peak servo torques and rewards of ``steps`` random large-increment steps of ``n`` arms."""
+    vec = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point", compiled_servo=compiled)
+    assert (vec._servo is not None) == compiled
+    vec.reset(seed=5)
+    rng = np.random.default_rng(5)
+    hi = vec.single_action_space.high
+    qs, peaks, rewards = [], [], []
+    for _ in range(steps):
+        _, reward, _, _, info = vec.step(scale * rng.uniform(-1.0, 1.0, (n, len(hi))) * hi)
+        qs.append(info["q"])
+        peaks.append(info["servo_torque"])
+        rewards.append(reward)
+    return np.array(qs), np.array(peaks), np.array(rewards)
+
+
+@pytest.mark.parametrize("env_id", ["Planar4PathTrack-v0", "Arm7PathTrack-v0"])
+def test_compiled_servo_equals_numpy_servo(env_id: str) -> None:
+    """The numba servo against the numpy one on full increments that keep joints on their limits (limit rows)."""
+    q_c, peak_c, rew_c = _servo_rollout(env_id, True, 150, 1.0)
+    q_n, peak_n, rew_n = _servo_rollout(env_id, False, 150, 1.0)
+    upper = np.array([j.upper for j in gym.make(env_id).unwrapped.base_spec.joints])
+    assert (np.abs(q_n) >= upper - 1e-3).any(axis=-1).sum() >= 5  # limit rows were exercised
+    assert np.abs(q_c - q_n).max() <= TOL_Q
+    assert np.allclose(peak_c, peak_n, rtol=1e-9, atol=1e-9) and np.abs(rew_c - rew_n).max() <= 1e-9
+
+
+def test_compiled_servo_same_floats_in_fresh_processes() -> None:
+    """Compiled (or loaded from numba's cache) in another process, the servo gives the same bytes."""
+    code = (
+        "import hashlib, numpy as np, gymnasium as gym, fuzzy_envs\n"
+        "v = gym.make_vec('Arm7PathTrack-v0', num_envs=3, vectorization_mode='vector_entry_point')\n"
+        "v.reset(seed=2); rng = np.random.default_rng(2); h = hashlib.sha256()\n"
+        "for _ in range(40):\n"
+        "    o, r, *_ = v.step(rng.uniform(-1, 1, (3, 7)) * v.single_action_space.high)\n"
+        "    h.update(o.tobytes()); h.update(r.tobytes())\n"
+        "print(h.hexdigest())\n"
+    )
+    runs = [subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+            for _ in range(2)]  # fmt: skip
+    digests = [r.strip().splitlines()[-1] for r in runs]
+    assert digests[0] == digests[1] and len(digests[0]) == len(hashlib.sha256().hexdigest())

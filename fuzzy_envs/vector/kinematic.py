@@ -14,6 +14,9 @@ with M(q_k) once per control step and the same saturation — on the PyBullet mu
 integrates it (semi-implicit Euler, ±100 rad/s clamp, joint-limit rows; :mod:`fuzzy_envs.vector.dynamics`).
 ``servo="kinematic"`` sets q ← q_c as the single env does.
 
+On the 4R and 7-DOF arms that loop runs compiled (:mod:`fuzzy_envs.vector.servo_jit`; ``compiled_servo=False``
+keeps the numpy arrays).
+
 **Differences from the PyBullet env** (measured by ``tests/test_vector_kinematic.py``):
 
 * joint angles agree to round-off (≤ 1e-14 rad over the tested episodes, ≤ 1e-9 rad asserted): the mass matrix
@@ -42,7 +45,7 @@ from fuzzy_envs import registration
 from fuzzy_envs.envs.kinematic import KinematicArmEnv
 from fuzzy_envs.tasks.cartesian import line_path
 from fuzzy_envs.vector.base import BatchedArmEnv, masked_info, scatter_info
-from fuzzy_envs.vector.chain import batched_chain
+from fuzzy_envs.vector.chain import SerialChainBatch, batched_chain
 from fuzzy_envs.vector.dynamics import clamp_velocity, joint_limit_impulses
 
 Array = NDArray[np.float64]
@@ -56,6 +59,10 @@ class KinematicVectorEnv(BatchedArmEnv):
         env_id: a ``*Reach-v0`` or ``*PathTrack-v0`` id.
         num_envs: N ≥ 1.
         autoreset_mode: ``AutoresetMode.NEXT_STEP`` (default) or ``AutoresetMode.SAME_STEP``.
+        compiled_servo: run the 4R / 7-DOF servo as one compiled loop (:mod:`fuzzy_envs.vector.servo_jit`,
+            numba; 5–7× the numpy model's env steps/s, ``scripts/bench_vector.py``) instead of the numpy arrays of
+            :class:`~fuzzy_envs.vector.chain.SerialChainBatch`. The two agree to round-off, not bit for bit. The 2R
+            arms always use the numpy closed form.
         **kwargs: the single env's keyword arguments, checked by it.
     """
 
@@ -63,7 +70,7 @@ class KinematicVectorEnv(BatchedArmEnv):
 
     def __init__(
         self, env_id: str, num_envs: int = 1, autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
-        **kwargs: Any,
+        compiled_servo: bool = True, **kwargs: Any,
     ) -> None:  # fmt: skip
         if env_id not in registration.KINEMATIC_IDS:
             raise ValueError(f"KinematicVectorEnv covers {sorted(registration.KINEMATIC_IDS)}, not {env_id!r}")
@@ -95,6 +102,11 @@ class KinematicVectorEnv(BatchedArmEnv):
         self._tau_max = np.asarray(t.base_spec.input_limits, float)
         w = t.servo_bandwidth
         self._kp, self._kd = w * w, 2.0 * w
+        self._servo: Any = None  # the compiled servo of the 4R / 7-DOF chains (the 2R closed form stays numpy)
+        if compiled_servo and isinstance(self._chain, SerialChainBatch) and self.servo != "kinematic":
+            from fuzzy_envs.vector.servo_jit import CompiledServo  # numba compiles on first use
+
+            self._servo = CompiledServo(self._chain, self._kp, self._kd, self._tau_max, self._lower, self._upper)
 
         # task: per-env targets (reach) or lines (random_line), else one shared path
         self.random_target, self.random_path = t.random_target, t.random_path
@@ -254,6 +266,8 @@ class KinematicVectorEnv(BatchedArmEnv):
         if self.servo == "kinematic":
             self._q, self._qd = q0 + applied, vel
             return np.zeros_like(applied)
+        if self._servo is not None:
+            return self._servo.drive(self._q, self._qd, applied, self.control_dt, self.physics_dt, self.n_substeps)
         chain, h = self._chain, self.physics_dt
         mass0 = chain.mass_matrix(q0)
         q, qd = self._q, self._qd
