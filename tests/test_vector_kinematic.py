@@ -149,51 +149,93 @@ def test_batched_chain_equals_rnea_and_pybullet(env_id: str) -> None:
         mass, bias = model.dynamics(q, qd)
         assert np.allclose(mass, rnea.mass_matrix(q), rtol=1e-12, atol=1e-12)
         assert np.allclose(bias, rnea.rnea(q, qd, np.zeros_like(q)), rtol=1e-12, atol=1e-12)
-    for k in range(len(q)):
-        assert np.allclose(general.mass_matrix(q[k : k + 1])[0], u.sim.mass_matrix(q[k]), rtol=1e-12, atol=1e-12)
-        assert np.allclose(general.bias(q[k : k + 1], qd[k : k + 1])[0],
-                           u.sim.inverse_dynamics(q[k], qd[k], np.zeros(n)), rtol=1e-12, atol=1e-12)  # fmt: skip
+    for model in models[1:]:  # the general model and the compiled one against PyBullet itself
+        mass, bias = model.dynamics(q, qd)
+        for k in range(len(q)):
+            assert np.allclose(mass[k], u.sim.mass_matrix(q[k]), rtol=1e-12, atol=1e-12)
+            assert np.allclose(bias[k], u.sim.inverse_dynamics(q[k], qd[k], np.zeros(n)), rtol=1e-12, atol=1e-12)
 
 
-def _servo_rollout(env_id: str, compiled: bool, steps: int, scale: float, n: int = 4) -> tuple[np.ndarray, ...]:
-    """Joint angles, peak servo torques and rewards of ``steps`` random large-increment steps of ``n`` arms."""
-    vec = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point", compiled_servo=compiled)
+def _servo_rollout(env_id: str, compiled: bool, steps: int, n: int = 4, **kw: object) -> tuple[np.ndarray, ...]:
+    """Joint angles, peak servo torques and rewards of ``steps`` random full-increment steps of ``n`` arms (the
+    episodes end and autoreset on the way)."""
+    vec = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point", compiled_servo=compiled, **kw)
     assert (vec._servo is not None) == compiled
     vec.reset(seed=5)
     rng = np.random.default_rng(5)
     hi = vec.single_action_space.high
-    qs, peaks, rewards = [], [], []
+    qs, peaks, rewards, resets = [], [], [], 0
     for _ in range(steps):
-        _, reward, _, _, info = vec.step(scale * rng.uniform(-1.0, 1.0, (n, len(hi))) * hi)
+        _, reward, terminated, truncated, info = vec.step(rng.uniform(-1.0, 1.0, (n, len(hi))) * hi)
         qs.append(info["q"])
         peaks.append(info["servo_torque"])
         rewards.append(reward)
+        resets += int((terminated | truncated).sum())
+    assert resets >= n  # every arm's episode ended and the next one ran
     return np.array(qs), np.array(peaks), np.array(rewards)
 
 
 @pytest.mark.parametrize("env_id", ["Planar4PathTrack-v0", "Arm7PathTrack-v0"])
-def test_compiled_servo_equals_numpy_servo(env_id: str) -> None:
-    """The numba servo against the numpy one on full increments that keep joints on their limits (limit rows)."""
-    q_c, peak_c, rew_c = _servo_rollout(env_id, True, 150, 1.0)
-    q_n, peak_n, rew_n = _servo_rollout(env_id, False, 150, 1.0)
-    upper = np.array([j.upper for j in gym.make(env_id).unwrapped.base_spec.joints])
-    assert (np.abs(q_n) >= upper - 1e-3).any(axis=-1).sum() >= 5  # limit rows were exercised
+def test_compiled_servo_equals_numpy_servo(env_id: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The numba servo against the numpy one on full increments: joints on their limits (PyBullet's limit rows),
+    torques at their limits, autoresets."""
+    import fuzzy_envs.vector.kinematic as kinematic
+
+    calls = []
+
+    def counted(*args: object, **kwargs: object) -> np.ndarray:
+        calls.append(1)
+        return kinematic_limit(*args, **kwargs)
+
+    kinematic_limit = kinematic.joint_limit_impulses
+    kw = {"path_duration": 1.5} if env_id.startswith("Arm7") else {}  # 125 / 200 steps (the 4R arm's limits: ±π)
+    steps = gym.make(env_id, **kw).unwrapped.max_episode_steps + 30
+    q_c, peak_c, rew_c = _servo_rollout(env_id, True, steps, **kw)
+    monkeypatch.setattr(kinematic, "joint_limit_impulses", counted)
+    q_n, peak_n, rew_n = _servo_rollout(env_id, False, steps, **kw)
+    tau_max = np.asarray(gym.make(env_id).unwrapped.base_spec.input_limits, float)
+    assert len(calls) >= 5  # physics steps of the numpy servo with a limit row
+    assert (peak_n >= tau_max * (1.0 - 1e-9)).any()  # the torque room was exceeded and the acceleration scaled
     assert np.abs(q_c - q_n).max() <= TOL_Q
     assert np.allclose(peak_c, peak_n, rtol=1e-9, atol=1e-9) and np.abs(rew_c - rew_n).max() <= 1e-9
 
 
-def test_compiled_servo_same_floats_in_fresh_processes() -> None:
-    """Compiled (or loaded from numba's cache) in another process, the servo gives the same bytes."""
-    code = (
-        "import hashlib, numpy as np, gymnasium as gym, fuzzy_envs\n"
-        "v = gym.make_vec('Arm7PathTrack-v0', num_envs=3, vectorization_mode='vector_entry_point')\n"
-        "v.reset(seed=2); rng = np.random.default_rng(2); h = hashlib.sha256()\n"
-        "for _ in range(40):\n"
-        "    o, r, *_ = v.step(rng.uniform(-1, 1, (3, 7)) * v.single_action_space.high)\n"
-        "    h.update(o.tobytes()); h.update(r.tobytes())\n"
-        "print(h.hexdigest())\n"
-    )
-    runs = [subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
-            for _ in range(2)]  # fmt: skip
-    digests = [r.strip().splitlines()[-1] for r in runs]
-    assert digests[0] == digests[1] and len(digests[0]) == len(hashlib.sha256().hexdigest())
+_FRESH_CODE = """
+import hashlib, numpy as np, gymnasium as gym, fuzzy_envs
+v = gym.make_vec('Arm7PathTrack-v0', num_envs=3, vectorization_mode='vector_entry_point')
+v.reset(seed=2); rng = np.random.default_rng(2); h = hashlib.sha256()
+for _ in range(40):
+    o, r, te, tr, info = v.step(rng.uniform(-1, 1, (3, 7)) * v.single_action_space.high)
+    for x in (info['q'], info['servo_torque'], r):
+        h.update(np.ascontiguousarray(x, dtype=float).tobytes())
+print(h.hexdigest())
+"""
+
+
+def test_compiled_servo_same_floats_in_fresh_processes(tmp_path: object) -> None:
+    """The servo compiled in a fresh process, loaded from that process's numba cache in another, and as this
+    process has it: the same float64 joint angles, torques and rewards, byte for byte."""
+    import os
+
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}  # empty: the first child compiles, the second loads
+    digests = []
+    for _ in range(2):
+        out = subprocess.run([sys.executable, "-c", _FRESH_CODE], capture_output=True, text=True, check=True, env=env)
+        digests.append(out.stdout.strip().splitlines()[-1])
+    assert any(os.scandir(str(tmp_path)))  # the first child wrote its cache there
+    local: dict = {}
+    exec(_FRESH_CODE.replace("print(h.hexdigest())", "digest = h.hexdigest()"), local)
+    assert digests[0] == digests[1] == local["digest"] and len(digests[0]) == len(hashlib.sha256().hexdigest())
+
+
+def test_compiled_servo_rejects_arrays_it_cannot_write() -> None:
+    vec = gym.make_vec("Planar4PathTrack-v0", num_envs=2, vectorization_mode="vector_entry_point")
+    servo, q, qd = vec._servo, np.zeros((2, 4)), np.zeros((2, 4))
+    with pytest.raises(ValueError, match="q must be a C-contiguous float64 array, got float32"):
+        servo.drive(q.astype(np.float32), qd, q, 0.02, 0.001, 20)
+    with pytest.raises(ValueError, match="qd must be a C-contiguous"):
+        servo.drive(q, np.asfortranarray(np.zeros((2, 4)))[:, ::2], q, 0.02, 0.001, 20)
+    with pytest.raises(ValueError, match=r"must be \(N, 4\); got \(2, 3\)"):
+        servo.drive(np.zeros((2, 3)), np.zeros((2, 3)), np.zeros((2, 3)), 0.02, 0.001, 20)
+    peak = servo.drive(q, qd, np.full((2, 4), 0.01), 0.02, 0.001, 20)
+    assert peak.shape == (2, 4) and np.all(q != 0.0)  # moved in place

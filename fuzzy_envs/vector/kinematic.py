@@ -262,12 +262,12 @@ class KinematicVectorEnv(BatchedArmEnv):
     def _drive(self, applied: Array) -> Array:
         """Move every arm by ``applied`` [rad] over one control step (the single env's ``_drive``); returns the
         peak |τ| per joint [N·m]."""
+        if self._servo is not None:
+            return self._servo.drive(self._q, self._qd, applied, self.control_dt, self.physics_dt, self.n_substeps)
         q0, vel = self._q.copy(), applied / self.control_dt
         if self.servo == "kinematic":
             self._q, self._qd = q0 + applied, vel
             return np.zeros_like(applied)
-        if self._servo is not None:
-            return self._servo.drive(self._q, self._qd, applied, self.control_dt, self.physics_dt, self.n_substeps)
         chain, h = self._chain, self.physics_dt
         mass0 = chain.mass_matrix(q0)
         q, qd = self._q, self._qd

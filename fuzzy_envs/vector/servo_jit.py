@@ -36,6 +36,10 @@ from fuzzy_envs.vector.dynamics import (
 )
 
 Array = NDArray[np.float64]
+#: PyBullet's constants of :mod:`fuzzy_envs.vector.dynamics`, passed to the compiled code as an argument: numba's
+#: cache would keep module globals of another file at the values they had when it compiled
+_SOLVER = np.array([MAX_COORDINATE_VELOCITY, LIMIT_ERP, SPLIT_PENETRATION, LIMIT_MAX_IMPULSE, SOLVER_ITERATIONS,
+                    SOLVER_RESIDUAL])  # fmt: skip
 
 
 class CompiledServo:
@@ -65,9 +69,19 @@ class CompiledServo:
         self, q: Array, qd: Array, applied: Array, control_dt: float, physics_dt: float, n_substeps: int
     ) -> Array:  # fmt: skip
         """Advance ``q``, ``qd`` (N, n) [rad, rad/s] in place by the increments ``applied`` (N, n) [rad] over one
-        control step of ``n_substeps`` physics steps of ``physics_dt`` [s]; returns the peak |τ| (N, n) [N·m]."""
+        control step of ``n_substeps`` physics steps of ``physics_dt`` [s]; returns the peak |τ| (N, n) [N·m].
+
+        ``q`` and ``qd`` must be C-contiguous float64 arrays of one shape (N, n_dof): the compiled loop writes them
+        in place and checks no bounds."""
+        for name, x in (("q", q), ("qd", qd)):
+            if not (isinstance(x, np.ndarray) and x.dtype == np.float64 and x.flags.c_contiguous):
+                raise ValueError(f"CompiledServo.drive: {name} must be a C-contiguous float64 array, got "
+                                 f"{getattr(x, 'dtype', type(x))}")  # fmt: skip
+        if q.ndim != 2 or q.shape[1] != self.n_dof or qd.shape != q.shape or np.shape(applied) != q.shape:
+            raise ValueError(f"CompiledServo.drive: q, qd and applied must be (N, {self.n_dof}); got {q.shape}, "
+                             f"{qd.shape}, {np.shape(applied)}")  # fmt: skip
         peak = np.zeros_like(q)
-        limits = (self._gains, self._tau_max, self._lower, self._upper)
+        limits = (self._gains, self._tau_max, self._lower, self._upper, _SOLVER)
         steps = (float(control_dt), float(physics_dt), int(n_substeps))
         _drive_all(q, qd, np.ascontiguousarray(applied, dtype=float), peak, *self._params, *limits, *steps)
         return peak
@@ -273,17 +287,20 @@ def _chol_solve(low: Array, rhs: Array, out: Array) -> None:
 
 
 @njit(cache=True, error_model="numpy")
-def _clamp(x: float) -> float:
-    if x > MAX_COORDINATE_VELOCITY:
-        return MAX_COORDINATE_VELOCITY
-    if x < -MAX_COORDINATE_VELOCITY:
-        return -MAX_COORDINATE_VELOCITY
+def _clamp(x: float, bound: float) -> float:
+    if x > bound:
+        return bound
+    if x < -bound:
+        return -bound
     return x  # NaN stays NaN
 
 
 @njit(cache=True, error_model="numpy")
-def _limit_impulses(q: Array, qd: Array, m_inv: Array, lower: Array, upper: Array, dt: float, dv: Array) -> None:
-    """joint_limit_impulses for one arm: Δq̇ into ``dv`` (n,)."""
+def _limit_impulses(
+    q: Array, qd: Array, m_inv: Array, lower: Array, upper: Array, dt: float, solver: Array, dv: Array
+) -> None:  # fmt: skip
+    """joint_limit_impulses for one arm: Δq̇ into ``dv`` (n,); ``solver`` holds its constants (see ``_SOLVER``)."""
+    erp, split, max_impulse, iterations, tolerance = solver[1], solver[2], solver[3], int(solver[4]), solver[5]
     n = q.shape[0]
     sign = np.zeros(n)
     jdi = np.zeros(n)
@@ -298,9 +315,9 @@ def _limit_impulses(q: Array, qd: Array, m_inv: Array, lower: Array, upper: Arra
         else:
             continue
         jdi[j] = 1.0 / m_inv[j, j]
-        positional = -pen * LIMIT_ERP / dt if pen > SPLIT_PENETRATION else 0.0
+        positional = -pen * erp / dt if pen > split else 0.0
         rhs[j] = positional * jdi[j] + (-(sign[j] * qd[j])) * jdi[j]
-    for iteration in range(SOLVER_ITERATIONS):
+    for iteration in range(iterations):
         residual = 0.0
         for step in range(n):
             j = n - 1 - step if iteration % 2 == 0 else step
@@ -308,21 +325,23 @@ def _limit_impulses(q: Array, qd: Array, m_inv: Array, lower: Array, upper: Arra
                 continue
             delta = rhs[j] - (sign[j] * dv[j]) * jdi[j]
             total = applied[j] + delta
-            clamped = min(max(total, 0.0), LIMIT_MAX_IMPULSE)
+            clamped = min(max(total, 0.0), max_impulse)
             delta = clamped - applied[j]
             applied[j] = clamped
             for k in range(n):
                 dv[k] += (m_inv[k, j] * sign[j]) * delta
-            residual = max(residual, (delta / jdi[j]) ** 2)
-        if residual <= SOLVER_RESIDUAL:
+            r = (delta / jdi[j]) ** 2
+            if residual == residual and not r <= residual:  # as np.maximum: a NaN stays, the solver iterates on
+                residual = r
+        if residual <= tolerance:
             break
 
 
 @njit(cache=True, error_model="numpy")
 def _drive_all(
     q: Array, qd: Array, applied: Array, peak: Array, origin_p: Array, origin_r: Array, mass_l: Array, com_l: Array,
-    inertia_l: Array, gravity: Array, gains: Array, tau_max: Array, lower: Array, upper: Array, control_dt: float,
-    h: float, n_substeps: int,
+    inertia_l: Array, gravity: Array, gains: Array, tau_max: Array, lower: Array, upper: Array, solver: Array,
+    control_dt: float, h: float, n_substeps: int,
 ) -> None:  # fmt: skip
     """The servo of every arm over one control step (module docstring), ``q``, ``qd`` and ``peak`` in place."""
     n_arms, n = q.shape
@@ -373,7 +392,7 @@ def _drive_all(
             _chol_solve(low, acc, qdd)
             hit = False
             for j in range(n):
-                qd[b, j] = _clamp(qd[b, j] + h * qdd[j])
+                qd[b, j] = _clamp(qd[b, j] + h * qdd[j], solver[0])
                 hit = hit or q[b, j] <= lower[j] or q[b, j] >= upper[j]
             if hit:
                 for c in range(n):
@@ -382,9 +401,9 @@ def _drive_all(
                     _chol_solve(low, unit, col)
                     for j in range(n):
                         m_inv[j, c] = col[j]
-                _limit_impulses(q[b], qd[b], m_inv, lower, upper, h, dv)
+                _limit_impulses(q[b], qd[b], m_inv, lower, upper, h, solver, dv)
                 for j in range(n):
-                    qd[b, j] = _clamp(qd[b, j] + dv[j])
+                    qd[b, j] = _clamp(qd[b, j] + dv[j], solver[0])
             for j in range(n):
                 q[b, j] += h * qd[b, j]
 
