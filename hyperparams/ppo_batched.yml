@@ -20,8 +20,9 @@
 # rad, where the earlier 10 M + continued models ended at 0.0134, 0.0151 / 0.0171, 0.0099; on PyBullet, quick
 # conditions @10 ms, PD = 1, paper / nominal / payload / plant / dist / random: s0 0.47 / 0.54 / 0.53 / 0.57 / 0.58 /
 # 0.40, was 0.54 / 0.52 / 0.40 / 0.52 / 0.52 / 0.41; s1 0.43 / 0.41 / 0.46 / 0.36 / 0.37 / 0.42, was 0.52 / 0.64 /
-# 0.21 / 0.58 / 0.59 / 0.35); seed 2 is still the 10 M model continued to 20 M (train_suite.py --reopen, then the
-# same command; see models/README.md), a model of the same budget as this file's command trains, not its bits.
+# 0.21 / 0.58 / 0.59 / 0.35); seed 2 20 M from scratch too (3184 s, 6.3 k steps/s beside another training;
+# held-out / paper 0.0312 / 0.0210 rad, the 10 M + continued model 0.035 / 0.016; on PyBullet 0.31 / 0.27 / 0.24 /
+# 0.29 / 0.26 / 0.86, was 0.33 / 0.32 / 0.29 / 0.30 / 0.24 / 0.78).
 # Small sweep that chose gamma and the learning rate (Planar2Track-v0 with the
 # suite's domain randomisation, 3 M steps, held-out RMS error [rad] on 16 held-out seeds; PD: 0.052):
 #   A  gamma 0.98, lr 3e-4, 64x64, gSDE                         0.116   (1 M: 0.64)
@@ -62,7 +63,10 @@ ScaraTrack-v0: *ppo_batched
 # 720-974 s (4R, 3 seeds) and 2235 s (7-DOF, 1 seed: 1.8 k env steps/s) here (models/evaluation/models.csv). Not
 # swept: the tracking entries' settings with 256 arms. The target is the issue's 20 M per on-policy model (this
 # entry's n_timesteps); the 2R models were continued to it (train_suite.py --reopen), the 4R and 7-DOF ones are
-# shipped at 4 M (their suite entries pass --n-timesteps 4000000: 20 M would be ~1-3 h per model here).
+# shipped at 4 M (their suite entries pass --n-timesteps 4000000: 20 M would be ~1-3 h per model here on the numpy
+# servo they were trained on, ~1-1.3 h on the compiled one: 5.7 k / 4.5 k steps/s over 524 288 steps beside another
+# training). 2R seed 0 retrained 20 M from scratch by the suite command: 4455 s (4.5 k steps/s beside another
+# training), held-out / paper e_avg 0.0749 / 0.287 m where the 4 M + continued model ended at 0.0636 / 0.240.
 Planar2PathTrack-v0: &ppo_batched_path
   n_envs: 256
   n_timesteps: !!float 20e6
