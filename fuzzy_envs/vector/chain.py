@@ -47,6 +47,12 @@ class SerialChainBatch:
         self._m_suffix = np.cumsum(self._mass[::-1])[::-1][:, None]  # Σ_{i ≥ j} m_i
         self._upper = np.triu(np.ones((self.n_dof, self.n_dof), dtype=bool))[:, :, None]
 
+    def link_parameters(self) -> tuple[Array, Array, Array, Array, Array, Array]:
+        """Joint origins (n, 3) [m] and rotations (n, 3, 3) in the parent frames, link masses (n,) [kg], COMs (n, 3)
+        [m] in the link frames, inertias about the COMs (n, 3, 3) [kg·m²] and gravity (3,) [m/s²]: what a per-arm
+        implementation of these formulas needs (:mod:`fuzzy_envs.vector.servo_jit`)."""
+        return (self._origin_p, self._origin_r, self._mass, self._com, self._inertia, self._gravity.reshape(3))
+
     # --- kinematics ------------------------------------------------------------------------------------------
     def frames(self, q: Array) -> tuple[Array, Array]:
         """World rotations (3, 3, n, N) and origins (3, n, N) [m] of the link frames at ``q`` (N, n) [rad]."""

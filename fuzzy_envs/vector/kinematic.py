@@ -19,7 +19,8 @@ keeps the numpy arrays).
 
 **Differences from the PyBullet env** (measured by ``tests/test_vector_kinematic.py``):
 
-* joint angles agree to round-off (≤ 1e-14 rad over the tested episodes, ≤ 1e-9 rad asserted): the mass matrix
+* joint angles agree to round-off (≤ 2e-13 rad over the tested episodes — 1.5e-13 on the numpy servo, 1.8e-13 on
+  the compiled one, Arm7's, ~1e-14 on the 4R arm —; ≤ 1e-9 rad asserted): the mass matrix
   and bias come from the spec instead of Featherstone's recursion. Where joints rest on their limits round-off
   can decide whether a limit row exists in a step (a row exists only at or past the limit) and the runs then
   separate: in a 13 s run of large random increments that keeps Arm7's joints on their limits the largest
@@ -60,7 +61,8 @@ class KinematicVectorEnv(BatchedArmEnv):
         num_envs: N ≥ 1.
         autoreset_mode: ``AutoresetMode.NEXT_STEP`` (default) or ``AutoresetMode.SAME_STEP``.
         compiled_servo: run the 4R / 7-DOF servo as one compiled loop (:mod:`fuzzy_envs.vector.servo_jit`,
-            numba; 5–7× the numpy model's env steps/s, ``scripts/bench_vector.py``) instead of the numpy arrays of
+            numba; 5–7× the numpy model's env steps/s at N = 256, 2.4–3.7× at 1024, ``scripts/bench_vector.py``)
+            instead of the numpy arrays of
             :class:`~fuzzy_envs.vector.chain.SerialChainBatch`. The two agree to round-off, not bit for bit. The 2R
             arms always use the numpy closed form.
         **kwargs: the single env's keyword arguments, checked by it.

@@ -56,11 +56,7 @@ class CompiledServo:
         self, chain: SerialChainBatch, kp: float, kd: float, tau_max: Array, lower: Array, upper: Array
     ) -> None:  # fmt: skip
         self.n_dof = chain.n_dof
-        self._params = (
-            np.ascontiguousarray(chain._origin_p), np.ascontiguousarray(chain._origin_r),
-            np.ascontiguousarray(chain._mass, dtype=float), np.ascontiguousarray(chain._com),
-            np.ascontiguousarray(chain._inertia, dtype=float), np.ascontiguousarray(chain._gravity.reshape(3)),
-        )  # fmt: skip
+        self._params = tuple(np.ascontiguousarray(x, dtype=float) for x in chain.link_parameters())
         self._gains = np.array([kp, kd], float)
         self._tau_max = np.ascontiguousarray(tau_max, dtype=float)
         self._lower, self._upper = np.ascontiguousarray(lower, dtype=float), np.ascontiguousarray(upper, dtype=float)
@@ -105,10 +101,11 @@ def _cross(a: Array, b: Array, out: Array) -> None:
 @njit(cache=True, error_model="numpy")
 def _arm_dynamics(
     q: Array, qd: Array, origin_p: Array, origin_r: Array, mass_l: Array, com_l: Array, inertia_l: Array,
-    gravity: Array, ws: tuple[Array, Array, Array, Array], m_out: Array, bias_out: Array,
+    gravity: Array, ws: tuple[Array, Array, Array, Array], m_out: Array, bias_out: Array, with_bias: bool,
 ) -> None:  # fmt: skip
-    """M(q) into ``m_out`` (n, n) and C q̇ + g into ``bias_out`` (n,) of one arm (SerialChainBatch's formulas);
-    ``ws`` is a :func:`_workspace` (no allocation here: this runs once per arm and physics step)."""
+    """M(q) into ``m_out`` (n, n) and, if ``with_bias``, C q̇ + g into ``bias_out`` (n,) of one arm
+    (SerialChainBatch's formulas); ``ws`` is a :func:`_workspace` (no allocation here: this runs once per arm and
+    physics step)."""
     n = q.shape[0]
     link_vec, link_mat, small, mat3 = ws
     pos, z, com, u, top, bottom, force, moment = (link_vec[0], link_vec[1], link_vec[2], link_vec[3],
@@ -196,6 +193,8 @@ def _arm_dynamics(
                 g2 += u[i, k] * bottom[j, k]
             m_out[i, j] = g + g2
             m_out[j, i] = g + g2
+    if not with_bias:
+        return
     # bias by Newton–Euler with q̈ = 0: ω, ω̇ and the origin's acceleration link by link
     w[:] = 0.0
     wd[:] = 0.0
@@ -364,9 +363,9 @@ def _drive_all(
         for j in range(n):
             q0[j] = q[b, j]
             vel[j] = applied[b, j] / control_dt
-        _arm_dynamics(q0, qd[b], origin_p, origin_r, mass_l, com_l, inertia_l, gravity, ws, mass0, bias)
+        _arm_dynamics(q0, qd[b], origin_p, origin_r, mass_l, com_l, inertia_l, gravity, ws, mass0, bias, False)
         for step in range(n_substeps):
-            _arm_dynamics(q[b], qd[b], origin_p, origin_r, mass_l, com_l, inertia_l, gravity, ws, mass, bias)
+            _arm_dynamics(q[b], qd[b], origin_p, origin_r, mass_l, com_l, inertia_l, gravity, ws, mass, bias, True)
             tt = (step + 1) * h
             for j in range(n):
                 acc[j] = kp * ((q0[j] + vel[j] * tt) - q[b, j]) + kd * (vel[j] - qd[b, j])
@@ -415,4 +414,4 @@ def _dynamics_all(
 ) -> None:  # fmt: skip
     ws = _workspace(q.shape[1])
     for b in range(q.shape[0]):
-        _arm_dynamics(q[b], qd[b], origin_p, origin_r, mass_l, com_l, inertia_l, gravity, ws, mass[b], bias[b])
+        _arm_dynamics(q[b], qd[b], origin_p, origin_r, mass_l, com_l, inertia_l, gravity, ws, mass[b], bias[b], True)
