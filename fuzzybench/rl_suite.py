@@ -91,8 +91,7 @@ _TRACKING = tuple(TRACKING_ENVS)
 SUITE: dict[tuple[str, str], SuiteEntry] = {
     **{("PPO", env): SuiteEntry("ppo", "hyperparams/ppo_batched.yml") for env in _TRACKING},
     **{("SAC", env): SuiteEntry("sac", "hyperparams/sac_batched.yml", curve_freq=100_000) for env in _TRACKING},
-    **{("PPO-path", env): SuiteEntry("ppo", "hyperparams/ppo_batched.yml", curve_freq=500_000,
-                                     n_timesteps=None if env == "Planar2PathTrack-v0" else 4_000_000)
+    **{("PPO-path", env): SuiteEntry("ppo", "hyperparams/ppo_batched.yml", curve_freq=500_000)
        for env in KINEMATIC_PATH},
     **{("SAC-HER", env): SuiteEntry("sac", "hyperparams/sac_her_batched.yml", curve_freq=50_000)
        for env in KINEMATIC_REACH},

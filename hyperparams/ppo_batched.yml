@@ -59,14 +59,16 @@ DirectDrive2Track-v0: *ppo_batched
 ScaraTrack-v0: *ppo_batched
 
 # Seed-000 path tracking (20 ms joint-increment actions, Cartesian error reward), trained on random straight
-# lines (path: random_line): 4 M steps per model, with another training on the second core 366-490 s (2R, 3 seeds),
-# 720-974 s (4R, 3 seeds) and 2235 s (7-DOF, 1 seed: 1.8 k env steps/s) here (models/evaluation/models.csv). Not
-# swept: the tracking entries' settings with 256 arms. The target is the issue's 20 M per on-policy model (this
-# entry's n_timesteps); the 2R models were continued to it (train_suite.py --reopen), the 4R and 7-DOF ones are
-# shipped at 4 M (their suite entries pass --n-timesteps 4000000: 20 M would be ~1-3 h per model here on the numpy
-# servo they were trained on, ~1-1.3 h on the compiled one: 5.7 k / 4.5 k steps/s over 524 288 steps beside another
-# training). 2R seed 0 retrained 20 M from scratch by the suite command: 4455 s (4.5 k steps/s beside another
-# training), held-out / paper e_avg 0.0749 / 0.287 m where the 4 M + continued model ended at 0.0636 / 0.240.
+# lines (path: random_line), 20 M steps per model (this entry's n_timesteps), two trainings at a time on the 2 cores
+# (models/evaluation/models.csv). Not swept: the tracking entries' settings with 256 arms. 2R: 4 M steps in
+# 366-490 s, then continued to 20 M (train_suite.py --reopen); seed 0 retrained 20 M from scratch by the suite
+# command, 4455 s (4.5 k steps/s), held-out / paper e_avg 0.0749 / 0.287 m where the 4 M + continued model ended at
+# 0.0636 / 0.240. 4R: 20 M from scratch on the compiled servo in 3192-3750 s (5.3-6.3 k steps/s), held-out / paper
+# e_avg 0.0175 / 0.445, 0.0676 / 0.790, 0.0278 / 0.147 m (the earlier 4 M models on the numpy servo, 720-974 s:
+# 0.0566 / 0.250, 0.0520 / 0.861, 0.0729 / 0.298). 7-DOF: 20 M from scratch on the compiled servo, resumed once
+# from a checkpoint, 4650-4853 s (4.1-4.3 k steps/s), held-out / paper 0.0825 / 0.723, 0.263 / 0.729, 0.0508 /
+# 0.408 m (4 M on the numpy servo, 2000-2235 s: 0.115 / 0.684, 0.225 / 0.759, 0.192 / 0.751; seed 1's best
+# held-out, 0.158, was at 11.5 M).
 Planar2PathTrack-v0: &ppo_batched_path
   n_envs: 256
   n_timesteps: !!float 20e6
