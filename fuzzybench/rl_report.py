@@ -43,8 +43,8 @@ from fuzzybench.policies import (
     policy_factory,
 )
 
-__all__ = ["PAPER_CONTROLLER", "REFERENCE_POLICIES", "ModelRun", "discover", "legacy_table", "model_table",
-           "plot_learning_curves", "reference_scores", "rl_conditions", "sim_gap", "write_report"]
+__all__ = ["PAPER_CONTROLLER", "REFERENCE_POLICIES", "ModelRun", "curve_title", "discover", "legacy_table",
+           "model_table", "plot_learning_curves", "reference_scores", "rl_conditions", "sim_gap", "write_report"]
 
 #: env id → the paper's own controller (a policy name of :mod:`fuzzybench.policies`)
 PAPER_CONTROLLER = PAPER_CONTROLLERS
@@ -241,6 +241,18 @@ def reference_scores(env_id: str, env_kwargs: Mapping[str, Any] | None = None,
     return pd.DataFrame(rows, columns=["policy", "setting", "rms", "episodes", "failed"])
 
 
+def curve_title(env_id: str) -> str:
+    """What the learning curves of ``env_id`` plot: the mean RMS tracking error over joints and seeds [rad] on a
+    tracking env (held out at the payload's upper end), the mean Cartesian error ``e_avg`` over seeds [m] on a
+    seed-000 kinematic arm (held out on its random lines or random targets)."""
+    if env_id in PAPER_CONTROLLER:
+        return ("deterministic policy, mean RMS over joints and seeds (16 held-out seeds at the payload's upper end; "
+                "paper reference: one episode)")
+    draw = "random lines" if "PathTrack" in env_id else "random targets"
+    return (f"deterministic policy, mean Cartesian error e_avg over seeds\n(16 held-out seeds of the training "
+            f"distribution, {draw}; paper reference: one episode)")
+
+
 def plot_learning_curves(models: Sequence[ModelRun] | Path | str | Iterable[Path | str] | None, out: Path | str,
                          references: Mapping[str, pd.DataFrame] | None = None) -> list[Path]:
     """Write ``out/curves_<env id>.png`` per env id of ``models`` (see :func:`discover`); returns the paths.
@@ -286,8 +298,7 @@ def plot_learning_curves(models: Sequence[ModelRun] | Path | str | Iterable[Path
                     ax.set_ylabel(ylabel)
                 ax.grid(alpha=0.3, which="both")
                 ax.legend(fontsize=7)
-        fig.suptitle(f"{env_id}: deterministic policy, mean RMS over joints and seeds (16 held-out seeds at the "
-                     f"payload's upper end; paper reference: one episode); references on {source}", fontsize=9)
+        fig.suptitle(f"{env_id}: {curve_title(env_id)}; references on {source}", fontsize=9)
         fig.tight_layout()
         paths.append(save_figure(fig, out / f"curves_{env_id}.png"))
     return paths
@@ -392,11 +403,14 @@ def write_report(source: Path | str | Iterable[Path | str] | None, out: Path | s
     shown = table.drop(columns=["folder"])
     lines = ["# The RL suite's models", "",
              f"Command: `{command or 'models/evaluate.py'}`. {len(runs)} model(s). RMS tracking errors in rad "
-             "(mean over joints and seeds, after the env's metric start).", "",
+             "(mean over joints and seeds, after the env's metric start); on the seed-000 reach and path arms "
+             "(`*Reach-v0`, `*PathTrack-v0`) the columns named `rms` hold the mean Cartesian error `e_avg` [m] "
+             "over seeds, the seed's metric.", "",
              "## Models", "",
              "The curve columns are `curve.csv`'s (the deterministic policy on the batched env during training): "
              "`final_*` its last row, `best_heldout_*` its smallest held-out RMS and the step it was reached at. "
-             "Held-out: the training distribution at the payload's upper end on 16 seeds never trained on; "
+             "Held-out: the training distribution on 16 seeds never trained on (on the tracking envs at the "
+             "payload's upper end; on the arms their random lines or random targets); "
              "paper: the paper reference with nothing randomised (one episode). `wall_time_s` is the metadata's "
              "(curve evaluations included; the curve's `wall_s` excludes them).", "",
              _md(shown), ""]

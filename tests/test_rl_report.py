@@ -105,6 +105,14 @@ def test_learning_curve_figure_is_written(root: Path, tmp_path: Path) -> None:
     assert paths[0].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
+def test_curve_title_names_each_env_kinds_metric_and_held_out_draw() -> None:
+    tracking, arm = rl_report.curve_title(ENV_ID), rl_report.curve_title("Arm7PathTrack-v0")
+    assert "RMS" in tracking and "payload" in tracking
+    assert "e_avg" in arm and "random lines" in arm and "RMS" not in arm and "payload" not in arm
+    reach = rl_report.curve_title("Planar2Reach-v0")
+    assert "e_avg" in reach and "random targets" in reach and "random lines" not in reach
+
+
 def test_rl_conditions_are_the_benchmarks_at_the_control_period() -> None:
     conds = rl_report.rl_conditions(ENV_ID, 0.01, quick=True)
     assert [c.name for c in conds][:2] == ["paper reference @10 ms", "nominal @10 ms"]
