@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from fuzzybench.benchmark.conditions import Setting, at_control_period, conditions
+from fuzzybench.benchmark.conditions import KINEMATIC_PATH, Setting, at_control_period, conditions
 from fuzzybench.policies import (
     LEGACY_MODELS,
     PAPER_CONTROLLERS,
@@ -246,11 +246,11 @@ def curve_title(env_id: str) -> str:
     tracking env (held out at the payload's upper end), the mean Cartesian error ``e_avg`` over seeds [m] on a
     seed-000 kinematic arm (held out on its random lines or random targets)."""
     if env_id in PAPER_CONTROLLER:
-        return ("deterministic policy, mean RMS over joints and seeds (16 held-out seeds at the payload's upper end; "
-                "paper reference: one episode)")
-    draw = "random lines" if "PathTrack" in env_id else "random targets"
-    return (f"deterministic policy, mean Cartesian error e_avg over seeds\n(16 held-out seeds of the training "
-            f"distribution, {draw}; paper reference: one episode)")
+        return (f"deterministic policy, mean RMS over joints and seeds ({CURVE_SEEDS} held-out seeds at the payload's "
+                "upper end; paper reference: one episode)")
+    draw = "random lines" if env_id in KINEMATIC_PATH else "random targets"
+    return (f"deterministic policy, mean Cartesian error e_avg over seeds\n({CURVE_SEEDS} held-out seeds of the "
+            f"training distribution, {draw}; paper reference: one episode)")
 
 
 def plot_learning_curves(models: Sequence[ModelRun] | Path | str | Iterable[Path | str] | None, out: Path | str,
@@ -409,8 +409,8 @@ def write_report(source: Path | str | Iterable[Path | str] | None, out: Path | s
              "## Models", "",
              "The curve columns are `curve.csv`'s (the deterministic policy on the batched env during training): "
              "`final_*` its last row, `best_heldout_*` its smallest held-out RMS and the step it was reached at. "
-             "Held-out: the training distribution on 16 seeds never trained on (on the tracking envs at the "
-             "payload's upper end; on the arms their random lines or random targets); "
+             f"Held-out: the training distribution on {CURVE_SEEDS} seeds never trained on (on the tracking envs at "
+             "the payload's upper end; on the arms their random lines or random targets); "
              "paper: the paper reference with nothing randomised (one episode). `wall_time_s` is the metadata's "
              "(curve evaluations included; the curve's `wall_s` excludes them).", "",
              _md(shown), ""]
